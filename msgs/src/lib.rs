@@ -1,0 +1,1 @@
+//! ROS 2 message types for folla (filled by the foundation issue).

@@ -1,0 +1,1 @@
+//! MPC controller: feedback-linearised unicycle, velocity-obstacle and personal-space constraints, Clarabel QP.

@@ -1,0 +1,1 @@
+//! Perception: lidar points clustered into pedestrians' virtual boxes, tracked over time.
