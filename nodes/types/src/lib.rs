@@ -18,6 +18,7 @@
 
 mod grid;
 mod obstacle;
+mod params;
 mod pose;
 mod trajectory;
 mod vehicle;
@@ -25,6 +26,7 @@ mod world;
 
 pub use grid::{GridError, GridMap};
 pub use obstacle::{Obstacle, ObstacleError};
+pub use params::{check_positive, check_range, NodeParameters, ParamError};
 pub use pose::{normalize_angle, Pose2, Twist2};
 pub use trajectory::{Trajectory, TrajectoryError, TrajectoryPoint};
 pub use vehicle::WheelchairGeometry;
