@@ -1,1 +1,40 @@
-//! Global planner: RRTx rooted at the goal, pedestrian-inflated edge costs, trapezoidal velocity profile.
+//! # folla_planner — the global planner (thesis chapter 3)
+//!
+//! RRTx (Otte & Frazzoli, IJRR 2016) rooted at the goal over the static map inflated by the
+//! wheelchair radius; pedestrians block edges with their current enlarged virtual box and
+//! inflate the cost of edges crossing their predicted area (eq. 3.9); a trapezoidal velocity
+//! profile (section 3.2) turns the path from the wheelchair's actual position into a
+//! time-stamped trajectory.
+//!
+//! The library is pure and deterministic for a seed: no DDS, no wall clock; growth budgets
+//! are iteration counts. The `folla_planner` binary (feature `ros`) wraps it.
+//!
+//! ```
+//! use folla_planner::{Planner, PlannerParams, PlanOutcome};
+//! use folla_types::{Vec2, World};
+//!
+//! let world = World::new([0.0, 0.0, 10.0, 5.0], vec![]).unwrap();
+//! let mut planner = Planner::from_world(PlannerParams::default(), world).unwrap();
+//! planner.set_goal(Vec2::new(7.0, 2.0)).unwrap();
+//! planner.grow(2000);
+//! match planner.plan(0.0, Vec2::new(0.5, 2.0), 0.0).unwrap() {
+//!     PlanOutcome::Found(path) => {
+//!         assert!(path.length >= 6.5);
+//!         assert!(path.trajectory.last().t > 0.0);
+//!     }
+//!     other => panic!("{}", other.message()),
+//! }
+//! ```
+
+pub mod collision;
+pub mod error;
+pub mod params;
+pub mod planner;
+pub mod rrtx;
+pub mod tvp;
+
+pub use error::{GoalRefused, PlannerError};
+pub use params::PlannerParams;
+pub use planner::{Markers, NoPathReason, PlanOutcome, PlannedPath, Planner};
+pub use rrtx::{GrowReport, ObstacleUpdateReport, Rrtx, RrtxStats};
+pub use tvp::{time_law, Profile, TimedPath, TvpError, TvpLimits};

@@ -1,1 +1,79 @@
-//! ROS 2 plumbing for folla nodes (filled by the foundation issue).
+//! ROS 2 plumbing shared by folla's node binaries (the only crate besides the binaries that
+//! touches DDS, through ros2-client).
+//!
+//! - [`args`]: the contract's `--ros-args` subset; [`names`]: name expansion and remapping.
+//! - [`params`]: ROS 2 YAML parameter files + `-p` into a typed
+//!   [`folla_types::NodeParameters`] struct, with errors naming file, node, parameter and
+//!   reason; no DDS ([`merge_parameters`] is what the headless runner calls).
+//!   [`param_server`] serves the values (read-only) to `ros2 param`.
+//! - [`qos`]: the contract's QoS presets.
+//! - [`Clock`]: wall or `/clock` time; [`tf`]: the tf buffer (pure) and its listener.
+//! - [`logging`]: `tracing` to stderr and `/rosout`, [`Throttle`]/[`warn_throttled!`].
+//! - [`Shutdown`]: SIGINT/SIGTERM → one cancellation signal.
+//! - [`NodeRuntime`] / [`run_node`]: the fixed start-up order, so each `main.rs` stays thin.
+//!
+//! ```no_run
+//! use folla_msgs::sensor_msgs::LaserScan;
+//! use folla_ros::{qos, run_node};
+//! # #[derive(Clone, Default, serde::Serialize, serde::Deserialize)]
+//! # #[serde(deny_unknown_fields, default)]
+//! # struct PerceptionParams { cluster_tolerance: f64 }
+//! # impl folla_types::NodeParameters for PerceptionParams {
+//! #     fn validate(&self) -> Result<(), folla_types::ParamError> {
+//! #         folla_types::check_positive("cluster_tolerance", self.cluster_tolerance)
+//! #     }
+//! # }
+//!
+//! fn main() -> std::process::ExitCode {
+//!     // args → params (exit 2 on error) → context → node → topics → loop → clean drop
+//!     run_node::<PerceptionParams, _, _, anyhow::Error>("perception", |mut rt| async move {
+//!         let tol = rt.params().cluster_tolerance;
+//!         let scans = rt.subscription::<LaserScan>("/scan_front", qos::sensor_subscriber())?;
+//!         let tf = rt.tf_listener()?;
+//!         let stop = rt.shutdown();
+//!         let stream = scans.async_stream();
+//!         futures::pin_mut!(stream);
+//!         loop {
+//!             tokio::select! {
+//!                 _ = stop.wait() => break,
+//!                 Some(msg) = futures::StreamExt::next(&mut stream) => {
+//!                     let Ok((scan, _)) = msg else { continue };
+//!                     let t = folla_ros::tf::LookupTime::At(scan.header.stamp.as_nanos());
+//!                     let pose = tf.lock().ok().map(|b| b.lookup_pose2("map", &scan.header.frame_id, t));
+//!                     tracing::debug!(?pose, tol, n = scan.ranges.len(), "scan");
+//!                 }
+//!             }
+//!         }
+//!         Ok(())
+//!     })
+//! }
+//! ```
+
+pub mod args;
+pub mod clock;
+pub mod logging;
+pub mod names;
+pub mod param_server;
+pub mod params;
+pub mod qos;
+mod runtime;
+pub mod shutdown;
+pub mod tf;
+
+pub use args::{parse_args, ParsedArgs, RosArgs};
+pub use clock::Clock;
+pub use logging::{init_logging, Throttle};
+pub use names::NameResolver;
+pub use params::{
+    load_parameters, merge_parameters, LoadedParams, Origin, ParamDoc, ParamLoadError,
+    ParamOverride,
+};
+pub use runtime::{
+    context_from_env, domain_id_from_env, parse_domain_id, run_node, NodeRuntime, NodeSetup,
+    RosError, ServiceClient, ServiceServer, Wire,
+};
+pub use shutdown::Shutdown;
+pub use tf::{LookupTime, TfBuffer, TfError};
+
+/// Re-exported so node binaries name the same ros2-client as this crate.
+pub use ros2_client;

@@ -1,0 +1,3 @@
+# ObstacleArray.msg
+std_msgs/Header header
+Obstacle[] obstacles

@@ -1,0 +1,14 @@
+//! `tf2_msgs` (Jazzy): TFMessage, the payload of `/tf` and `/tf_static`.
+
+use serde::{Deserialize, Serialize};
+
+use crate::geometry_msgs::TransformStamped;
+use crate::ros_type::ros_message;
+
+/// tf2_msgs/msg/TFMessage: a batch of transforms.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+pub struct TFMessage {
+    /// The transforms.
+    pub transforms: Vec<TransformStamped>,
+}
+ros_message!(TFMessage, "tf2_msgs", "TFMessage");

@@ -1,0 +1,200 @@
+//! Wall and static-obstacle half-planes.
+//!
+//! Deviation from the thesis: the thesis has no wall constraints (its planned path avoids
+//! walls, but the MPC may leave it while dodging people). Here, around each predicted centre
+//! C_i, the occupied map cells within `wall_radius` are grouped into `wall_sectors` angular
+//! sectors; the nearest cell of each sector gives a candidate half-plane perpendicular to
+//! C_i − o at distance d_req = r_wc + (cell half-diagonal) from the cell centre o, and the
+//! `wall_constraints_per_step` nearest candidates are kept. When C (now) is already closer
+//! than d_req to o, the plane is moved to pass through C: the wheelchair may not get closer.
+//! Only boundary cells (occupied with a non-occupied 4-neighbour) are indexed.
+
+use super::PositionConstraint;
+use crate::collision_cone::HalfPlane;
+use folla_types::{GridMap, Vec2};
+
+/// Occupied boundary cells in coarse buckets for radius queries.
+#[derive(Debug, Clone, PartialEq)]
+pub struct WallMap {
+    bucket: f64,
+    origin: Vec2,
+    cols: usize,
+    rows: usize,
+    buckets: Vec<Vec<Vec2>>,
+    /// Cell half-diagonal, m.
+    pub half_diagonal: f64,
+}
+
+impl WallMap {
+    /// Indexes `map`'s occupied boundary cells (value ≥ `threshold`) in buckets of `bucket` m.
+    pub fn from_grid(map: &GridMap, threshold: i8, bucket: f64) -> Self {
+        let res = map.resolution();
+        let bucket = bucket.max(res);
+        let (w, h) = (map.width(), map.height());
+        let size = Vec2::new(w as f64 * res, h as f64 * res);
+        let cols = (size.x / bucket).ceil().max(1.0) as usize;
+        let rows = (size.y / bucket).ceil().max(1.0) as usize;
+        let mut buckets = vec![Vec::new(); cols * rows];
+        let occ = |c: i64, r: i64| {
+            c < 0 || r < 0 || c >= w as i64 || r >= h as i64 || map.value(c as u32, r as u32) >= threshold
+        };
+        for r in 0..h {
+            for c in 0..w {
+                if map.value(c, r) < threshold {
+                    continue;
+                }
+                let (ci, ri) = (c as i64, r as i64);
+                let boundary = !occ(ci + 1, ri) || !occ(ci - 1, ri) || !occ(ci, ri + 1) || !occ(ci, ri - 1);
+                if boundary {
+                    let p = map.cell_center(c, r);
+                    let bc = (((p.x - map.origin().x) / bucket) as usize).min(cols - 1);
+                    let br = (((p.y - map.origin().y) / bucket) as usize).min(rows - 1);
+                    buckets[br * cols + bc].push(p);
+                }
+            }
+        }
+        Self {
+            bucket,
+            origin: map.origin(),
+            cols,
+            rows,
+            buckets,
+            half_diagonal: res * std::f64::consts::FRAC_1_SQRT_2,
+        }
+    }
+
+    /// Indexed cells within `radius` of `p`, in a deterministic order.
+    pub fn near(&self, p: Vec2, radius: f64, out: &mut Vec<Vec2>) {
+        out.clear();
+        let q = (p - self.origin) / self.bucket;
+        let reach = (radius / self.bucket).ceil() as i64;
+        let (bc, br) = (q.x.floor() as i64, q.y.floor() as i64);
+        let r2 = radius * radius;
+        for r in (br - reach)..=(br + reach) {
+            for c in (bc - reach)..=(bc + reach) {
+                if r < 0 || c < 0 || r >= self.rows as i64 || c >= self.cols as i64 {
+                    continue;
+                }
+                for &o in &self.buckets[r as usize * self.cols + c as usize] {
+                    if (o - p).norm_squared() <= r2 {
+                        out.push(o);
+                    }
+                }
+            }
+        }
+    }
+
+    /// Number of indexed cells.
+    pub fn len(&self) -> usize {
+        self.buckets.iter().map(Vec::len).sum()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+}
+
+/// Settings of the wall selection (from [`crate::ControllerParams`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct WallSelection {
+    pub radius: f64,
+    pub sectors: usize,
+    pub per_step: usize,
+    pub wheelchair_radius: f64,
+}
+
+/// Wall half-planes on C at one predicted centre `c_i`, nearest first; `c_now` is the
+/// current centre (for the relaxation).
+pub fn wall_constraints(
+    map: &WallMap,
+    sel: &WallSelection,
+    c_i: Vec2,
+    c_now: Vec2,
+    scratch: &mut Vec<Vec2>,
+) -> Vec<PositionConstraint> {
+    if sel.per_step == 0 || sel.radius <= 0.0 {
+        return Vec::new();
+    }
+    map.near(c_i, sel.radius, scratch);
+    let k = sel.sectors.max(1);
+    let mut best: Vec<Option<(f64, Vec2)>> = vec![None; k];
+    for &o in scratch.iter() {
+        let d = c_i - o;
+        let dist = d.norm();
+        if !(dist > 1e-9) {
+            continue;
+        }
+        let ang = (-d).y.atan2((-d).x) + std::f64::consts::PI; // direction C → o, in [0, 2π]
+        let s = ((ang / std::f64::consts::TAU * k as f64) as usize).min(k - 1);
+        let better = match best[s] {
+            None => true,
+            Some((bd, bo)) => dist < bd || (dist == bd && (o.x, o.y) < (bo.x, bo.y)),
+        };
+        if better {
+            best[s] = Some((dist, o));
+        }
+    }
+    let mut cands: Vec<(f64, usize, Vec2)> = best
+        .iter()
+        .enumerate()
+        .filter_map(|(s, b)| b.map(|(d, o)| (d, s, o)))
+        .collect();
+    cands.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+    let d_req = sel.wheelchair_radius + map.half_diagonal;
+    cands
+        .iter()
+        .take(sel.per_step)
+        .map(|&(dist, _, o)| {
+            let n = (c_i - o) / dist; // outward normal, from the wall towards C
+            let d_eff = d_req.min(n.dot(&(c_now - o)));
+            // n·C ≥ n·o + d_eff  ⇔  (−n)·C ≤ −(n·o + d_eff)
+            PositionConstraint {
+                plane: HalfPlane {
+                    h: -n,
+                    l: -(n.dot(&o) + d_eff),
+                },
+                delta_l: 0.0,
+            }
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use folla_types::World;
+
+    #[test]
+    fn corridor_walls_give_parallel_planes() {
+        let world = World::new([0.0, 0.0, 10.0, 2.0], vec![]).unwrap();
+        let grid = GridMap::from_world(&world, 0.05).unwrap();
+        let map = WallMap::from_grid(&grid, 50, 1.0);
+        assert!(!map.is_empty());
+        let sel = WallSelection {
+            radius: 1.2,
+            sectors: 8,
+            per_step: 2,
+            wheelchair_radius: 0.45,
+        };
+        let c = Vec2::new(5.0, 0.7);
+        let mut scratch = Vec::new();
+        let cs = wall_constraints(&map, &sel, c, c, &mut scratch);
+        assert_eq!(cs.len(), 2);
+        // Nearest: the bottom wall at y = 0 (cell centres at y ≈ −0.025 and 0.025).
+        let bottom = cs[0].plane;
+        assert!(bottom.h.y < -0.99, "{bottom:?}");
+        // Admissible: C itself; forbidden: within 0.45 of the wall.
+        assert!(bottom.residual(c) <= 0.0);
+        assert!(bottom.residual(Vec2::new(5.0, 0.4)) > 0.0);
+        // Boundary ≈ y = cell centre + 0.45 + half-diagonal.
+        let y_line = -bottom.l / -bottom.h.y;
+        let expect = 0.025 + 0.45 + 0.05 * std::f64::consts::FRAC_1_SQRT_2;
+        assert!((y_line - expect).abs() < 5e-3, "{y_line}");
+        // The top wall (y = 2) is second.
+        assert!(cs[1].plane.h.y > 0.99);
+        // Relaxation: already at y = 0.3, the plane passes through C.
+        let close = Vec2::new(5.0, 0.3);
+        let cs = wall_constraints(&map, &sel, close, close, &mut scratch);
+        assert!(cs[0].plane.residual(close).abs() < 1e-9);
+    }
+}

@@ -1,0 +1,542 @@
+//! The controller core: one call of [`Controller::step`] every τ, used alike by the ROS node
+//! and the headless runner. Pure: time, pose and obstacles come in as arguments.
+
+use crate::collision_cone::HalfPlane;
+use crate::constraints::pedestrian::{pedestrian_constraints, PedestrianConstraints};
+use crate::constraints::walls::{wall_constraints, WallMap, WallSelection};
+use crate::constraints::PositionConstraint;
+use crate::error::ControllerError;
+use crate::feedback_linearization::{point_c, point_p, unicycle_command, velocity_of_p};
+use crate::mpc::{assemble, predict, shift_solution, CostModel, MpcInputs};
+use crate::params::ControllerParams;
+use crate::personal_space::PersonalSpace;
+use crate::qp::{QpData, QpLayout, QpSolver};
+use clarabel::solver::SolverStatus;
+use folla_types::{
+    GridMap, NodeParameters, Obstacle, Pose2, Trajectory, TrajectoryPoint, Twist2, Vec2, World,
+};
+use nalgebra::DVector;
+use std::collections::BTreeMap;
+use tracing::{info, warn};
+
+/// Outcome of one QP solve, mapped from Clarabel's `SolverStatus`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum MpcOutcome {
+    /// Solved with every slack at zero (below `slack_active_threshold`).
+    Solved,
+    /// Solved, but the personal-space or acceleration slacks are in use.
+    Relaxed,
+    /// The QP has no solution (hard constraints contradict): braking.
+    Infeasible,
+    /// The solver failed (iterations, numerics, a non-finite result): braking.
+    Failed,
+}
+
+/// What a step did.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum StepStatus {
+    /// The MPC ran; a `Solved`/`Relaxed` outcome gives its command, others brake.
+    Mpc(MpcOutcome),
+    /// No trajectory yet: braking to a stop.
+    NoTrajectory,
+    /// Goal reached: braking to a stop (latched until a new trajectory).
+    GoalReached,
+    /// Odometry older than `odom_timeout`: braking.
+    StaleOdometry { age: f64 },
+    /// Non-finite time, pose or twist: braking.
+    BadState,
+}
+
+impl StepStatus {
+    /// True when the command is a brake rather than an MPC solution.
+    pub fn is_braking(&self) -> bool {
+        !matches!(
+            self,
+            StepStatus::Mpc(MpcOutcome::Solved) | StepStatus::Mpc(MpcOutcome::Relaxed)
+        )
+    }
+}
+
+/// Why a replan is asked for (`folla_msgs/srv/Replan` `reason`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ReplanReason {
+    TrackingError,
+}
+
+impl ReplanReason {
+    pub fn as_str(&self) -> &'static str {
+        match self {
+            ReplanReason::TrackingError => "tracking_error",
+        }
+    }
+}
+
+/// A request for `/replan`; the caller sends it and reports back with
+/// [`Controller::replan_finished`]. No new request is made until then.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ReplanRequest {
+    pub reason: ReplanReason,
+    /// ε_tr, m.
+    pub tracking_error: f64,
+}
+
+/// Where a constraint line comes from (markers).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum LineSource {
+    Pedestrian { id: u32 },
+    Wall,
+}
+
+/// A constraint line on the centre C at horizon step `step` (1..=N): `h·C ≤ l`, with the
+/// personal-space margin `delta_l` (the soft line is `h·C ≤ l − Δl`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ConstraintLine {
+    pub source: LineSource,
+    pub step: usize,
+    pub plane: HalfPlane,
+    pub delta_l: f64,
+}
+
+/// One QP instance with its solution, kept when recording is on (cross-checks, debugging).
+#[derive(Debug, Clone, PartialEq)]
+pub struct QpRecord {
+    pub qp: QpData,
+    pub z: Vec<f64>,
+    pub status: SolverStatus,
+}
+
+/// What the node publishes as diagnostics and markers.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Diagnostics {
+    /// ε_tr = |P − P_ref(t)|, m (None without a trajectory).
+    pub tracking_error: Option<f64>,
+    /// P_ref(t).
+    pub reference: Option<Vec2>,
+    /// Position of P now.
+    pub p: Option<Vec2>,
+    /// Personal-space slack u_sl_p per constrained pedestrian (id, value in [0, 1]).
+    pub slack_personal_space: Vec<(u32, f64)>,
+    /// Acceleration slacks Δv_sl (x, y), m/s.
+    pub slack_acceleration: [f64; 2],
+    /// Clarabel's status of this tick's solve.
+    pub solver_status: Option<SolverStatus>,
+    pub solver_iterations: u32,
+    /// True when the solve needed a new solver (a new QP shape) instead of a data update.
+    pub solver_rebuilt: bool,
+    /// Pedestrians with at least one active constraint row, and the number of such rows.
+    pub constrained_pedestrians: Vec<u32>,
+    pub active_pedestrian_rows: usize,
+    pub active_wall_rows: usize,
+    /// Obstacles skipped as invalid (NaN, negative radius).
+    pub skipped_obstacles: usize,
+    /// Predicted P positions over the horizon (i = 0..=N) from this tick's solution.
+    pub predicted_p: Vec<Vec2>,
+    /// Predicted C positions used for the constraints (i = 0..=N).
+    pub predicted_c: Vec<Vec2>,
+    /// Every active position-constraint line.
+    pub constraint_lines: Vec<ConstraintLine>,
+    /// The personal space of each constrained pedestrian at its first constrained step.
+    pub personal_spaces: Vec<PersonalSpace>,
+    /// The QP and its solution, when recording (see [`Controller::set_record_qp`]).
+    pub qp: Option<Box<QpRecord>>,
+}
+
+/// The result of one step.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StepOutput {
+    /// The command for `/cmd_vel`; always finite.
+    pub cmd: Twist2,
+    pub status: StepStatus,
+    pub replan_request: Option<ReplanRequest>,
+    pub goal_reached: bool,
+    pub diagnostics: Diagnostics,
+}
+
+/// Braking within a_max along the current heading: `v ← sign(v) max(|v| − a_max τ, 0)`,
+/// `ω ← 0`. Non-finite input brakes to zero.
+pub fn brake_command(twist: &Twist2, a_max: f64, tau: f64) -> Twist2 {
+    if !twist.v.is_finite() {
+        return Twist2::new(0.0, 0.0);
+    }
+    let v = twist.v.signum() * (twist.v.abs() - a_max * tau).max(0.0);
+    Twist2::new(v, 0.0)
+}
+
+/// Shape buckets for the pedestrian slots, so a changing crowd reuses a few solvers.
+fn ped_bucket(n: usize, max: usize) -> usize {
+    const B: [usize; 8] = [0, 1, 2, 4, 8, 16, 32, 64];
+    let b = B.iter().copied().find(|&b| b >= n).unwrap_or(64);
+    b.min(max)
+}
+
+/// The MPC controller.
+#[derive(Debug)]
+pub struct Controller {
+    params: ControllerParams,
+    cost: CostModel,
+    solver: QpSolver,
+    qps: BTreeMap<QpLayout, QpData>,
+    trajectory: Option<Trajectory>,
+    walls: Option<WallMap>,
+    prev_u: Option<Vec<Vec2>>,
+    replan_pending: bool,
+    last_replan_t: Option<f64>,
+    goal_latched: bool,
+    record_qp: bool,
+    scratch: Vec<Vec2>,
+}
+
+impl Controller {
+    /// A controller with validated parameters.
+    pub fn new(params: ControllerParams) -> Result<Self, ControllerError> {
+        params.validate()?;
+        Ok(Self {
+            cost: CostModel::new(&params),
+            solver: QpSolver::new(params.max_iterations),
+            params,
+            qps: BTreeMap::new(),
+            trajectory: None,
+            walls: None,
+            prev_u: None,
+            replan_pending: false,
+            last_replan_t: None,
+            goal_latched: false,
+            record_qp: false,
+            scratch: Vec::new(),
+        })
+    }
+
+    pub fn params(&self) -> &ControllerParams {
+        &self.params
+    }
+
+    /// Adopts a trajectory (from `/plan`); clears the goal latch.
+    pub fn set_trajectory(&mut self, trajectory: Trajectory) {
+        self.trajectory = Some(trajectory);
+        self.goal_latched = false;
+    }
+
+    /// Validates raw points and adopts them; a bad sequence (e.g. non-increasing stamps) is
+    /// refused with a warning and the current trajectory is kept.
+    pub fn set_trajectory_points(
+        &mut self,
+        points: Vec<TrajectoryPoint>,
+    ) -> Result<(), ControllerError> {
+        match Trajectory::new(points) {
+            Ok(t) => {
+                self.set_trajectory(t);
+                Ok(())
+            }
+            Err(e) => {
+                warn!("refusing trajectory: {e}");
+                Err(e.into())
+            }
+        }
+    }
+
+    pub fn trajectory(&self) -> Option<&Trajectory> {
+        self.trajectory.as_ref()
+    }
+
+    /// Uses `map` (from `/map`) for the wall half-planes.
+    pub fn set_map(&mut self, map: &GridMap) {
+        let bucket = self.params.wall_radius.max(0.5);
+        let walls = WallMap::from_grid(map, self.params.map_occupied_threshold, bucket);
+        info!("map indexed: {} boundary cells", walls.len());
+        self.walls = Some(walls);
+    }
+
+    /// Headless: renders `world` at `resolution` and uses it as the map.
+    pub fn set_world(&mut self, world: &World, resolution: f64) -> Result<(), ControllerError> {
+        let grid = GridMap::from_world(world, resolution)?;
+        self.set_map(&grid);
+        Ok(())
+    }
+
+    /// Keeps each tick's QP and solution in the diagnostics (costly; tests and debugging).
+    pub fn set_record_qp(&mut self, on: bool) {
+        self.record_qp = on;
+    }
+
+    /// True while a replan request awaits [`Controller::replan_finished`].
+    pub fn replan_pending(&self) -> bool {
+        self.replan_pending
+    }
+
+    /// The planner's answer to the last request: a trajectory to adopt, or why it failed.
+    pub fn replan_finished(&mut self, result: Result<Trajectory, String>) {
+        self.replan_pending = false;
+        match result {
+            Ok(t) => {
+                info!("replan adopted: {} points", t.points().len());
+                self.set_trajectory(t);
+            }
+            Err(reason) => warn!("replan failed: {reason}"),
+        }
+    }
+
+    fn brake(&mut self, status: StepStatus, twist: &Twist2, diagnostics: Diagnostics) -> StepOutput {
+        self.prev_u = None;
+        StepOutput {
+            cmd: brake_command(twist, self.params.a_max, self.params.tau),
+            status,
+            replan_request: None,
+            goal_reached: status == StepStatus::GoalReached,
+            diagnostics,
+        }
+    }
+
+    /// One control step at time `t` with the pose and twist of odometry stamped `odom_stamp`
+    /// and the pedestrians of `/obstacles` (already in the map frame).
+    pub fn step(
+        &mut self,
+        t: f64,
+        pose: Pose2,
+        twist: Twist2,
+        odom_stamp: f64,
+        obstacles: &[Obstacle],
+    ) -> StepOutput {
+        let params = self.params.clone();
+        let mut diag = Diagnostics::default();
+        if !(t.is_finite() && odom_stamp.is_finite() && pose.is_finite() && twist.is_finite()) {
+            warn!("non-finite time, pose or twist: braking");
+            return self.brake(StepStatus::BadState, &twist, diag);
+        }
+        let age = t - odom_stamp;
+        if age > params.odom_timeout {
+            warn!("odometry is {age:.3} s old (> {} s): braking", params.odom_timeout);
+            return self.brake(StepStatus::StaleOdometry { age }, &twist, diag);
+        }
+        let Some(traj) = self.trajectory.as_ref() else {
+            return self.brake(StepStatus::NoTrajectory, &twist, diag);
+        };
+        let eps = params.epsilon;
+        let n = params.horizon;
+        let xi = point_p(&pose, eps);
+        let reference = traj.sample(t);
+        let tracking_error = (xi - reference.position).norm(); // ε_tr
+        diag.tracking_error = Some(tracking_error);
+        diag.reference = Some(reference.position);
+        diag.p = Some(xi);
+        let goal = traj.last().position;
+        let xi_ref = DVector::from_fn(2 * n, |r, _| {
+            let i = r / 2 + 1;
+            traj.sample(t + i as f64 * params.tau).position[r % 2]
+        });
+
+        // Goal.
+        if self.goal_latched || (xi - goal).norm() <= params.goal_tolerance {
+            if !self.goal_latched {
+                info!("goal reached at t = {t:.2} s");
+            }
+            self.goal_latched = true;
+            return self.brake(StepStatus::GoalReached, &twist, diag);
+        }
+
+        // Replanning trigger.
+        let mut replan_request = None;
+        let cooled = self
+            .last_replan_t
+            .is_none_or(|lt| t - lt >= params.replan_cooldown);
+        if tracking_error > params.epsilon_max && !self.replan_pending && cooled {
+            info!("tracking error {tracking_error:.2} m > {} m: replan", params.epsilon_max);
+            self.replan_pending = true;
+            self.last_replan_t = Some(t);
+            replan_request = Some(ReplanRequest {
+                reason: ReplanReason::TrackingError,
+                tracking_error,
+            });
+        }
+
+        // Pedestrians: skip bad ones, keep the nearest max_pedestrians.
+        let c_now = point_c(xi, pose.yaw, eps);
+        let mut peds: Vec<&Obstacle> = Vec::with_capacity(obstacles.len());
+        for o in obstacles {
+            match o.validate() {
+                Ok(()) => peds.push(o),
+                Err(e) => {
+                    warn!("skipping obstacle: {e}");
+                    diag.skipped_obstacles += 1;
+                }
+            }
+        }
+        peds.sort_by(|a, b| {
+            let da = (a.position - c_now).norm() - a.radius;
+            let db = (b.position - c_now).norm() - b.radius;
+            da.total_cmp(&db).then(a.id.cmp(&b.id))
+        });
+        peds.truncate(params.max_pedestrians);
+
+        // Prediction from the previous solution (eq. 5.58–5.61).
+        let v0 = velocity_of_p(pose.yaw, eps, &twist);
+        let u_pred = match &self.prev_u {
+            Some(prev) if prev.len() == n => shift_solution(prev),
+            _ => vec![v0; n],
+        };
+        let pred = predict(&pose, &u_pred, &params);
+
+        let ped_cs: Vec<PedestrianConstraints> = peds
+            .iter()
+            .map(|o| pedestrian_constraints(o, &pred, &params))
+            .filter(|pc| pc.active_steps() > 0)
+            .collect();
+        let walls: Vec<Vec<PositionConstraint>> = match &self.walls {
+            Some(map) => {
+                let sel = WallSelection {
+                    radius: params.wall_radius,
+                    sectors: params.wall_sectors,
+                    per_step: params.wall_constraints_per_step,
+                    wheelchair_radius: params.wheelchair_radius,
+                };
+                (1..=n)
+                    .map(|i| wall_constraints(map, &sel, pred.c[i], c_now, &mut self.scratch))
+                    .collect()
+            }
+            None => Vec::new(),
+        };
+        let layout = QpLayout {
+            horizon: n,
+            ped_slots: ped_bucket(ped_cs.len(), params.max_pedestrians),
+            wall_slots: if self.walls.is_some() {
+                params.wall_constraints_per_step
+            } else {
+                0
+            },
+        };
+        let cost = &self.cost;
+        let qp = self
+            .qps
+            .entry(layout)
+            .or_insert_with(|| QpData::new(layout, cost.clarabel_p(&layout, &params)));
+        let inputs = MpcInputs {
+            xi,
+            v0,
+            xi_ref,
+            prediction: &pred,
+            pedestrians: &ped_cs,
+            walls: &walls,
+        };
+        assemble(qp, cost, &params, &inputs);
+
+        // Diagnostics of the constraints.
+        for pc in &ped_cs {
+            diag.constrained_pedestrians.push(pc.id);
+            diag.active_pedestrian_rows += pc.active_steps();
+            if let Some(ps) = pc.personal_space {
+                diag.personal_spaces.push(ps);
+            }
+            for (k, s) in pc.steps.iter().enumerate() {
+                if let Some(s) = s {
+                    diag.constraint_lines.push(ConstraintLine {
+                        source: LineSource::Pedestrian { id: pc.id },
+                        step: k + 1,
+                        plane: s.plane,
+                        delta_l: s.delta_l,
+                    });
+                }
+            }
+        }
+        for (k, ws) in walls.iter().enumerate() {
+            for w in ws.iter().take(layout.wall_slots) {
+                diag.active_wall_rows += 1;
+                diag.constraint_lines.push(ConstraintLine {
+                    source: LineSource::Wall,
+                    step: k + 1,
+                    plane: w.plane,
+                    delta_l: 0.0,
+                });
+            }
+        }
+        diag.predicted_c = pred.c.clone();
+
+        let solved = self.solver.solve(qp);
+        let sol = match solved {
+            Ok(s) => s,
+            Err(e) => {
+                warn!("QP solver error: {e}: braking");
+                diag.predicted_p = pred.p.clone();
+                return self.finish_brake(MpcOutcome::Failed, &twist, diag, replan_request);
+            }
+        };
+        diag.solver_status = Some(sol.status);
+        diag.solver_iterations = sol.iterations;
+        diag.solver_rebuilt = sol.rebuilt;
+        if self.record_qp {
+            diag.qp = Some(Box::new(QpRecord {
+                qp: qp.clone(),
+                z: sol.z.clone(),
+                status: sol.status,
+            }));
+        }
+        let outcome = match sol.status {
+            SolverStatus::Solved | SolverStatus::AlmostSolved => {
+                if sol.z.iter().all(|v| v.is_finite()) {
+                    MpcOutcome::Solved
+                } else {
+                    MpcOutcome::Failed
+                }
+            }
+            SolverStatus::PrimalInfeasible
+            | SolverStatus::DualInfeasible
+            | SolverStatus::AlmostPrimalInfeasible
+            | SolverStatus::AlmostDualInfeasible => MpcOutcome::Infeasible,
+            _ => MpcOutcome::Failed,
+        };
+        if outcome != MpcOutcome::Solved {
+            warn!("MPC {:?} ({:?}): braking", outcome, sol.status);
+            diag.predicted_p = pred.p.clone();
+            return self.finish_brake(outcome, &twist, diag, replan_request);
+        }
+        let u: Vec<Vec2> = (0..n)
+            .map(|i| Vec2::new(sol.z[layout.u(i, 0)], sol.z[layout.u(i, 1)]))
+            .collect();
+        for (slot, pc) in ped_cs.iter().enumerate().take(layout.ped_slots) {
+            diag.slack_personal_space.push((pc.id, sol.z[layout.slack_p(slot)]));
+        }
+        diag.slack_acceleration = [sol.z[layout.slack_a(0)], sol.z[layout.slack_a(1)]];
+        let relaxed = diag
+            .slack_personal_space
+            .iter()
+            .map(|s| s.1)
+            .chain(diag.slack_acceleration)
+            .any(|s| s > params.slack_active_threshold);
+        let cmd = unicycle_command(pose.yaw, eps, u[0]); // eq. 5.30
+        if !cmd.is_finite() {
+            diag.predicted_p = pred.p.clone();
+            return self.finish_brake(MpcOutcome::Failed, &twist, diag, replan_request);
+        }
+        let mut pp = Vec::with_capacity(n + 1);
+        let mut p = xi;
+        pp.push(p);
+        for ui in &u {
+            p += ui * params.tau;
+            pp.push(p);
+        }
+        diag.predicted_p = pp;
+        self.prev_u = Some(u);
+        let outcome = if relaxed {
+            MpcOutcome::Relaxed
+        } else {
+            MpcOutcome::Solved
+        };
+        StepOutput {
+            cmd,
+            status: StepStatus::Mpc(outcome),
+            replan_request,
+            goal_reached: false,
+            diagnostics: diag,
+        }
+    }
+
+    fn finish_brake(
+        &mut self,
+        outcome: MpcOutcome,
+        twist: &Twist2,
+        diag: Diagnostics,
+        replan_request: Option<ReplanRequest>,
+    ) -> StepOutput {
+        let mut out = self.brake(StepStatus::Mpc(outcome), twist, diag);
+        out.replan_request = replan_request;
+        out
+    }
+}

@@ -1,0 +1,259 @@
+//! The controller's parameters: the one place their defaults and documentation live.
+
+use folla_types::{check_positive, check_range, NodeParameters, ParamError};
+use serde::{Deserialize, Serialize};
+
+/// Parameters of the MPC controller (`/mpc_controller`). Flat snake_case names, as in
+/// `params/mpc_controller.yaml`. Defaults are THESIS-NOTES' figures (ch. 5, 6.2).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ControllerParams {
+    /// Controller sampling time τ, s (eq. 4.8, 6.9). Range (0.01, 1].
+    pub tau: f64,
+    /// Prediction horizon N, steps (eq. 5.20, 6.9); N·τ = T_ph (eq. 6.8). Range [2, 60].
+    pub horizon: usize,
+    /// Feedback-linearisation offset ε of point P ahead of the axle, m (eq. 4.3). Range
+    /// (0.01, 2].
+    pub epsilon: f64,
+    /// Maximum longitudinal speed v_max, m/s; wheel limits ω̄_M = v_max/R, ω̄_m = −ω̄_M (eq.
+    /// 5.35). Range (0, 5].
+    pub v_max: f64,
+    /// Maximum acceleration of P per axis ā_max, m/s²; Δv_max = ā_max τ (eq. 5.51 as
+    /// reconstructed in THESIS-NOTES). Also the braking deceleration of the fallback. Range
+    /// (0, 5]. Must satisfy N τ > v_max / a_max (eq. 6.10).
+    pub a_max: f64,
+    /// State weight q, Q = q I (eq. 5.16, 6.2). Range (0, 1e6].
+    pub q: f64,
+    /// Input weight r, R = r I (eq. 5.16, 6.2). Range (0, 1e6].
+    pub r: f64,
+    /// Terminal weight s, S = s I (eq. 5.16, 6.3, 6.7: 9.67). Range (0, 1e6].
+    pub s: f64,
+    /// Weight s_p of each pedestrian's personal-space slack u_sl_p (eq. 5.69, 6.13). Range
+    /// (0, 1e12].
+    pub s_p: f64,
+    /// Weight s_a of the two acceleration slacks Δv_sl (eq. 5.69, 6.13). Range (0, 1e12].
+    pub s_a: f64,
+    /// Extra acceleration ā_sl,max the slacks may add, m/s²; Δv_sl,max = ā_sl,max τ (eq.
+    /// 5.74–5.75). Range [0, 5].
+    pub a_sl_max: f64,
+    /// Tracking error ε_max above which a replan is requested, m (ch. 2, 6.3). Range (0, 100].
+    pub epsilon_max: f64,
+    /// Least time between two replan requests, s. Range [0, 600].
+    pub replan_cooldown: f64,
+    /// Distance of P from the trajectory's last point at which the goal counts as reached, m.
+    /// Range (0, 10].
+    pub goal_tolerance: f64,
+    /// Odometry older than this (step time − odometry stamp) makes the step brake, s. Range
+    /// (0, 10].
+    pub odom_timeout: f64,
+    /// Gain of the personal-space size on the relative speed, σ_x = gain · |v_rel|, s (eq.
+    /// 4.16: 3). Range [0, 20].
+    pub personal_space_gain: f64,
+    /// Ratio σ_y / σ_x in front of a moving pedestrian (eq. 4.17: 1.5). Range [1, 10].
+    pub personal_space_front_ratio: f64,
+    /// Floor of σ_x, m, measured from the pedestrian's centre, so that a standing pedestrian
+    /// still gets room (THESIS-NOTES: Hall's intimate distance 0.45 m). Range [0, 5].
+    pub personal_space_floor: f64,
+    /// Deviation from the thesis: a pedestrian whose predicted centre distance to C is below
+    /// r_c + this margin gets a separating half-plane even when the relative velocity lies
+    /// outside the collision cone, m. 0 disables it (thesis behaviour). Range [0, 5].
+    pub proximity_margin: f64,
+    /// Most pedestrians given constraints (the nearest ones); fixes the QP's largest shape.
+    /// Range [0, 64].
+    pub max_pedestrians: usize,
+    /// Deviation from the thesis: radius around each predicted C within which occupied map
+    /// cells give wall half-planes, m. 0 disables walls. Range [0, 10].
+    pub wall_radius: f64,
+    /// Wall half-planes per horizon step (the nearest directions). Range [0, 16].
+    pub wall_constraints_per_step: usize,
+    /// Angular sectors around C; at most one wall half-plane (the nearest cell) per sector.
+    /// Range [1, 64].
+    pub wall_sectors: usize,
+    /// Occupancy value (0..=100) from which a map cell counts as occupied. Range [1, 100].
+    pub map_occupied_threshold: i8,
+    /// A slack above this value marks the solution `Relaxed`. Range (0, 1].
+    pub slack_active_threshold: f64,
+    /// Interior-point iteration limit of the QP solver. Range [5, 1000].
+    pub max_iterations: u32,
+    /// Drive wheel radius R, m (eq. 5.31). Range (0, 2].
+    pub wheel_radius: f64,
+    /// Wheel separation d, m (eq. 5.31). Range (0, 5].
+    pub wheel_separation: f64,
+    /// Radius of the circle enclosing the wheelchair, m; enlarges each virtual box (4.2.2).
+    /// Range (0, 5].
+    pub wheelchair_radius: f64,
+    /// Publish `geometry_msgs/TwistStamped` instead of `Twist` on `/cmd_vel` (node only).
+    pub stamped_cmd_vel: bool,
+    /// Frame of planning and control (node only).
+    pub global_frame: String,
+}
+
+impl Default for ControllerParams {
+    fn default() -> Self {
+        Self {
+            tau: 0.2,
+            horizon: 20,
+            epsilon: 0.25,
+            v_max: 0.6,
+            a_max: 0.3,
+            q: 1.0,
+            r: 1.0,
+            s: 9.67,
+            s_p: 1e9,
+            s_a: 1e3,
+            a_sl_max: 0.3,
+            epsilon_max: 1.0,
+            replan_cooldown: 2.0,
+            goal_tolerance: 0.15,
+            odom_timeout: 0.5,
+            personal_space_gain: 3.0,
+            personal_space_front_ratio: 1.5,
+            personal_space_floor: 0.45,
+            proximity_margin: 0.3,
+            max_pedestrians: 20,
+            wall_radius: 1.2,
+            wall_constraints_per_step: 3,
+            wall_sectors: 8,
+            map_occupied_threshold: 50,
+            slack_active_threshold: 1e-4,
+            max_iterations: 100,
+            wheel_radius: 0.17,
+            wheel_separation: 0.56,
+            wheelchair_radius: 0.45,
+            stamped_cmd_vel: false,
+            global_frame: "map".to_string(),
+        }
+    }
+}
+
+impl ControllerParams {
+    /// Largest speed change of P per step and axis, Δv_max = ā_max τ, m/s.
+    pub fn delta_v_max(&self) -> f64 {
+        self.a_max * self.tau
+    }
+
+    /// Largest extra speed change the acceleration slacks allow, Δv_sl,max = ā_sl,max τ (eq.
+    /// 5.75), m/s.
+    pub fn delta_v_sl_max(&self) -> f64 {
+        self.a_sl_max * self.tau
+    }
+
+    /// Wheel speed limit ω̄_M = v_max / R, rad/s (eq. 5.35).
+    pub fn wheel_speed_max(&self) -> f64 {
+        self.v_max / self.wheel_radius
+    }
+}
+
+fn check_count(name: &str, value: usize, lo: usize, hi: usize) -> Result<(), ParamError> {
+    if (lo..=hi).contains(&value) {
+        Ok(())
+    } else {
+        Err(ParamError::new(
+            name,
+            format!("must be within [{lo}, {hi}] (got {value})"),
+        ))
+    }
+}
+
+impl NodeParameters for ControllerParams {
+    fn validate(&self) -> Result<(), ParamError> {
+        check_range("tau", self.tau, 0.01, 1.0)?;
+        check_count("horizon", self.horizon, 2, 60)?;
+        check_range("epsilon", self.epsilon, 0.01, 2.0)?;
+        check_range("v_max", self.v_max, 1e-6, 5.0)?;
+        check_range("a_max", self.a_max, 1e-6, 5.0)?;
+        check_range("q", self.q, 1e-9, 1e6)?;
+        check_range("r", self.r, 1e-9, 1e6)?;
+        check_range("s", self.s, 1e-9, 1e6)?;
+        check_range("s_p", self.s_p, 1e-9, 1e12)?;
+        check_range("s_a", self.s_a, 1e-9, 1e12)?;
+        check_range("a_sl_max", self.a_sl_max, 0.0, 5.0)?;
+        check_range("epsilon_max", self.epsilon_max, 1e-6, 100.0)?;
+        check_range("replan_cooldown", self.replan_cooldown, 0.0, 600.0)?;
+        check_range("goal_tolerance", self.goal_tolerance, 1e-6, 10.0)?;
+        check_range("odom_timeout", self.odom_timeout, 1e-6, 10.0)?;
+        check_range("personal_space_gain", self.personal_space_gain, 0.0, 20.0)?;
+        check_range(
+            "personal_space_front_ratio",
+            self.personal_space_front_ratio,
+            1.0,
+            10.0,
+        )?;
+        check_range("personal_space_floor", self.personal_space_floor, 0.0, 5.0)?;
+        check_range("proximity_margin", self.proximity_margin, 0.0, 5.0)?;
+        check_count("max_pedestrians", self.max_pedestrians, 0, 64)?;
+        check_range("wall_radius", self.wall_radius, 0.0, 10.0)?;
+        check_count(
+            "wall_constraints_per_step",
+            self.wall_constraints_per_step,
+            0,
+            16,
+        )?;
+        check_count("wall_sectors", self.wall_sectors, 1, 64)?;
+        check_range(
+            "map_occupied_threshold",
+            f64::from(self.map_occupied_threshold),
+            1.0,
+            100.0,
+        )?;
+        check_range("slack_active_threshold", self.slack_active_threshold, 1e-12, 1.0)?;
+        check_count("max_iterations", self.max_iterations as usize, 5, 1000)?;
+        check_range("wheel_radius", self.wheel_radius, 1e-6, 2.0)?;
+        check_range("wheel_separation", self.wheel_separation, 1e-6, 5.0)?;
+        check_range("wheelchair_radius", self.wheelchair_radius, 1e-6, 5.0)?;
+        check_positive("tau", self.tau)?;
+        // eq. 6.10: the horizon must be long enough to stop from full speed.
+        let t_ph = self.horizon as f64 * self.tau;
+        if t_ph <= self.v_max / self.a_max {
+            return Err(ParamError::new(
+                "horizon",
+                format!(
+                    "N τ = {t_ph} s must exceed v_max / a_max = {} s (eq. 6.10)",
+                    self.v_max / self.a_max
+                ),
+            ));
+        }
+        if self.global_frame.is_empty() {
+            return Err(ParamError::new("global_frame", "must not be empty"));
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn defaults_are_valid_and_match_thesis_notes() {
+        let p = ControllerParams::default();
+        assert!(p.validate().is_ok());
+        assert!((p.delta_v_max() - 0.06).abs() < 1e-12);
+        // eq. 6.3 with k = −1/(2τ): s = (q + k² r) / (1 − (1 + τ k)²) = 9.67
+        let k = -1.0 / (2.0 * p.tau);
+        let s = (p.q + k * k * p.r) / (1.0 - (1.0 + p.tau * k).powi(2));
+        assert!((s - p.s).abs() < 5e-3, "s = {s}");
+    }
+
+    #[test]
+    fn validate_names_the_bad_field() {
+        let p = ControllerParams {
+            epsilon_max: -1.0,
+            ..Default::default()
+        };
+        assert_eq!(p.validate().unwrap_err().name, "epsilon_max");
+        let p = ControllerParams {
+            horizon: 5,
+            ..Default::default()
+        };
+        assert_eq!(p.validate().unwrap_err().name, "horizon");
+    }
+
+    #[test]
+    fn unknown_fields_are_refused() {
+        let ok: ControllerParams = serde_yaml::from_str("epsilon_max: 0.5").unwrap();
+        assert_eq!(ok.epsilon_max, 0.5);
+        assert_eq!(ok.tau, 0.2);
+        assert!(serde_yaml::from_str::<ControllerParams>("epsilon_mx: 0.5").is_err());
+    }
+}

@@ -1,0 +1,280 @@
+//! The perception core shared by the ROS node and the headless runner: sweeps in, tracked
+//! virtual boxes out.
+
+use crate::clustering::Clusterer;
+use crate::error::PerceptionError;
+use crate::params::PerceptionParams;
+use crate::scan::Sweep;
+use crate::static_filter::{straight_segment_mask, SegmentFilter, StaticMap};
+use crate::tracker::{Detection, Track, Tracker, TrackerParams};
+use crate::virtual_box::{enlarge_to_body, min_enclosing_circle, VirtualBox};
+use folla_types::{GridMap, NodeParameters, Obstacle, ParamError, Vec2};
+
+/// What one cycle did with its points (for logs and diagnostics).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct CycleStats {
+    /// Points handed in, all sweeps.
+    pub input_points: usize,
+    /// Points with a non-finite coordinate, dropped.
+    pub non_finite_points: usize,
+    /// Points removed as static structure by the map.
+    pub map_static_points: usize,
+    /// Points removed as walls by the straight-segment filter.
+    pub wall_points: usize,
+    /// Points left for clustering.
+    pub candidate_points: usize,
+    /// Clusters found.
+    pub clusters: usize,
+    /// Clusters split between tracks that passed close to each other.
+    pub split_clusters: usize,
+    /// Virtual boxes dropped as too large to be a pedestrian.
+    pub too_large: usize,
+    /// Virtual boxes handed to the tracker.
+    pub detections: usize,
+}
+
+/// Lidar points → pedestrians. Call [`Perception::update`] once per cycle with the sweeps of
+/// every sensor for that cycle (the two lidars' views merge before clustering, so a person
+/// seen by both is one cluster).
+#[derive(Debug, Clone)]
+pub struct Perception {
+    params: PerceptionParams,
+    static_map: Option<StaticMap>,
+    segment_filter: SegmentFilter,
+    tracker: Tracker,
+    clusterer: Clusterer,
+    boxes: Vec<VirtualBox>,
+    stats: CycleStats,
+    // Scratch, reused every cycle.
+    sweep_kept: Vec<Vec2>,
+    wall: Vec<bool>,
+    stack: Vec<(usize, usize)>,
+    points: Vec<Vec2>,
+    point_sweep: Vec<usize>,
+    part: Vec<Vec2>,
+}
+
+impl Perception {
+    /// A perception core without a map. Refuses invalid parameters.
+    pub fn new(params: PerceptionParams) -> Result<Self, ParamError> {
+        params.validate()?;
+        let segment_filter = SegmentFilter {
+            break_distance: params.segment_break_distance,
+            split_tolerance: params.segment_split_tolerance,
+            min_length: params.wall_min_length,
+            min_points: params.wall_min_points,
+        };
+        let tracker = Tracker::new(TrackerParams {
+            process_noise: params.process_noise,
+            measurement_noise: params.measurement_noise,
+            initial_velocity_std: params.initial_velocity_std,
+            gate_chi2: params.gate_chi2,
+            gate_distance: params.gate_distance,
+            birth_hits: params.birth_hits,
+            birth_window: params.birth_window,
+            track_timeout: params.track_timeout,
+            publish_coast_time: params.publish_coast_time,
+            radius_filter_gain: params.radius_filter_gain,
+        });
+        Ok(Self {
+            params,
+            static_map: None,
+            segment_filter,
+            tracker,
+            clusterer: Clusterer::new(),
+            boxes: Vec::new(),
+            stats: CycleStats::default(),
+            sweep_kept: Vec::new(),
+            wall: Vec::new(),
+            stack: Vec::new(),
+            points: Vec::new(),
+            point_sweep: Vec::new(),
+            part: Vec::new(),
+        })
+    }
+
+    pub fn params(&self) -> &PerceptionParams {
+        &self.params
+    }
+
+    /// Uses `map` for static structure removal from now on (computes its distance transform:
+    /// O(cells), call it when `/map` arrives, not every cycle).
+    pub fn set_map(&mut self, map: &GridMap) {
+        let thr = self.params.occupied_threshold.clamp(1, 100) as i8;
+        self.static_map = Some(StaticMap::new(map, self.params.static_margin, thr));
+    }
+
+    /// Forgets the map (only the straight-segment filter removes walls then).
+    pub fn clear_map(&mut self) {
+        self.static_map = None;
+    }
+
+    pub fn has_map(&self) -> bool {
+        self.static_map.is_some()
+    }
+
+    /// Forgets every track (after time jumped backwards, e.g. a simulator reset).
+    pub fn reset(&mut self) {
+        self.tracker.reset();
+        self.boxes.clear();
+    }
+
+    /// Live tracks, tentative ones included (for markers).
+    pub fn tracks(&self) -> &[Track] {
+        self.tracker.tracks()
+    }
+
+    /// The last cycle's virtual boxes, before tracking (for markers).
+    pub fn virtual_boxes(&self) -> &[VirtualBox] {
+        &self.boxes
+    }
+
+    /// What the last cycle did.
+    pub fn stats(&self) -> &CycleStats {
+        &self.stats
+    }
+
+    /// One cycle at `stamp` (s) with the sweeps of this cycle, already in the global frame.
+    /// Returns the obstacles to publish: confirmed tracks recently updated, ordered by id.
+    /// A non-finite stamp, or one before the previous cycle's, is refused and changes nothing.
+    pub fn update(
+        &mut self,
+        stamp: f64,
+        sweeps: &[Sweep],
+    ) -> Result<Vec<Obstacle>, PerceptionError> {
+        self.tracker.predict(stamp)?;
+        let mut stats = CycleStats::default();
+
+        // 1. Static structure removal, sweep by sweep (the wall filter needs beam order).
+        self.points.clear();
+        self.point_sweep.clear();
+        for (k, sweep) in sweeps.iter().enumerate() {
+            stats.input_points += sweep.points.len();
+            self.sweep_kept.clear();
+            for &p in &sweep.points {
+                if !(p.x.is_finite() && p.y.is_finite()) {
+                    stats.non_finite_points += 1;
+                } else if self.static_map.as_ref().is_some_and(|m| m.is_static(p)) {
+                    stats.map_static_points += 1;
+                } else {
+                    self.sweep_kept.push(p);
+                }
+            }
+            if self.params.straight_segment_filter && sweep.ordered {
+                straight_segment_mask(
+                    &self.sweep_kept,
+                    &self.segment_filter,
+                    &mut self.wall,
+                    &mut self.stack,
+                );
+            } else {
+                self.wall.clear();
+                self.wall.resize(self.sweep_kept.len(), false);
+            }
+            for (&p, &w) in self.sweep_kept.iter().zip(&self.wall) {
+                if w {
+                    stats.wall_points += 1;
+                } else {
+                    self.points.push(p);
+                    self.point_sweep.push(k);
+                }
+            }
+        }
+        stats.candidate_points = self.points.len();
+
+        // 2. Clustering.
+        let clusters = self.clusterer.cluster(
+            &self.points,
+            self.params.cluster_distance,
+            self.params.cluster_min_points,
+        );
+        stats.clusters = clusters.len();
+
+        // 3. Virtual boxes; a cluster holding two confirmed tracks is split between them.
+        self.boxes.clear();
+        let body = self.params.body_radius;
+        let predicted: Vec<Vec2> = self
+            .tracker
+            .tracks()
+            .iter()
+            .filter(|t| t.is_confirmed())
+            .map(Track::position)
+            .collect();
+        for members in &clusters {
+            self.part.clear();
+            self.part.extend(members.iter().map(|&i| self.points[i]));
+            let Some(mec) = min_enclosing_circle(&self.part) else {
+                continue;
+            };
+            let inside: Vec<Vec2> = if mec.circle.radius > self.params.merged_cluster_factor * body
+            {
+                predicted
+                    .iter()
+                    .copied()
+                    .filter(|c| (c - mec.circle.center).norm() <= mec.circle.radius + body)
+                    .collect()
+            } else {
+                Vec::new()
+            };
+            if inside.len() >= 2 {
+                stats.split_clusters += 1;
+                for (k, centre) in inside.iter().enumerate() {
+                    let nearest = |p: &Vec2| {
+                        let mut best = 0;
+                        for (m, c) in inside.iter().enumerate() {
+                            if (p - c).norm_squared() < (p - inside[best]).norm_squared() {
+                                best = m;
+                            }
+                        }
+                        best
+                    };
+                    let sub: Vec<usize> = members
+                        .iter()
+                        .copied()
+                        .filter(|&i| nearest(&self.points[i]) == k)
+                        .collect();
+                    let _ = centre;
+                    if sub.len() < self.params.cluster_min_points {
+                        continue;
+                    }
+                    self.part.clear();
+                    self.part.extend(sub.iter().map(|&i| self.points[i]));
+                    if let Some(m) = min_enclosing_circle(&self.part) {
+                        let view = self.viewpoint(&sub, sweeps);
+                        self.boxes.push(enlarge_to_body(&m, &self.part, view, body));
+                    }
+                }
+            } else {
+                let view = self.viewpoint(members, sweeps);
+                self.boxes.push(enlarge_to_body(&mec, &self.part, view, body));
+            }
+        }
+        let max_r = self.params.max_obstacle_radius;
+        let before = self.boxes.len();
+        self.boxes.retain(|b| b.circle.radius <= max_r);
+        stats.too_large = before - self.boxes.len();
+        stats.detections = self.boxes.len();
+
+        // 4. Tracking.
+        let detections: Vec<Detection> = self
+            .boxes
+            .iter()
+            .map(|b| Detection {
+                center: b.circle.center,
+                radius: b.circle.radius,
+            })
+            .collect();
+        self.tracker.correct(&detections);
+        self.stats = stats;
+        Ok(self.tracker.obstacles())
+    }
+
+    /// Mean position of the sensors that saw the points `members`.
+    fn viewpoint(&self, members: &[usize], sweeps: &[Sweep]) -> Vec2 {
+        let mut sum = Vec2::zeros();
+        for &i in members {
+            sum += sweeps[self.point_sweep[i]].origin;
+        }
+        sum / members.len().max(1) as f64
+    }
+}

@@ -1,0 +1,142 @@
+//! The planner's parameters: the single place their defaults live.
+
+use folla_types::{check_positive, check_range, NodeParameters, ParamError};
+use serde::{Deserialize, Serialize};
+
+/// Parameters of the `/global_planner` node (ROS YAML `global_planner: {ros__parameters:
+/// {...}}`, flat snake_case names). `Default` is the only place defaults are written.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct PlannerParams {
+    /// Frame of goals, obstacles and the published plan (REP-105). Must be `"map"`.
+    pub global_frame: String,
+    /// γ of the shrinking ball `r = min(γ (log|V|/|V|)^(1/2), δ)` (eq. 3.4 with the exponent
+    /// THESIS-NOTES restores), m. Otte & Frazzoli require γ > 2 (1 + 1/d)^(1/d) (μ(X_free)/ζ_d)^(1/d),
+    /// ≈ 13.8 for a 10 × 10 m room. Range (0, 100].
+    pub gamma: f64,
+    /// δ: the largest ball radius and the saturation distance of a new sample, m. Range (0, 10].
+    pub delta: f64,
+    /// ε: consistency tolerance of eq. 3.6 (`g − lmc > ε` means inconsistent), m. Range [0, 1].
+    pub epsilon: f64,
+    /// Pedestrian prediction window of section 3.1.3 (constant velocity), s. Range [0, 30].
+    pub prediction_horizon: f64,
+    /// Floor on d_pr in eq. 3.9 `d ← d (1 + 1/d_pr)`, so an intersection at the pedestrian
+    /// does not give an infinite cost, m. Range (0, 10].
+    pub d_pr_min: f64,
+    /// Cruise speed of the trapezoidal velocity profile (section 3.2), m/s. Range (0, 2].
+    pub cruise_speed: f64,
+    /// Acceleration (and deceleration) limit of the profile, m/s². Range (0, 5].
+    pub acceleration: f64,
+    /// τ: sampling period of the published trajectory (the controller's period), s.
+    /// Range [0.01, 1].
+    pub tau: f64,
+    /// Graph-growth budget per planner cycle (RRTx main-loop iterations), count.
+    /// Range [1, 1 000 000].
+    pub iterations_per_cycle: u32,
+    /// Radius of the circle enclosing the wheelchair: static obstacles are inflated by it and
+    /// each pedestrian's virtual box is enlarged by it, m. Range [0, 2].
+    pub wheelchair_radius: f64,
+    /// Occupancy value (0..=100) at or above which a `/map` cell is an obstacle.
+    pub occupied_threshold: i32,
+    /// Whether unknown `/map` cells (−1) count as obstacles.
+    pub unknown_is_occupied: bool,
+    /// Radius within which the wheelchair's actual position is joined to the tree on a
+    /// replan (at least the current ball radius is always used), m. Range (0, 10].
+    pub join_radius: f64,
+    /// Seed of the sampler (ChaCha8); the same seed and inputs give the same graph.
+    pub seed: u64,
+}
+
+impl Default for PlannerParams {
+    fn default() -> Self {
+        Self {
+            global_frame: "map".to_string(),
+            gamma: 15.0,
+            delta: 1.0,
+            epsilon: 0.01,
+            prediction_horizon: 3.0,
+            d_pr_min: 0.1,
+            cruise_speed: 0.5,
+            acceleration: 0.25,
+            tau: 0.2,
+            iterations_per_cycle: 500,
+            wheelchair_radius: 0.45,
+            occupied_threshold: 50,
+            unknown_is_occupied: true,
+            join_radius: 1.0,
+            seed: 1,
+        }
+    }
+}
+
+impl NodeParameters for PlannerParams {
+    fn validate(&self) -> Result<(), ParamError> {
+        if self.global_frame != "map" {
+            return Err(ParamError::new(
+                "global_frame",
+                format!("must be \"map\" (got {:?})", self.global_frame),
+            ));
+        }
+        check_range("gamma", self.gamma, f64::MIN_POSITIVE, 100.0)?;
+        check_range("delta", self.delta, f64::MIN_POSITIVE, 10.0)?;
+        check_range("epsilon", self.epsilon, 0.0, 1.0)?;
+        check_range("prediction_horizon", self.prediction_horizon, 0.0, 30.0)?;
+        check_range("d_pr_min", self.d_pr_min, f64::MIN_POSITIVE, 10.0)?;
+        check_range("cruise_speed", self.cruise_speed, f64::MIN_POSITIVE, 2.0)?;
+        check_range("acceleration", self.acceleration, f64::MIN_POSITIVE, 5.0)?;
+        check_range("tau", self.tau, 0.01, 1.0)?;
+        check_range("wheelchair_radius", self.wheelchair_radius, 0.0, 2.0)?;
+        check_positive("join_radius", self.join_radius)?;
+        check_range("join_radius", self.join_radius, 0.0, 10.0)?;
+        if !(1..=1_000_000).contains(&self.iterations_per_cycle) {
+            return Err(ParamError::new(
+                "iterations_per_cycle",
+                format!(
+                    "must be within [1, 1000000] (got {})",
+                    self.iterations_per_cycle
+                ),
+            ));
+        }
+        if !(0..=100).contains(&self.occupied_threshold) {
+            return Err(ParamError::new(
+                "occupied_threshold",
+                format!("must be within [0, 100] (got {})", self.occupied_threshold),
+            ));
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn defaults_are_valid_and_follow_thesis_notes() {
+        let p = PlannerParams::default();
+        assert!(p.validate().is_ok());
+        assert_eq!(p.cruise_speed, 0.5);
+        assert_eq!(p.acceleration, 0.25);
+        assert_eq!(p.tau, 0.2);
+        assert_eq!(p.wheelchair_radius, 0.45);
+    }
+
+    #[test]
+    fn validate_names_the_bad_field() {
+        let p = PlannerParams {
+            tau: 0.0,
+            ..Default::default()
+        };
+        assert_eq!(p.validate().unwrap_err().name, "tau");
+        let p = PlannerParams {
+            global_frame: "odom".into(),
+            ..Default::default()
+        };
+        assert_eq!(p.validate().unwrap_err().name, "global_frame");
+        let p = PlannerParams {
+            occupied_threshold: 101,
+            ..Default::default()
+        };
+        assert_eq!(p.validate().unwrap_err().name, "occupied_threshold");
+    }
+}

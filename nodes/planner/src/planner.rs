@@ -1,0 +1,374 @@
+//! The planner the node (and the headless runner) drives: a map, a goal, pedestrians, a
+//! growing RRTx graph, and replans that return a time-stamped trajectory.
+
+use crate::collision::{Capsule, InflatedGrid, InflatedWorld, StaticMap};
+use crate::error::{GoalRefused, PlannerError};
+use crate::params::PlannerParams;
+use crate::rrtx::{
+    GrowReport, ObstacleUpdateReport, PedestrianShape, Rrtx, RrtxStats, DUPLICATE_TOLERANCE,
+};
+use crate::tvp::{time_law, Profile, TvpLimits};
+use folla_types::{GridMap, NodeParameters, Obstacle, Trajectory, Vec2, World};
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+
+pub use crate::rrtx::PathFailure;
+
+/// A successful replan.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PlannedPath {
+    /// The time law along the path, sampled at τ from the replan time.
+    pub trajectory: Trajectory,
+    /// Waypoints: the wheelchair's position, the tree nodes, the goal.
+    pub waypoints: Vec<Vec2>,
+    /// Geometric length, m.
+    pub length: f64,
+    /// Sum of edge costs (pedestrian-inflated lengths), m.
+    pub cost: f64,
+    /// The speed profile (duration, peak speed, whether it is triangular or had to brake
+    /// harder than the limit).
+    pub profile: Profile,
+}
+
+/// Why there is no path (a normal outcome, not a fault).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum NoPathReason {
+    /// No tree node is joinable from the wheelchair by a collision-free edge.
+    NoNodeInReach,
+    /// The joinable nodes are cut off from the goal (e.g. pedestrians block every way).
+    GoalUnreachable,
+    /// The tree was inconsistent at extraction (reported, never expected).
+    BrokenTree,
+}
+
+impl std::fmt::Display for NoPathReason {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            NoPathReason::NoNodeInReach => "no tree node is reachable from the wheelchair",
+            NoPathReason::GoalUnreachable => "the goal is unreachable from the wheelchair",
+            NoPathReason::BrokenTree => "the tree was inconsistent",
+        })
+    }
+}
+
+/// Outcome of [`Planner::plan`].
+#[derive(Debug, Clone, PartialEq)]
+pub enum PlanOutcome {
+    Found(PlannedPath),
+    NoPath { reason: NoPathReason },
+    /// The wheelchair's position is inside a static obstacle (inflated).
+    StartBlocked { position: Vec2 },
+    /// No goal has been set.
+    NoGoal,
+}
+
+impl PlanOutcome {
+    /// One line for a log or the `/replan` response's `message`.
+    pub fn message(&self) -> String {
+        match self {
+            PlanOutcome::Found(p) => format!(
+                "path of {:.2} m, {} poses, {:.1} s",
+                p.length,
+                p.trajectory.points().len(),
+                p.profile.duration
+            ),
+            PlanOutcome::NoPath { reason } => format!("no path: {reason}"),
+            PlanOutcome::StartBlocked { position } => format!(
+                "start ({:.2}, {:.2}) is inside an obstacle",
+                position.x, position.y
+            ),
+            PlanOutcome::NoGoal => "no goal set".to_string(),
+        }
+    }
+}
+
+/// What `~/markers` draws, as plain data.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Markers {
+    /// Tree edges (child, parent).
+    pub tree_edges: Vec<(Vec2, Vec2)>,
+    /// Each pedestrian's current enlarged virtual box (centre, radius).
+    pub virtual_boxes: Vec<(Vec2, f64)>,
+    /// Each pedestrian's predicted area over the prediction horizon.
+    pub predicted_areas: Vec<Capsule>,
+    /// Waypoints of the last path found.
+    pub path: Vec<Vec2>,
+    /// The goal.
+    pub goal: Option<Vec2>,
+}
+
+/// The global planner.
+#[derive(Debug, Clone)]
+pub struct Planner {
+    params: PlannerParams,
+    map: StaticMap,
+    peds: Vec<PedestrianShape>,
+    rrtx: Option<Rrtx>,
+    rng: Option<ChaCha8Rng>,
+    last_path: Vec<Vec2>,
+}
+
+impl Planner {
+    /// Headless: static obstacles from a scenario world (exact inflated geometry).
+    pub fn from_world(params: PlannerParams, world: World) -> Result<Self, PlannerError> {
+        let world = World::new(world.bounds, world.obstacles)?;
+        let r = params.wheelchair_radius;
+        Self::new(params, StaticMap::World(InflatedWorld::new(world, r)))
+    }
+
+    /// From a validated occupancy grid, inflated by the wheelchair radius.
+    pub fn from_grid(params: PlannerParams, map: &GridMap) -> Result<Self, PlannerError> {
+        params.validate()?;
+        let grid = InflatedGrid::new(
+            map,
+            params.wheelchair_radius,
+            params.occupied_threshold as i8,
+            params.unknown_is_occupied,
+        );
+        Self::new(params, StaticMap::Grid(grid))
+    }
+
+    /// From the raw fields of a `/map` message; a malformed map (zero resolution, data size
+    /// not width × height, …) is refused with [`PlannerError::Map`].
+    pub fn from_occupancy(
+        params: PlannerParams,
+        resolution: f64,
+        width: u32,
+        height: u32,
+        origin: Vec2,
+        data: Vec<i8>,
+    ) -> Result<Self, PlannerError> {
+        let map = GridMap::new(resolution, width, height, origin, data)?;
+        Self::from_grid(params, &map)
+    }
+
+    fn new(params: PlannerParams, map: StaticMap) -> Result<Self, PlannerError> {
+        params.validate()?;
+        let rng = ChaCha8Rng::seed_from_u64(params.seed);
+        Ok(Self {
+            params,
+            map,
+            peds: Vec::new(),
+            rrtx: None,
+            rng: Some(rng),
+            last_path: Vec::new(),
+        })
+    }
+
+    pub fn params(&self) -> &PlannerParams {
+        &self.params
+    }
+
+    pub fn static_map(&self) -> &StaticMap {
+        &self.map
+    }
+
+    /// The RRTx state (None before the first goal).
+    pub fn rrtx(&self) -> Option<&Rrtx> {
+        self.rrtx.as_ref()
+    }
+
+    pub fn goal(&self) -> Option<Vec2> {
+        self.rrtx.as_ref().map(|r| r.goal_position())
+    }
+
+    pub fn stats(&self) -> Option<RrtxStats> {
+        self.rrtx.as_ref().map(|r| r.stats())
+    }
+
+    /// Checks a goal without setting it.
+    pub fn check_goal(&self, goal: Vec2) -> Result<(), GoalRefused> {
+        let (x, y) = (goal.x, goal.y);
+        if !(x.is_finite() && y.is_finite()) {
+            return Err(GoalRefused::NotFinite { x, y });
+        }
+        if !self.map.contains(goal) {
+            return Err(GoalRefused::OutsideMap { x, y });
+        }
+        if !self.map.point_free(goal) {
+            return Err(GoalRefused::InObstacle { x, y });
+        }
+        Ok(())
+    }
+
+    /// A goal given in `frame`; refused unless `frame` is the global frame.
+    pub fn set_goal_in_frame(&mut self, frame: &str, goal: Vec2) -> Result<(), PlannerError> {
+        if frame != self.params.global_frame {
+            return Err(GoalRefused::WrongFrame {
+                got: frame.to_string(),
+                expected: self.params.global_frame.clone(),
+            }
+            .into());
+        }
+        self.set_goal(goal)
+    }
+
+    /// A new goal re-roots the tree: the graph is rebuilt with the goal as root, re-inserting
+    /// the previous graph's node positions (nearest to the new goal first, two passes) so the
+    /// new tree is as dense as the old one at once. Refused (previous goal kept) when the
+    /// goal is not finite, outside the map or inside an inflated static obstacle.
+    pub fn set_goal(&mut self, goal: Vec2) -> Result<(), PlannerError> {
+        self.check_goal(goal)?;
+        let (old_positions, rng) = match self.rrtx.take() {
+            Some(old) => {
+                let pos: Vec<Vec2> = old.positions().collect();
+                (pos, old.into_rng())
+            }
+            None => (
+                Vec::new(),
+                self.rng
+                    .take()
+                    .unwrap_or_else(|| ChaCha8Rng::seed_from_u64(self.params.seed)),
+            ),
+        };
+        let mut rrtx = Rrtx::new(
+            self.params.clone(),
+            self.map.clone(),
+            goal,
+            self.peds.clone(),
+            rng,
+        );
+        let mut order: Vec<(f64, usize)> = old_positions
+            .iter()
+            .enumerate()
+            .map(|(i, p)| ((p - goal).norm(), i))
+            .collect();
+        order.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+        let mut retry = Vec::new();
+        for &(_, i) in &order {
+            if !rrtx.replay(old_positions[i]) {
+                retry.push(i);
+            }
+        }
+        for i in retry {
+            rrtx.replay(old_positions[i]);
+        }
+        self.rrtx = Some(rrtx);
+        self.last_path.clear();
+        Ok(())
+    }
+
+    /// Replaces the pedestrians (the whole `/obstacles` list). Each is validated (finite,
+    /// radius ≥ 0) and ids must be unique; a bad list is refused whole and nothing changes.
+    pub fn update_obstacles(
+        &mut self,
+        obstacles: &[Obstacle],
+    ) -> Result<ObstacleUpdateReport, PlannerError> {
+        let mut ids = Vec::with_capacity(obstacles.len());
+        for o in obstacles {
+            o.validate()?;
+            ids.push(o.id);
+        }
+        ids.sort_unstable();
+        if let Some(w) = ids.windows(2).find(|w| w[0] == w[1]) {
+            return Err(PlannerError::DuplicateObstacleId(w[0]));
+        }
+        let (r, h) = (self.params.wheelchair_radius, self.params.prediction_horizon);
+        self.peds = obstacles
+            .iter()
+            .map(|o| PedestrianShape::new(o, r, h))
+            .collect();
+        self.peds.sort_by_key(|p| p.id);
+        Ok(match self.rrtx.as_mut() {
+            Some(rrtx) => rrtx.update_pedestrians(self.peds.clone()),
+            None => ObstacleUpdateReport::default(),
+        })
+    }
+
+    /// Grows the graph by `iterations` RRTx iterations (nothing before the first goal).
+    pub fn grow(&mut self, iterations: u32) -> GrowReport {
+        match self.rrtx.as_mut() {
+            Some(r) => r.grow(iterations),
+            None => GrowReport::default(),
+        }
+    }
+
+    /// Grows by the per-cycle budget `iterations_per_cycle`.
+    pub fn grow_cycle(&mut self) -> GrowReport {
+        self.grow(self.params.iterations_per_cycle)
+    }
+
+    /// Replan: joins the wheelchair's actual position to the tree (v_bot), repairs the tree
+    /// until v_bot is consistent, follows parents to the goal, and applies the time law from
+    /// the current speed `speed` (m/s, along the path) at time `t_now` (s).
+    pub fn plan(
+        &mut self,
+        t_now: f64,
+        position: Vec2,
+        speed: f64,
+    ) -> Result<PlanOutcome, PlannerError> {
+        if !t_now.is_finite() {
+            return Err(PlannerError::NonFiniteInput { what: "time" });
+        }
+        if !(position.x.is_finite() && position.y.is_finite()) {
+            return Err(PlannerError::NonFiniteInput { what: "position" });
+        }
+        if !speed.is_finite() {
+            return Err(PlannerError::NonFiniteInput { what: "speed" });
+        }
+        let Some(rrtx) = self.rrtx.as_mut() else {
+            return Ok(PlanOutcome::NoGoal);
+        };
+        if !self.map.point_free(position) {
+            return Ok(PlanOutcome::StartBlocked { position });
+        }
+        let goal = rrtx.goal_position();
+        let path = if (goal - position).norm() < DUPLICATE_TOLERANCE {
+            crate::rrtx::TreePath {
+                waypoints: vec![position],
+                nodes: vec![rrtx.goal()],
+                cost: 0.0,
+                length: 0.0,
+            }
+        } else {
+            let Some(join) = rrtx.update_robot(position) else {
+                return Ok(PlanOutcome::NoPath {
+                    reason: NoPathReason::NoNodeInReach,
+                });
+            };
+            match rrtx.tree_path(position, join) {
+                Ok(p) => p,
+                Err(PathFailure::GoalUnreachable) | Err(PathFailure::NoNodeInReach) => {
+                    return Ok(PlanOutcome::NoPath {
+                        reason: NoPathReason::GoalUnreachable,
+                    })
+                }
+                Err(PathFailure::BrokenTree) => {
+                    tracing::warn!("planner: tree walk from v_bot did not reach the goal");
+                    return Ok(PlanOutcome::NoPath {
+                        reason: NoPathReason::BrokenTree,
+                    });
+                }
+            }
+        };
+        let lim = TvpLimits {
+            cruise_speed: self.params.cruise_speed,
+            acceleration: self.params.acceleration,
+        };
+        let timed = time_law(&path.waypoints, t_now, speed, lim, self.params.tau)
+?;
+        self.last_path = path.waypoints.clone();
+        Ok(PlanOutcome::Found(PlannedPath {
+            trajectory: timed.trajectory,
+            waypoints: path.waypoints,
+            length: path.length,
+            cost: path.cost,
+            profile: timed.profile,
+        }))
+    }
+
+    /// What `~/markers` draws.
+    pub fn markers(&self) -> Markers {
+        Markers {
+            tree_edges: self
+                .rrtx
+                .as_ref()
+                .map(|r| r.tree_segments())
+                .unwrap_or_default(),
+            virtual_boxes: self.peds.iter().map(|p| (p.position, p.box_radius)).collect(),
+            predicted_areas: self.peds.iter().map(|p| p.predicted).collect(),
+            path: self.last_path.clone(),
+            goal: self.goal(),
+        }
+    }
+}

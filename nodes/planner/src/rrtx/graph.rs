@@ -1,0 +1,144 @@
+//! The RRTx graph G = (V, E) and its tree T, in arenas indexed by `u32` ids.
+//!
+//! Each node keeps the four neighbour sets of eq. 3.5: original out/in `N₀⁺, N₀⁻` (fixed
+//! when the node was inserted) and running out/in `N_r⁺, N_r⁻` (gained when later nodes were
+//! inserted; running out-neighbours are culled as the ball shrinks). An edge record is shared
+//! by the two directions of a pair of nodes, since in the plane both directions have the
+//! same trajectory and cost: when node `a` is inserted next to an older node `b`, the
+//! direction `a → b` is `b ∈ N₀⁺(a)`, `a ∈ N_r⁻(b)`, and `b → a` is `a ∈ N_r⁺(b)`,
+//! `b ∈ N₀⁻(a)`. Only `b → a` can be culled, so an edge record is never dropped.
+
+use folla_types::Vec2;
+
+/// Index of a node in the arena.
+pub type NodeId = u32;
+/// Index of an edge in the arena.
+pub type EdgeId = u32;
+/// "No node" (no parent).
+pub const NONE: NodeId = u32::MAX;
+
+/// One entry of a neighbour set: the neighbour and the edge leading to it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Adj {
+    pub node: NodeId,
+    pub edge: EdgeId,
+}
+
+/// A node of G.
+#[derive(Debug, Clone)]
+pub struct Node {
+    pub pos: Vec2,
+    /// Cost-to-goal through the tree, as last made consistent.
+    pub g: f64,
+    /// One-step look-ahead cost-to-goal `lmc(v) = min_u d_π(v, u) + lmc(u)`.
+    pub lmc: f64,
+    /// p⁺_T(v), or [`NONE`].
+    pub parent: NodeId,
+    /// The edge v → parent (meaningless when there is no parent).
+    pub parent_edge: EdgeId,
+    /// C⁻_T(v).
+    pub children: Vec<NodeId>,
+    pub out0: Vec<Adj>,
+    pub outr: Vec<Adj>,
+    pub in0: Vec<Adj>,
+    pub inr: Vec<Adj>,
+    /// Member of the orphan set V_T^c (only between addNewObstacle and propagateDescendants).
+    pub orphan: bool,
+}
+
+impl Node {
+    pub fn new(pos: Vec2) -> Self {
+        Self {
+            pos,
+            g: f64::INFINITY,
+            lmc: f64::INFINITY,
+            parent: NONE,
+            parent_edge: 0,
+            children: Vec::new(),
+            out0: Vec::new(),
+            outr: Vec::new(),
+            in0: Vec::new(),
+            inr: Vec::new(),
+            orphan: false,
+        }
+    }
+
+    /// N⁺(v) = N₀⁺(v) ∪ N_r⁺(v).
+    pub fn out_neighbours(&self) -> impl Iterator<Item = &Adj> {
+        self.out0.iter().chain(self.outr.iter())
+    }
+
+    /// N⁻(v) = N₀⁻(v) ∪ N_r⁻(v).
+    pub fn in_neighbours(&self) -> impl Iterator<Item = &Adj> {
+        self.in0.iter().chain(self.inr.iter())
+    }
+}
+
+/// An edge of G (both directions of one pair of nodes).
+#[derive(Debug, Clone, Copy)]
+pub struct Edge {
+    /// The node that was inserted when the edge was made.
+    pub a: NodeId,
+    /// The older node.
+    pub b: NodeId,
+    /// Original length ‖a − b‖, m.
+    pub len: f64,
+    /// Current cost d_π: the length, inflated by predicted pedestrian areas (eq. 3.9), or ∞
+    /// while a pedestrian's current virtual box blocks it.
+    pub cost: f64,
+}
+
+/// The arenas.
+#[derive(Debug, Clone, Default)]
+pub struct Graph {
+    pub nodes: Vec<Node>,
+    pub edges: Vec<Edge>,
+}
+
+impl Graph {
+    pub fn add_node(&mut self, pos: Vec2) -> NodeId {
+        self.nodes.push(Node::new(pos));
+        (self.nodes.len() - 1) as NodeId
+    }
+
+    /// Adds the edge pair between the new node `a` and the older node `b` to the four
+    /// neighbour sets (figure 3.2, lines 7–13).
+    pub fn add_edge(&mut self, a: NodeId, b: NodeId, len: f64, cost: f64) -> EdgeId {
+        let e = self.edges.len() as EdgeId;
+        self.edges.push(Edge { a, b, len, cost });
+        self.nodes[a as usize].out0.push(Adj { node: b, edge: e });
+        self.nodes[b as usize].inr.push(Adj { node: a, edge: e });
+        self.nodes[b as usize].outr.push(Adj { node: a, edge: e });
+        self.nodes[a as usize].in0.push(Adj { node: b, edge: e });
+        e
+    }
+
+    pub fn cost(&self, e: EdgeId) -> f64 {
+        self.edges[e as usize].cost
+    }
+
+    pub fn len(&self, e: EdgeId) -> f64 {
+        self.edges[e as usize].len
+    }
+
+    /// makeParentOf(p, v): v's parent becomes p through edge `e` (v → p).
+    pub fn make_parent_of(&mut self, p: NodeId, v: NodeId, e: EdgeId) {
+        self.detach_from_parent(v);
+        let node = &mut self.nodes[v as usize];
+        node.parent = p;
+        node.parent_edge = e;
+        self.nodes[p as usize].children.push(v);
+    }
+
+    /// Removes v from its parent's child set and clears its parent.
+    pub fn detach_from_parent(&mut self, v: NodeId) {
+        let old = self.nodes[v as usize].parent;
+        if old != NONE {
+            let ch = &mut self.nodes[old as usize].children;
+            if let Some(i) = ch.iter().position(|&c| c == v) {
+                ch.swap_remove(i);
+            }
+            self.nodes[v as usize].parent = NONE;
+        }
+    }
+}

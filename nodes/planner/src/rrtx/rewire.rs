@@ -1,0 +1,152 @@
+//! The rewiring cascade: rewireNeighbours (figure 3.4), cullNeighbours (figure 3.5),
+//! reduceInconsistency (figure 3.6) and updateLMC (Otte & Frazzoli, algorithm 13).
+
+use super::graph::{NodeId, NONE};
+use super::Rrtx;
+
+impl Rrtx {
+    /// cullNeighbours(v, r) (figure 3.5): drops running out-neighbours farther than r,
+    /// except v's parent.
+    ///
+    /// Deviation from the thesis: the far end's entry of a culled edge `v → u` lives in
+    /// `N₀⁻(u)` (it was made when u was inserted), not in `N_r⁻(u)` as figure 3.5 writes; it is
+    /// removed from there, so that `u`'s in-neighbour set never offers a culled edge (which
+    /// would let rewireNeighbours give `u`'s neighbour a parent that is not its
+    /// out-neighbour).
+    pub(crate) fn cull_neighbours(&mut self, v: NodeId) {
+        let r = self.r;
+        let parent = self.graph.nodes[v as usize].parent;
+        let mut i = 0;
+        while i < self.graph.nodes[v as usize].outr.len() {
+            let adj = self.graph.nodes[v as usize].outr[i];
+            if r < self.graph.len(adj.edge) && adj.node != parent {
+                self.graph.nodes[v as usize].outr.swap_remove(i);
+                let in0 = &mut self.graph.nodes[adj.node as usize].in0;
+                if let Some(j) = in0.iter().position(|a| a.edge == adj.edge) {
+                    in0.swap_remove(j);
+                }
+            } else {
+                i += 1;
+            }
+        }
+    }
+
+    /// rewireNeighbours(v) (figure 3.4): when v's cost has dropped (`g − lmc > ε`), offer v
+    /// as the parent of each in-neighbour it would make cheaper, queueing those that become
+    /// inconsistent.
+    pub(crate) fn rewire_neighbours(&mut self, v: NodeId) {
+        let n = &self.graph.nodes[v as usize];
+        if !(n.g - n.lmc > self.cfg.epsilon) {
+            return;
+        }
+        self.cull_neighbours(v);
+        let n = &self.graph.nodes[v as usize];
+        let (lmc_v, parent_v) = (n.lmc, n.parent);
+        let count = n.in0.len() + n.inr.len();
+        for k in 0..count {
+            let n = &self.graph.nodes[v as usize];
+            let adj = if k < n.in0.len() {
+                n.in0[k]
+            } else {
+                n.inr[k - n.in0.len()]
+            };
+            let u = adj.node;
+            if u == parent_v {
+                continue;
+            }
+            let through = self.graph.cost(adj.edge) + lmc_v;
+            let nu = &mut self.graph.nodes[u as usize];
+            if nu.lmc > through {
+                nu.lmc = through;
+                self.graph.make_parent_of(v, u, adj.edge);
+                let nu = &self.graph.nodes[u as usize];
+                if nu.g - nu.lmc > self.cfg.epsilon {
+                    self.verify_queue(u);
+                }
+            }
+        }
+    }
+
+    /// updateLMC(v) (Otte & Frazzoli, algorithm 13): the cheapest out-neighbour that is not
+    /// an orphan nor a child of v becomes v's parent if it lowers lmc(v).
+    ///
+    /// lmc(v) is only ever lowered here; it rises only through propagateDescendants (to ∞).
+    /// This keeps `lmc(v) ≥ d_π(v, p) + lmc(p)` along every tree edge, hence no cycles.
+    pub(crate) fn update_lmc(&mut self, v: NodeId) {
+        if v == self.goal {
+            return;
+        }
+        self.cull_neighbours(v);
+        let n = &self.graph.nodes[v as usize];
+        let mut best = None;
+        let mut lmc = n.lmc;
+        for adj in n.out_neighbours() {
+            let u = &self.graph.nodes[adj.node as usize];
+            if u.orphan || u.parent == v {
+                continue;
+            }
+            let through = self.graph.cost(adj.edge) + u.lmc;
+            if lmc > through {
+                lmc = through;
+                best = Some(*adj);
+            }
+        }
+        if let Some(adj) = best {
+            self.graph.nodes[v as usize].lmc = lmc;
+            self.graph.make_parent_of(adj.node, v, adj.edge);
+        }
+    }
+
+    /// reduceInconsistency() (figure 3.6): the rewiring cascade, popping Q while its top key
+    /// is below v_bot's or v_bot is not yet consistent.
+    ///
+    /// Deviations from the thesis, both guards against the cascade draining the whole queue:
+    /// - the loop stops when the top key is infinite: every node left can only be reached
+    ///   through an unreachable one, so popping it changes nothing (this is the case when
+    ///   v_bot is cut off from the goal, `g(v_bot) = ∞`);
+    /// - when v_bot has `lmc ≠ g` but is not queued (a node made inconsistent by less than ε
+    ///   is not queued by rewireNeighbours), it is queued first, since otherwise nothing in Q
+    ///   could ever end the loop.
+    ///
+    /// Without a v_bot (no replan asked yet) Q is drained.
+    pub(crate) fn reduce_inconsistency(&mut self) {
+        if let Some(b) = self.v_bot {
+            let nb = &self.graph.nodes[b as usize];
+            if nb.lmc != nb.g && !self.queue.contains(b) && nb.lmc.is_finite() {
+                self.verify_queue(b);
+            }
+        }
+        while let Some((top, _)) = self.queue.peek() {
+            if top.0.is_infinite() {
+                break;
+            }
+            let go_on = match self.v_bot {
+                None => true,
+                Some(b) => {
+                    let nb = &self.graph.nodes[b as usize];
+                    top.less(&self.key(b))
+                        || nb.lmc != nb.g
+                        || nb.g.is_infinite()
+                        || self.queue.contains(b)
+                }
+            };
+            if !go_on {
+                break;
+            }
+            let Some(v) = self.queue.pop() else { break };
+            let n = &self.graph.nodes[v as usize];
+            if n.g - n.lmc > self.cfg.epsilon {
+                self.update_lmc(v);
+                self.rewire_neighbours(v);
+            }
+            let n = &mut self.graph.nodes[v as usize];
+            n.g = n.lmc;
+        }
+    }
+
+    /// Tree depth guard for walks along parents.
+    pub(crate) fn parent_of(&self, v: NodeId) -> Option<NodeId> {
+        let p = self.graph.nodes[v as usize].parent;
+        (p != NONE).then_some(p)
+    }
+}

@@ -1,0 +1,362 @@
+//! The ground truth of a run and the report.json it produces (CONTRACT.md "report.json").
+//!
+//! Every integration step feeds [`RunRecord::observe`], so distances and episodes are measured
+//! at the full rate; the time series keeps one [`Sample`] per ground-truth period for plots.
+//!
+//! Definitions (all centre distances are between the wheelchair's point C and a pedestrian's
+//! centre):
+//! - `min_distance_m`: least centre distance to any pedestrian over the run (null without any).
+//! - `collisions`: episodes (entries) of a centre distance below robot_radius + pedestrian
+//!   radius, counted per pedestrian.
+//! - `wall_collisions`: episodes of the wheelchair's circle crossing a wall or static polygon
+//!   (clearance of C below robot_radius).
+//! - `personal_space_intrusion_s`: time during which some centre distance is below
+//!   r_c + `personal_space_floor`, r_c = robot_radius + pedestrian radius (THESIS-NOTES: the
+//!   personal space of eq. 4.16–4.18 vanishes for a standing person; its floor, Hall's
+//!   intimate distance 0.45 m by default, is what every pedestrian is owed at least).
+//! - `path_length_m`: length of C's path; `time_to_goal_s`: first time point P is within
+//!   `goal_tolerance` of the goal.
+
+use folla_types::{Obstacle, Pose2, Twist2, Vec2, World};
+use serde::{Deserialize, Serialize};
+
+/// Why a run ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum EndReason {
+    GoalReached,
+    DurationElapsed,
+    /// Stopped from outside (SIGINT, the runner).
+    Stopped,
+}
+
+/// One time-series sample.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Sample {
+    /// s
+    pub t: f64,
+    /// Pose of C: x, y, yaw.
+    pub pose: [f64; 3],
+    /// Point P = C + ε (cos θ, sin θ).
+    pub p: [f64; 2],
+    /// Applied command: v (m/s), ω (rad/s).
+    pub cmd: [f64; 2],
+    /// Wheel speeds ω_R, ω_L, rad/s.
+    pub wheels: [f64; 2],
+    /// Pedestrians: id, x, y, vx, vy, radius.
+    pub pedestrians: Vec<(u32, f64, f64, f64, f64, f64)>,
+}
+
+/// p50/p99/max of a timing, ms (filled by the runner from the nodes' figures).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Percentiles {
+    pub p50: f64,
+    pub p99: f64,
+    pub max: f64,
+}
+
+/// report.json of one run. The simulator fills the ground-truth fields; `replans`,
+/// `max_tracking_error_m`, `controller_step_ms` and `planner_replan_ms` come from the
+/// navigation nodes and stay null until the runner sets them.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RunReport {
+    pub scenario: String,
+    pub reached_goal: bool,
+    pub time_to_goal_s: Option<f64>,
+    pub path_length_m: f64,
+    pub min_distance_m: Option<f64>,
+    pub collisions: u32,
+    pub wall_collisions: u32,
+    pub personal_space_intrusion_s: f64,
+    pub replans: Option<u32>,
+    pub max_tracking_error_m: Option<f64>,
+    pub controller_step_ms: Option<Percentiles>,
+    pub planner_replan_ms: Option<Percentiles>,
+    /// Extra: why the run ended, and when (sim time, s).
+    pub end_reason: Option<EndReason>,
+    pub sim_time_s: f64,
+    /// Extra: least clearance of C to walls and polygons, m.
+    pub min_wall_clearance_m: f64,
+    /// Extra: the seed of the run.
+    pub seed: u64,
+}
+
+impl RunReport {
+    /// The report as pretty JSON.
+    pub fn to_json(&self) -> Result<String, serde_json::Error> {
+        serde_json::to_string_pretty(self)
+    }
+
+    /// Writes the report to `path` (e.g. `DIR/report.json`).
+    pub fn write_json(&self, path: &std::path::Path) -> std::io::Result<()> {
+        let text = self.to_json().map_err(std::io::Error::other)?;
+        std::fs::write(path, text + "\n")
+    }
+}
+
+/// Rules of the record, from the simulator's parameters.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RecordRules {
+    pub robot_radius: f64,
+    pub epsilon: f64,
+    pub personal_space_floor: f64,
+    pub goal_tolerance: f64,
+}
+
+/// The ground truth of one run, accumulated step by step.
+#[derive(Debug, Clone)]
+pub struct RunRecord {
+    scenario: String,
+    seed: u64,
+    goal: Vec2,
+    rules: RecordRules,
+    samples: Vec<Sample>,
+    min_distance: Option<f64>,
+    in_collision: Vec<(u32, bool)>,
+    collisions: u32,
+    in_wall: bool,
+    wall_collisions: u32,
+    min_clearance: f64,
+    intrusion_s: f64,
+    path_length: f64,
+    last_c: Option<Vec2>,
+    time_to_goal: Option<f64>,
+    end: Option<(f64, EndReason)>,
+    last_t: f64,
+}
+
+impl RunRecord {
+    pub fn new(scenario: &str, seed: u64, goal: Vec2, rules: RecordRules) -> Self {
+        Self {
+            scenario: scenario.to_string(),
+            seed,
+            goal,
+            rules,
+            samples: Vec::new(),
+            min_distance: None,
+            in_collision: Vec::new(),
+            collisions: 0,
+            in_wall: false,
+            wall_collisions: 0,
+            min_clearance: f64::INFINITY,
+            intrusion_s: 0.0,
+            path_length: 0.0,
+            last_c: None,
+            time_to_goal: None,
+            end: None,
+            last_t: 0.0,
+        }
+    }
+
+    /// Point P = C + ε (cos θ, sin θ) (section 4.1.2).
+    pub fn point_p(&self, pose: &Pose2) -> Vec2 {
+        pose.position() + pose.heading() * self.rules.epsilon
+    }
+
+    /// Feeds the state at time `t`, `dt` after the previous observation. Returns true when this
+    /// observation reaches the goal for the first time.
+    pub fn observe(
+        &mut self,
+        t: f64,
+        dt: f64,
+        pose: &Pose2,
+        world: &World,
+        pedestrians: &[Obstacle],
+    ) -> bool {
+        let c = pose.position();
+        self.last_t = t;
+        if let Some(prev) = self.last_c {
+            self.path_length += (c - prev).norm();
+        }
+        self.last_c = Some(c);
+
+        let clearance = world.clearance(c);
+        self.min_clearance = self.min_clearance.min(clearance);
+        let hit_wall = clearance < self.rules.robot_radius;
+        if hit_wall && !self.in_wall {
+            self.wall_collisions += 1;
+        }
+        self.in_wall = hit_wall;
+
+        let mut intruding = false;
+        for o in pedestrians {
+            let d = (o.position - c).norm();
+            self.min_distance = Some(self.min_distance.map_or(d, |m| m.min(d)));
+            let r_c = self.rules.robot_radius + o.radius;
+            intruding |= d < r_c + self.rules.personal_space_floor;
+            let colliding = d < r_c;
+            let slot = match self.in_collision.iter().position(|(id, _)| *id == o.id) {
+                Some(i) => i,
+                None => {
+                    self.in_collision.push((o.id, false));
+                    self.in_collision.len() - 1
+                }
+            };
+            if colliding && !self.in_collision[slot].1 {
+                self.collisions += 1;
+            }
+            self.in_collision[slot].1 = colliding;
+        }
+        if intruding {
+            self.intrusion_s += dt;
+        }
+        let reached = self.time_to_goal.is_none()
+            && (self.point_p(pose) - self.goal).norm() <= self.rules.goal_tolerance;
+        if reached {
+            self.time_to_goal = Some(t);
+        }
+        reached
+    }
+
+    /// Appends a time-series sample.
+    pub fn sample(
+        &mut self,
+        t: f64,
+        pose: &Pose2,
+        cmd: Twist2,
+        wheels: (f64, f64),
+        pedestrians: &[Obstacle],
+    ) {
+        let p = self.point_p(pose);
+        self.samples.push(Sample {
+            t,
+            pose: [pose.x, pose.y, pose.yaw],
+            p: [p.x, p.y],
+            cmd: [cmd.v, cmd.omega],
+            wheels: [wheels.0, wheels.1],
+            pedestrians: pedestrians
+                .iter()
+                .map(|o| {
+                    (
+                        o.id,
+                        o.position.x,
+                        o.position.y,
+                        o.velocity.x,
+                        o.velocity.y,
+                        o.radius,
+                    )
+                })
+                .collect(),
+        });
+    }
+
+    /// Marks the end of the run (first call wins).
+    pub fn end(&mut self, t: f64, reason: EndReason) {
+        if self.end.is_none() {
+            self.end = Some((t, reason));
+        }
+    }
+
+    pub fn end_reason(&self) -> Option<EndReason> {
+        self.end.map(|e| e.1)
+    }
+
+    pub fn samples(&self) -> &[Sample] {
+        &self.samples
+    }
+
+    pub fn time_to_goal(&self) -> Option<f64> {
+        self.time_to_goal
+    }
+
+    /// report.json as far as the simulator knows it.
+    pub fn report(&self) -> RunReport {
+        RunReport {
+            scenario: self.scenario.clone(),
+            reached_goal: self.time_to_goal.is_some(),
+            time_to_goal_s: self.time_to_goal,
+            path_length_m: self.path_length,
+            min_distance_m: self.min_distance,
+            collisions: self.collisions,
+            wall_collisions: self.wall_collisions,
+            personal_space_intrusion_s: self.intrusion_s,
+            replans: None,
+            max_tracking_error_m: None,
+            controller_step_ms: None,
+            planner_replan_ms: None,
+            end_reason: self.end_reason(),
+            sim_time_s: self.end.map_or(self.last_t, |e| e.0),
+            min_wall_clearance_m: self.min_clearance,
+            seed: self.seed,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn rules() -> RecordRules {
+        RecordRules {
+            robot_radius: 0.45,
+            epsilon: 0.25,
+            personal_space_floor: 0.45,
+            goal_tolerance: 0.2,
+        }
+    }
+
+    #[test]
+    fn episodes_intrusion_and_goal() {
+        let world = World::new([0.0, 0.0, 10.0, 5.0], vec![]).unwrap();
+        let mut r = RunRecord::new("t", 1, Vec2::new(5.2, 2.5), rules());
+        let dt = 0.1;
+        // C moves along y = 2.5 from x = 1 to x = 5 at 1 m/s; a pedestrian stands at (3, 2.5)
+        // but steps away during [1.9, 2.1) while C passes it (two collision episodes).
+        let mut reached_at = None;
+        for k in 0..=40 {
+            let t = k as f64 * dt;
+            let pose = Pose2::new(1.0 + t, 2.5, 0.0);
+            let ped_y = if (1.85..2.05).contains(&t) { 4.5 } else { 2.5 };
+            let ped = Obstacle::new(7, Vec2::new(3.0, ped_y), Vec2::zeros(), 0.3);
+            if r.observe(t, dt, &pose, &world, &[ped]) {
+                reached_at = Some(t);
+            }
+        }
+        let rep = r.report();
+        assert_eq!(rep.collisions, 2);
+        assert!((rep.min_distance_m.unwrap() - 0.2).abs() < 1e-9);
+        assert_eq!(rep.wall_collisions, 0);
+        assert!((rep.path_length_m - 4.0).abs() < 1e-9);
+        // Goal (5.2, 2.5) reached by P = C + 0.25 within 0.2 m from t = 3.8 (P.x = 5.05).
+        assert!((reached_at.unwrap() - 3.8).abs() < 1e-9);
+        assert!(rep.reached_goal);
+        // Intrusion: |x_C − 3| < 1.2 except while the pedestrian is away; steps of 0.1 s.
+        let expected: f64 = (0..=40)
+            .map(|k| k as f64 * dt)
+            .filter(|t| !(1.85..2.05).contains(t) && (1.0 + t - 3.0f64).abs() < 1.2)
+            .count() as f64
+            * dt;
+        assert!((rep.personal_space_intrusion_s - expected).abs() < 1e-9);
+        let json = rep.to_json().unwrap();
+        for key in [
+            "\"scenario\"",
+            "\"reached_goal\"",
+            "\"time_to_goal_s\"",
+            "\"path_length_m\"",
+            "\"min_distance_m\"",
+            "\"collisions\"",
+            "\"wall_collisions\"",
+            "\"personal_space_intrusion_s\"",
+            "\"replans\"",
+            "\"max_tracking_error_m\"",
+            "\"controller_step_ms\"",
+            "\"planner_replan_ms\"",
+        ] {
+            assert!(json.contains(key), "{key} missing from {json}");
+        }
+    }
+
+    #[test]
+    fn wall_episodes_count_entries() {
+        let world = World::new([0.0, 0.0, 10.0, 5.0], vec![]).unwrap();
+        let mut r = RunRecord::new("t", 1, Vec2::new(9.0, 9.0), rules());
+        for (k, y) in [2.5, 0.3, 0.2, 2.0, 4.8, 2.5].iter().enumerate() {
+            r.observe(k as f64, 1.0, &Pose2::new(5.0, *y, 0.0), &world, &[]);
+        }
+        let rep = r.report();
+        assert_eq!(rep.wall_collisions, 2);
+        assert!((rep.min_wall_clearance_m - 0.2).abs() < 1e-12);
+        assert_eq!(rep.min_distance_m, None);
+        assert!(!rep.reached_goal && rep.time_to_goal_s.is_none());
+    }
+}

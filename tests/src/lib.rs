@@ -1,0 +1,365 @@
+//! System tests of folla and the small harness they share.
+//!
+//! Every test that starts DDS participants runs them inside one private network namespace
+//! (`launch_scripts/netns`): [`NetnsRun`] takes a list of [`Peer`]s (Rust test binaries,
+//! Python Cyclone DDS peers from `tests/interop/`, node binaries), starts them in that
+//! namespace with optional delays, waits for the foreground ones, stops the background ones
+//! with SIGINT, and returns every peer's exit code, stdout and stderr. A run that exceeds its
+//! timeout is killed as a whole (process group) and reported as such.
+//!
+//! Test node binaries live in `src/bin/`; the parameters struct they share is
+//! [`TestParams`]. Test files: `tests/interop.rs` (Cyclone DDS both ways, services),
+//! `tests/params.rs` (parameter files, overrides and the three refusals). Later issues add
+//! their end-to-end tests as more files under `tests/`.
+
+use std::{
+    fmt::Write as _,
+    io::Read,
+    path::{Path, PathBuf},
+    process::{Command, Stdio},
+    sync::atomic::{AtomicU32, Ordering},
+    time::{Duration, Instant},
+};
+
+use folla_types::{check_range, NodeParameters, ParamError};
+use serde::{Deserialize, Serialize};
+
+/// The workspace root.
+pub fn workspace_root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .parent()
+        .map(Path::to_path_buf)
+        .unwrap_or_else(|| PathBuf::from("."))
+}
+
+/// The Python of the project's virtual environment (`.venv`, made by
+/// `launch_scripts/setup`).
+pub fn venv_python() -> PathBuf {
+    workspace_root().join(".venv/bin/python")
+}
+
+/// A Python peer script under `tests/interop/`.
+pub fn interop_script(name: &str) -> PathBuf {
+    workspace_root().join("tests/interop").join(name)
+}
+
+/// How the harness treats a peer.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Role {
+    /// The run ends when every foreground peer has exited.
+    Foreground,
+    /// Runs until the foreground peers are done, then gets SIGINT (and is waited for).
+    Background,
+}
+
+/// One process of a run.
+#[derive(Debug, Clone)]
+pub struct Peer {
+    /// Label (unique in the run), used for the output files.
+    pub name: String,
+    /// Program and arguments.
+    pub argv: Vec<String>,
+    /// Extra environment variables.
+    pub env: Vec<(String, String)>,
+    /// Seconds to wait, after the previous peer was started, before starting this one.
+    pub delay: f64,
+    /// Foreground or background.
+    pub role: Role,
+}
+
+impl Peer {
+    /// A foreground peer.
+    pub fn new<S: AsRef<str>>(name: &str, argv: &[S]) -> Self {
+        Self {
+            name: name.to_string(),
+            argv: argv.iter().map(|s| s.as_ref().to_string()).collect(),
+            env: Vec::new(),
+            delay: 0.0,
+            role: Role::Foreground,
+        }
+    }
+
+    /// Makes it a background peer.
+    pub fn background(mut self) -> Self {
+        self.role = Role::Background;
+        self
+    }
+
+    /// Starts it `secs` after the previous peer.
+    pub fn delay(mut self, secs: f64) -> Self {
+        self.delay = secs;
+        self
+    }
+
+    /// Sets an environment variable for it.
+    pub fn env(mut self, k: &str, v: &str) -> Self {
+        self.env.push((k.to_string(), v.to_string()));
+        self
+    }
+}
+
+/// What one peer did.
+#[derive(Debug, Clone)]
+pub struct PeerOutput {
+    /// The peer's label.
+    pub name: String,
+    /// Exit code (`None` if it was never started or the run timed out before it ended;
+    /// 128+n when killed by signal n).
+    pub code: Option<i32>,
+    /// Its stdout.
+    pub stdout: String,
+    /// Its stderr.
+    pub stderr: String,
+}
+
+/// The result of a run.
+#[derive(Debug, Clone)]
+pub struct RunOutput {
+    /// Peers in the order given.
+    pub peers: Vec<PeerOutput>,
+    /// Whether the run hit its timeout and was killed.
+    pub timed_out: bool,
+    /// The namespace shell's own stderr (setup problems show up here).
+    pub shell_stderr: String,
+}
+
+impl RunOutput {
+    /// The output of peer `name`. Panics if there is none (a test bug).
+    pub fn peer(&self, name: &str) -> &PeerOutput {
+        self.peers
+            .iter()
+            .find(|p| p.name == name)
+            .unwrap_or_else(|| panic!("no peer `{name}` in run"))
+    }
+
+    /// Everything, for assertion messages.
+    pub fn dump(&self) -> String {
+        let mut s = format!("timed_out={} shell_stderr={}\n", self.timed_out, self.shell_stderr);
+        for p in &self.peers {
+            let _ = writeln!(
+                s,
+                "--- {} (code {:?})\n[stdout]\n{}\n[stderr]\n{}",
+                p.name,
+                p.code,
+                p.stdout,
+                tail(&p.stderr, 4000)
+            );
+        }
+        s
+    }
+}
+
+fn tail(s: &str, n: usize) -> &str {
+    let start = s.len().saturating_sub(n);
+    let start = (start..s.len()).find(|i| s.is_char_boundary(*i)).unwrap_or(s.len());
+    &s[start..]
+}
+
+fn shell_quote(s: &str) -> String {
+    format!("'{}'", s.replace('\'', "'\\''"))
+}
+
+/// A set of peers run together inside one fresh network namespace.
+#[derive(Debug, Clone)]
+pub struct NetnsRun {
+    peers: Vec<Peer>,
+    timeout: Duration,
+}
+
+static RUN_COUNTER: AtomicU32 = AtomicU32::new(0);
+
+impl NetnsRun {
+    /// An empty run with a timeout.
+    pub fn new(timeout: Duration) -> Self {
+        Self {
+            peers: Vec::new(),
+            timeout,
+        }
+    }
+
+    /// Adds a peer.
+    pub fn peer(mut self, p: Peer) -> Self {
+        self.peers.push(p);
+        self
+    }
+
+    fn script(&self) -> String {
+        let mut s = String::from("set +e\n");
+        for (i, p) in self.peers.iter().enumerate() {
+            if p.delay > 0.0 {
+                let _ = writeln!(s, "sleep {}", p.delay);
+            }
+            let env: String = p
+                .env
+                .iter()
+                .map(|(k, v)| format!("{k}={} ", shell_quote(v)))
+                .collect();
+            let argv: Vec<String> = p.argv.iter().map(|a| shell_quote(a)).collect();
+            let _ = writeln!(
+                s,
+                "env {env}{} >p{i}.out 2>p{i}.err </dev/null &\nP{i}=$!",
+                argv.join(" ")
+            );
+        }
+        for (i, p) in self.peers.iter().enumerate() {
+            if p.role == Role::Foreground {
+                let _ = writeln!(s, "wait $P{i}; echo $? >p{i}.rc");
+            }
+        }
+        for (i, p) in self.peers.iter().enumerate() {
+            if p.role == Role::Background {
+                let _ = writeln!(s, "kill -INT $P{i} 2>/dev/null");
+            }
+        }
+        for (i, p) in self.peers.iter().enumerate() {
+            if p.role == Role::Background {
+                let _ = writeln!(s, "wait $P{i}; echo $? >p{i}.rc");
+            }
+        }
+        s
+    }
+
+    /// Runs the peers; errors only when the namespace shell cannot be started at all.
+    pub fn run(self) -> std::io::Result<RunOutput> {
+        let n = RUN_COUNTER.fetch_add(1, Ordering::SeqCst);
+        let dir = std::env::temp_dir().join(format!("folla-netns-{}-{n}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir)?;
+        std::fs::write(dir.join("run.sh"), self.script())?;
+        let netns = workspace_root().join("launch_scripts/netns");
+        let mut cmd = Command::new(netns);
+        cmd.arg("sh")
+            .arg("run.sh")
+            .current_dir(&dir)
+            .env_remove("FOLLA_NETNS")
+            .stdin(Stdio::null())
+            .stdout(Stdio::null())
+            .stderr(Stdio::piped());
+        {
+            use std::os::unix::process::CommandExt;
+            cmd.process_group(0);
+        }
+        let mut child = cmd.spawn()?;
+        let start = Instant::now();
+        let mut timed_out = false;
+        loop {
+            if child.try_wait()?.is_some() {
+                break;
+            }
+            if start.elapsed() > self.timeout {
+                timed_out = true;
+                let pgid = format!("-{}", child.id());
+                let _ = Command::new("kill").args(["-KILL", "--", &pgid]).status();
+                let _ = child.wait();
+                break;
+            }
+            std::thread::sleep(Duration::from_millis(50));
+        }
+        let mut shell_stderr = String::new();
+        if let Some(mut e) = child.stderr.take() {
+            let _ = e.read_to_string(&mut shell_stderr);
+        }
+        let read = |f: String| std::fs::read_to_string(dir.join(f)).unwrap_or_default();
+        let peers = self
+            .peers
+            .iter()
+            .enumerate()
+            .map(|(i, p)| PeerOutput {
+                name: p.name.clone(),
+                code: read(format!("p{i}.rc")).trim().parse().ok(),
+                stdout: read(format!("p{i}.out")),
+                stderr: read(format!("p{i}.err")),
+            })
+            .collect();
+        let _ = std::fs::remove_dir_all(&dir);
+        Ok(RunOutput {
+            peers,
+            timed_out,
+            shell_stderr,
+        })
+    }
+}
+
+/// Lines of `text` that start with `prefix`, without it.
+pub fn lines_with<'a>(text: &'a str, prefix: &'a str) -> impl Iterator<Item = &'a str> + 'a {
+    text.lines().filter_map(move |l| l.strip_prefix(prefix))
+}
+
+/// A nested group of [`TestParams`].
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct TestGroup {
+    /// A double in [0, 1].
+    pub c: f64,
+    /// A frame name.
+    pub frame: String,
+}
+
+impl Default for TestGroup {
+    fn default() -> Self {
+        Self {
+            c: 0.5,
+            frame: "map".into(),
+        }
+    }
+}
+
+/// The small parameters struct of the test nodes.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct TestParams {
+    /// An integer in [0, 10].
+    pub a: i64,
+    /// A positive double.
+    pub b: f64,
+    /// A bool.
+    pub enabled: bool,
+    /// A list of doubles.
+    pub weights: Vec<f64>,
+    /// A nested group (`group.c`, `group.frame`).
+    pub group: TestGroup,
+}
+
+impl Default for TestParams {
+    fn default() -> Self {
+        Self {
+            a: 1,
+            b: 2.0,
+            enabled: false,
+            weights: vec![1.0, 1.0],
+            group: TestGroup::default(),
+        }
+    }
+}
+
+impl NodeParameters for TestParams {
+    fn validate(&self) -> Result<(), ParamError> {
+        check_range("a", self.a as f64, 0.0, 10.0)?;
+        folla_types::check_positive("b", self.b)?;
+        check_range("group.c", self.group.c, 0.0, 1.0)
+    }
+}
+
+/// Deterministic test data shared by the Rust talkers and the Python checkers (which use the
+/// same formulas, see `tests/interop/ros_types.py`).
+pub mod data {
+    /// Range of LaserScan beam `i`, m.
+    pub fn scan_range(i: usize) -> f32 {
+        0.05 + (i % 100) as f32 * 0.09
+    }
+
+    /// Intensity of LaserScan beam `i`.
+    pub fn scan_intensity(i: usize) -> f32 {
+        (i * 7 % 256) as f32
+    }
+
+    /// Point `i` of the test cloud: x, y, z, intensity.
+    pub fn cloud_point(i: usize) -> [f32; 4] {
+        [
+            i as f32 * 0.01,
+            -(i as f32) * 0.02,
+            (i % 10) as f32 * 0.5,
+            (i % 255) as f32,
+        ]
+    }
+}
