@@ -8,7 +8,9 @@ use crate::ros_type::ros_message;
 
 /// builtin_interfaces/msg/Time: seconds and nanoseconds since the epoch (or since the start of
 /// simulated time). `nanosec` is in `[0, 1e9)` when normalised.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Default, Serialize, Deserialize)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Default, Serialize, Deserialize,
+)]
 pub struct Time {
     /// Whole seconds (int32), may be negative.
     pub sec: i32,
@@ -18,7 +20,9 @@ pub struct Time {
 ros_message!(Time, "builtin_interfaces", "Time");
 
 /// builtin_interfaces/msg/Duration: a signed span of `sec + nanosec·1e-9` seconds.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Default, Serialize, Deserialize)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Default, Serialize, Deserialize,
+)]
 pub struct Duration {
     /// Whole seconds (int32), may be negative.
     pub sec: i32,

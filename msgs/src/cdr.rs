@@ -70,7 +70,10 @@ pub enum CdrError {
 pub fn to_vec<T: Serialize>(value: &T) -> Result<Vec<u8>, CdrError> {
     let mut out = CDR_LE_HEADER.to_vec();
     cdr_encoding::to_writer::<T, LittleEndian, _>(&mut out, value).map_err(|source| {
-        CdrError::Encode { type_name: std::any::type_name::<T>(), source }
+        CdrError::Encode {
+            type_name: std::any::type_name::<T>(),
+            source,
+        }
     })?;
     Ok(out)
 }
@@ -78,8 +81,10 @@ pub fn to_vec<T: Serialize>(value: &T) -> Result<Vec<u8>, CdrError> {
 /// Serializes `value` as a bare little-endian CDR body, without the encapsulation header
 /// (what RustDDS' serializer adapter hands to its writer).
 pub fn to_body<T: Serialize>(value: &T) -> Result<Vec<u8>, CdrError> {
-    cdr_encoding::to_vec::<T, LittleEndian>(value)
-        .map_err(|source| CdrError::Encode { type_name: std::any::type_name::<T>(), source })
+    cdr_encoding::to_vec::<T, LittleEndian>(value).map_err(|source| CdrError::Encode {
+        type_name: std::any::type_name::<T>(),
+        source,
+    })
 }
 
 /// Decodes a ROS 2 payload (encapsulation header, little- or big-endian plain CDR body).

@@ -75,7 +75,12 @@ ros_message!(Quaternion, "geometry_msgs", "Quaternion");
 
 impl Quaternion {
     /// The identity rotation (as `Quaternion.msg`'s default values).
-    pub const IDENTITY: Quaternion = Quaternion { x: 0.0, y: 0.0, z: 0.0, w: 1.0 };
+    pub const IDENTITY: Quaternion = Quaternion {
+        x: 0.0,
+        y: 0.0,
+        z: 0.0,
+        w: 1.0,
+    };
 }
 
 impl Default for Quaternion {
@@ -110,7 +115,7 @@ ros_message!(PoseStamped, "geometry_msgs", "PoseStamped");
 pub struct PoseWithCovariance {
     /// The pose.
     pub pose: Pose,
-    /// Row-major 6×6 covariance (float64[36]).
+    /// Row-major 6×6 covariance (`float64[36]`).
     #[serde(with = "BigArray")]
     pub covariance: [f64; 36],
 }
@@ -118,7 +123,10 @@ ros_message!(PoseWithCovariance, "geometry_msgs", "PoseWithCovariance");
 
 impl Default for PoseWithCovariance {
     fn default() -> Self {
-        Self { pose: Pose::default(), covariance: [0.0; 36] }
+        Self {
+            pose: Pose::default(),
+            covariance: [0.0; 36],
+        }
     }
 }
 
@@ -147,7 +155,7 @@ ros_message!(TwistStamped, "geometry_msgs", "TwistStamped");
 pub struct TwistWithCovariance {
     /// The twist.
     pub twist: Twist,
-    /// Row-major 6×6 covariance (float64[36]).
+    /// Row-major 6×6 covariance (`float64[36]`).
     #[serde(with = "BigArray")]
     pub covariance: [f64; 36],
 }
@@ -155,7 +163,10 @@ ros_message!(TwistWithCovariance, "geometry_msgs", "TwistWithCovariance");
 
 impl Default for TwistWithCovariance {
     fn default() -> Self {
-        Self { twist: Twist::default(), covariance: [0.0; 36] }
+        Self {
+            twist: Twist::default(),
+            covariance: [0.0; 36],
+        }
     }
 }
 

@@ -73,7 +73,10 @@ pub fn expected_ray_count(scan: &LaserScan) -> Result<usize, LaserScanError> {
 pub fn scan_to_points(scan: &LaserScan) -> Result<Vec<ScanPoint>, LaserScanError> {
     let expected = expected_ray_count(scan)?;
     if scan.ranges.len() != expected {
-        return Err(LaserScanError::RangeCount { expected, actual: scan.ranges.len() });
+        return Err(LaserScanError::RangeCount {
+            expected,
+            actual: scan.ranges.len(),
+        });
     }
     let (rmin, rmax) = (f64::from(scan.range_min), f64::from(scan.range_max));
     let (a0, inc) = (f64::from(scan.angle_min), f64::from(scan.angle_increment));
@@ -87,7 +90,13 @@ pub fn scan_to_points(scan: &LaserScan) -> Result<Vec<ScanPoint>, LaserScanError
                 return None;
             }
             let angle = a0 + index as f64 * inc;
-            Some(ScanPoint { index, angle, range, x: range * angle.cos(), y: range * angle.sin() })
+            Some(ScanPoint {
+                index,
+                angle,
+                range,
+                x: range * angle.cos(),
+                y: range * angle.sin(),
+            })
         })
         .collect())
 }

@@ -40,7 +40,9 @@ pub enum PointCloudError {
         datatype: u8,
     },
     /// A field's first element does not fit inside one point.
-    #[error("field {name:?} at offset {offset} ({size} bytes) does not fit in point_step {point_step}")]
+    #[error(
+        "field {name:?} at offset {offset} ({size} bytes) does not fit in point_step {point_step}"
+    )]
     FieldOutsidePoint {
         /// Field name.
         name: String,
@@ -110,7 +112,10 @@ impl<'a> CloudReader<'a> {
         }
         let expected = u64::from(cloud.row_step) * u64::from(cloud.height);
         if u64::try_from(cloud.data.len()).ok() != Some(expected) {
-            return Err(PointCloudError::DataLength { expected, actual: cloud.data.len() });
+            return Err(PointCloudError::DataLength {
+                expected,
+                actual: cloud.data.len(),
+            });
         }
         Ok(Self { cloud })
     }
@@ -132,7 +137,9 @@ impl<'a> CloudReader<'a> {
             .fields
             .iter()
             .find(|f| f.name == name)
-            .ok_or_else(|| PointCloudError::MissingField { name: name.to_owned() })?;
+            .ok_or_else(|| PointCloudError::MissingField {
+                name: name.to_owned(),
+            })?;
         let size = datatype_size(f.datatype).ok_or_else(|| PointCloudError::UnknownDatatype {
             name: name.to_owned(),
             datatype: f.datatype,
@@ -145,7 +152,10 @@ impl<'a> CloudReader<'a> {
                 point_step: self.cloud.point_step,
             });
         }
-        Ok(FieldLocation { offset: f.offset as usize, datatype: f.datatype })
+        Ok(FieldLocation {
+            offset: f.offset as usize,
+            datatype: f.datatype,
+        })
     }
 
     /// Like [`CloudReader::field`], `None` when the field is absent (other faults are errors).
@@ -185,7 +195,11 @@ fn decode(bytes: &[u8], datatype: u8, big_endian: bool) -> f64 {
         ($t:ty, $n:literal) => {{
             let mut a = [0u8; $n];
             a.copy_from_slice(&bytes[..$n]);
-            f64::from(if big_endian { <$t>::from_be_bytes(a) } else { <$t>::from_le_bytes(a) })
+            f64::from(if big_endian {
+                <$t>::from_be_bytes(a)
+            } else {
+                <$t>::from_le_bytes(a)
+            })
         }};
     }
     match datatype {
@@ -245,6 +259,8 @@ pub fn xyzi_cloud(header: Header, points: &[CloudPoint]) -> PointCloud2 {
         point_step: STEP,
         row_step: STEP.saturating_mul(width),
         data,
-        is_dense: points.iter().all(|p| p.x.is_finite() && p.y.is_finite() && p.z.is_finite()),
+        is_dense: points
+            .iter()
+            .all(|p| p.x.is_finite() && p.y.is_finite() && p.z.is_finite()),
     }
 }

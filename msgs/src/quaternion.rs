@@ -5,7 +5,12 @@ use crate::geometry_msgs::Quaternion;
 /// The quaternion of a rotation by `yaw` rad about z: `(0, 0, sin(yaw/2), cos(yaw/2))`.
 pub fn from_yaw(yaw: f64) -> Quaternion {
     let half = 0.5 * yaw;
-    Quaternion { x: 0.0, y: 0.0, z: half.sin(), w: half.cos() }
+    Quaternion {
+        x: 0.0,
+        y: 0.0,
+        z: half.sin(),
+        w: half.cos(),
+    }
 }
 
 /// The yaw (rotation about z, in `(-π, π]`) of any quaternion, normalised or not:

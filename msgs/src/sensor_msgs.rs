@@ -67,7 +67,12 @@ impl PointField {
 
     /// A field of `count` elements of `datatype` at `offset`.
     pub fn new(name: impl Into<String>, offset: u32, datatype: u8, count: u32) -> Self {
-        Self { name: name.into(), offset, datatype, count }
+        Self {
+            name: name.into(),
+            offset,
+            datatype,
+            count,
+        }
     }
 }
 

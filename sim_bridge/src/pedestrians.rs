@@ -210,7 +210,7 @@ impl Crowd {
             Vec2::zeros()
         };
         let mut f = (v0 - p.velocity) / sf.tau; // goal attraction with relaxation time τ
-        let mut body = |other: Vec2, r_sum: f64, a: f64, b: f64| -> Vec2 {
+        let body = |other: Vec2, r_sum: f64, a: f64, b: f64| -> Vec2 {
             let diff = p.position - other;
             let d = diff.norm();
             if d > sf.cutoff || d < 1e-9 {

@@ -2,8 +2,8 @@
 //! `Deserializer` that fills any message struct depth-first in field order, drawing one
 //! value per primitive exactly as the Python `Gen` does. Keep the two in step.
 
-use serde::de::{self, DeserializeOwned, DeserializeSeed, SeqAccess, Visitor};
 use serde::de::value::Error;
+use serde::de::{self, DeserializeOwned, DeserializeSeed, SeqAccess, Visitor};
 
 const F64_BITS: [u64; 11] = [
     0x7FF0_0000_0000_0000,
@@ -38,8 +38,13 @@ const I32S: [i32; 5] = [i32::MIN, i32::MAX, -1, 0, 1];
 const U32S: [u32; 4] = [0, u32::MAX, 1, 1 << 31];
 const I64S: [i64; 5] = [i64::MIN, i64::MAX, -1, 0, 1];
 const U64S: [u64; 4] = [0, u64::MAX, 1, 1 << 63];
-const STRINGS: [&str; 5] =
-    ["", "ümlaut — 日本語 ✓ 🦀", "map", "", "tab\t newline\n quote\" back\\slash"];
+const STRINGS: [&str; 5] = [
+    "",
+    "ümlaut — 日本語 ✓ 🦀",
+    "map",
+    "",
+    "tab\t newline\n quote\" back\\slash",
+];
 const LONG_STRING_INDEX: usize = 3; // "x" * 300 in Python
 const ALPHABET: [&str; 11] = ["a", "b", "Z", "0", " ", "é", "ß", "日", "🦀", "_", "/"];
 const SEQ_LENS: [usize; 4] = [1, 3, 0, 2];
@@ -99,10 +104,19 @@ impl Pattern {
             "long" => (Mode::Long, 0),
             _ => {
                 let seed = case.strip_prefix("random").and_then(|s| s.parse().ok());
-                (Mode::Random, seed.unwrap_or_else(|| panic!("unknown case {case}")))
+                (
+                    Mode::Random,
+                    seed.unwrap_or_else(|| panic!("unknown case {case}")),
+                )
             }
         };
-        Self { mode, state, c: Counters::default(), depth: 0, structs: Vec::new() }
+        Self {
+            mode,
+            state,
+            c: Counters::default(),
+            depth: 0,
+            structs: Vec::new(),
+        }
     }
 
     fn u64_raw(&mut self) -> u64 {
@@ -147,7 +161,9 @@ impl Pattern {
             Mode::Zero => String::new(),
             Mode::Random => {
                 let n = self.u64_raw() % 9;
-                (0..n).map(|_| ALPHABET[(self.u64_raw() % ALPHABET.len() as u64) as usize]).collect()
+                (0..n)
+                    .map(|_| ALPHABET[(self.u64_raw() % ALPHABET.len() as u64) as usize])
+                    .collect()
             }
             _ => {
                 let i = self.c.string % STRINGS.len();
@@ -211,7 +227,10 @@ struct Elements<'a> {
 
 impl<'de> SeqAccess<'de> for Elements<'_> {
     type Error = Error;
-    fn next_element_seed<S: DeserializeSeed<'de>>(&mut self, seed: S) -> Result<Option<S::Value>, Error> {
+    fn next_element_seed<S: DeserializeSeed<'de>>(
+        &mut self,
+        seed: S,
+    ) -> Result<Option<S::Value>, Error> {
         if self.left == 0 {
             return Ok(None);
         }
@@ -236,7 +255,9 @@ impl<'de> de::Deserializer<'de> for &mut Pattern {
     type Error = Error;
 
     fn deserialize_any<V: Visitor<'de>>(self, _v: V) -> Result<V::Value, Error> {
-        Err(de::Error::custom("pattern: deserialize_any is not supported"))
+        Err(de::Error::custom(
+            "pattern: deserialize_any is not supported",
+        ))
     }
     prim!(deserialize_bool, visit_bool, boolean);
     prim!(deserialize_i8, visit_i8, i8);
@@ -263,7 +284,10 @@ impl<'de> de::Deserializer<'de> for &mut Pattern {
     fn deserialize_seq<V: Visitor<'de>>(self, v: V) -> Result<V::Value, Error> {
         let n = self.seq_len();
         self.depth += 1;
-        let r = v.visit_seq(Elements { p: &mut *self, left: n });
+        let r = v.visit_seq(Elements {
+            p: &mut *self,
+            left: n,
+        });
         self.depth -= 1;
         r
     }
@@ -277,7 +301,10 @@ impl<'de> de::Deserializer<'de> for &mut Pattern {
         v: V,
     ) -> Result<V::Value, Error> {
         self.structs.push((name, fields));
-        v.visit_seq(Elements { p: self, left: fields.len() })
+        v.visit_seq(Elements {
+            p: self,
+            left: fields.len(),
+        })
     }
     fn deserialize_newtype_struct<V: Visitor<'de>>(
         self,

@@ -335,9 +335,9 @@ impl QpSolver {
         };
         if !rebuilt {
             let a = qp.a_csc(pattern);
-            solver.update_q(qp.q.as_slice()).map_err(|e| e.to_string())?;
+            solver.update_q(&qp.q.as_slice().to_vec()).map_err(|e| e.to_string())?;
             solver.update_A(&a.nzval).map_err(|e| e.to_string())?;
-            solver.update_b(qp.b.as_slice()).map_err(|e| e.to_string())?;
+            solver.update_b(&qp.b.as_slice().to_vec()).map_err(|e| e.to_string())?;
         }
         solver.solve();
         let sol = &solver.solution;

@@ -1,0 +1,139 @@
+//! Synthetic accuracy: lidar-like arcs (two TiM561, 0.02 m noise, seeded) on pedestrians
+//! moving at constant velocity in a walled room, seen from a moving wheelchair. Once a
+//! pedestrian has been seen for 1 s: position error ≤ 0.10 m and velocity error ≤ 0.10 m/s
+//! at the 95th percentile; no ghost tracks on the walls.
+
+mod common;
+
+use common::{percentile, sweeps, visible_beams, Ped, SCAN_RATE};
+use folla_perception::{Perception, PerceptionParams};
+use folla_types::{GridMap, Pose2, Vec2, World};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+const DURATION: f64 = 8.0;
+/// A pedestrian counts as seen in a cycle when at least this many beams hit it.
+const MIN_BEAMS: usize = 3;
+
+struct Figures {
+    pos_p95: f64,
+    vel_p95: f64,
+    samples: usize,
+    misses: usize,
+    ghosts: usize,
+}
+
+fn random_peds(rng: &mut ChaCha8Rng, n: usize, wheelchair: impl Fn(f64) -> Vec2) -> Vec<Ped> {
+    let mut peds: Vec<Ped> = Vec::new();
+    while peds.len() < n {
+        let a = rng.gen_range(0.0..std::f64::consts::TAU);
+        let speed = rng.gen_range(0.0..0.6);
+        let p = Ped::new(
+            rng.gen_range(1.0..9.0),
+            rng.gen_range(1.0..9.0),
+            speed * a.cos(),
+            speed * a.sin(),
+        );
+        let ok = (0..=(DURATION * 4.0) as usize).all(|k| {
+            let t = k as f64 / 4.0;
+            let q = p.at(t);
+            (0.8..=9.2).contains(&q.x)
+                && (0.8..=9.2).contains(&q.y)
+                && (q - wheelchair(t)).norm() > 1.0
+                && peds.iter().all(|o| (o.at(t) - q).norm() > 0.8)
+        });
+        if ok {
+            peds.push(p);
+        }
+    }
+    peds
+}
+
+fn run(seed: u64, with_map: bool) -> Figures {
+    let world = World::new([0.0, 0.0, 10.0, 10.0], vec![]).unwrap();
+    let walls = world.segments();
+    let mut params = PerceptionParams::default();
+    if let Ok(v) = std::env::var("TUNE_Q") { params.process_noise = v.parse().unwrap(); }
+    if let Ok(v) = std::env::var("TUNE_R") { params.measurement_noise = v.parse().unwrap(); }
+    let mut perception = Perception::new(params).unwrap();
+    if with_map {
+        perception.set_map(&GridMap::from_world(&world, 0.05).unwrap());
+    }
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let base_at = |t: f64| Pose2::new(1.0 + 0.3 * t, 5.0 + 0.2 * (0.5 * t).sin(), 0.1 * t.sin());
+    let peds = random_peds(&mut rng, 6, |t| base_at(t).position());
+    let mut first_seen = vec![None; peds.len()];
+    let (mut pos_err, mut vel_err) = (Vec::new(), Vec::new());
+    let (mut misses, mut ghosts) = (0, 0);
+    for k in 0..(DURATION * SCAN_RATE) as usize {
+        let t = k as f64 / SCAN_RATE;
+        let base = base_at(t);
+        let truth: Vec<(Vec2, f64)> = peds.iter().map(|p| (p.at(t), p.radius)).collect();
+        let s = sweeps(&base, &truth, &walls, 0.02, &mut rng);
+        let obs = perception.update(t, &s).unwrap();
+        for o in &obs {
+            if truth.iter().all(|(c, _)| (o.position - c).norm() > 0.6) {
+                ghosts += 1;
+            }
+        }
+        for (i, p) in peds.iter().enumerate() {
+            if visible_beams(&base, &truth, &walls, i) < MIN_BEAMS {
+                continue;
+            }
+            let since = *first_seen[i].get_or_insert(t);
+            if t - since < 1.0 {
+                continue;
+            }
+            let q = p.at(t);
+            match obs
+                .iter()
+                .filter(|o| (o.position - q).norm() < 0.5)
+                .min_by(|a, b| (a.position - q).norm().total_cmp(&(b.position - q).norm()))
+            {
+                Some(o) => {
+                    pos_err.push((o.position - q).norm());
+                    vel_err.push((o.velocity - p.velocity).norm());
+                }
+                None => misses += 1,
+            }
+        }
+    }
+    Figures {
+        pos_p95: percentile(&pos_err, 95.0),
+        vel_p95: percentile(&vel_err, 95.0),
+        samples: pos_err.len(),
+        misses,
+        ghosts,
+    }
+}
+
+fn check(with_map: bool) {
+    for seed in 0..6 {
+        let f = run(seed, with_map);
+        eprintln!(
+            "map {with_map} seed {seed}: position p95 {:.3} m, velocity p95 {:.3} m/s, \
+             {} samples, {} misses, {} ghost obstacle-cycles",
+            f.pos_p95, f.vel_p95, f.samples, f.misses, f.ghosts
+        );
+        if std::env::var("TUNE_Q").is_ok() { continue; }
+        assert!(f.samples > 100, "seed {seed}: too few samples");
+        assert!(f.pos_p95 <= 0.10, "seed {seed}: position p95 {} m", f.pos_p95);
+        assert!(f.vel_p95 <= 0.10, "seed {seed}: velocity p95 {} m/s", f.vel_p95);
+        assert!(
+            (f.misses as f64) <= 0.02 * (f.samples + f.misses) as f64,
+            "seed {seed}: {} misses",
+            f.misses
+        );
+        assert_eq!(f.ghosts, 0, "seed {seed}: ghost tracks");
+    }
+}
+
+#[test]
+fn accuracy_with_the_map() {
+    check(true);
+}
+
+#[test]
+fn accuracy_without_a_map() {
+    check(false);
+}
