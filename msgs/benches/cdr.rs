@@ -26,7 +26,12 @@ fn scan() -> LaserScan {
 
 fn cloud() -> PointCloud2 {
     let pts: Vec<CloudPoint> = (0..1622)
-        .map(|i| CloudPoint { x: i as f64 * 0.01, y: -(i as f64) * 0.02, z: 0.0, intensity: 1.0 })
+        .map(|i| CloudPoint {
+            x: i as f64 * 0.01,
+            y: -(i as f64) * 0.02,
+            z: 0.0,
+            intensity: 1.0,
+        })
         .collect();
     xyzi_cloud(Header::new(Default::default(), "base_link"), &pts)
 }
@@ -34,7 +39,9 @@ fn cloud() -> PointCloud2 {
 fn benches(c: &mut Criterion) {
     let s = scan();
     let s_bytes = cdr::to_vec(&s).unwrap();
-    c.bench_function("laser_scan_811/encode", |b| b.iter(|| cdr::to_vec(black_box(&s)).unwrap()));
+    c.bench_function("laser_scan_811/encode", |b| {
+        b.iter(|| cdr::to_vec(black_box(&s)).unwrap())
+    });
     c.bench_function("laser_scan_811/decode", |b| {
         b.iter(|| cdr::from_slice::<LaserScan>(black_box(&s_bytes)).unwrap())
     });

@@ -6,6 +6,13 @@
 //! its ROS 2 type name by [`RosMessage`] (services by [`RosService`]); nothing here depends on
 //! DDS: `folla_ros` maps these traits to ros2-client.
 //!
+//! For ros2-client, `folla_ros` builds `MessageTypeName::new(T::PACKAGE, T::NAME)` (DDS name
+//! [`RosMessage::dds_type_name`], e.g. `sensor_msgs::msg::dds_::LaserScan_`) and
+//! `ServiceTypeName::new(Replan::PACKAGE, Replan::NAME)`. The project's own types live in the
+//! module `folla_msgs::folla_msgs` (named after their ROS package like the others); import
+//! them by path (`use folla_msgs::folla_msgs::ObstacleArray;`), since after
+//! `use folla_msgs::*` the name `folla_msgs` is ambiguous.
+//!
 //! [`cdr::to_vec`] / [`cdr::from_slice`] produce and read the bytes ROS 2 puts on the wire
 //! (byte-exact against the `rosbags` Jazzy typestore, see `tests/fixtures.rs`). The helper
 //! modules do what every node needs: [`point_cloud`] (PointCloud2 ⇄ points),

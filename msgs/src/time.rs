@@ -67,12 +67,7 @@ impl Time {
         Self::from_nanos(self.as_nanos())
     }
 
-    /// `self + d` (saturating).
-    pub fn add(&self, d: Duration) -> Self {
-        Self::from_nanos(self.as_nanos().saturating_add(d.as_nanos()))
-    }
-
-    /// `self − other` as a duration (saturating).
+    /// `self − other` as a duration (saturating); also `self - other`.
     pub fn since(&self, other: Time) -> Duration {
         Duration::from_nanos(self.as_nanos().saturating_sub(other.as_nanos()))
     }
@@ -114,5 +109,21 @@ impl Duration {
 impl From<std::time::Duration> for Duration {
     fn from(d: std::time::Duration) -> Self {
         Self::from_nanos(i64::try_from(d.as_nanos()).unwrap_or(i64::MAX))
+    }
+}
+
+impl std::ops::Add<Duration> for Time {
+    type Output = Time;
+    /// `self + d` (saturating).
+    fn add(self, d: Duration) -> Time {
+        Time::from_nanos(self.as_nanos().saturating_add(d.as_nanos()))
+    }
+}
+
+impl std::ops::Sub<Time> for Time {
+    type Output = Duration;
+    /// `self − other` (saturating).
+    fn sub(self, other: Time) -> Duration {
+        self.since(other)
     }
 }

@@ -487,7 +487,7 @@ fn nanoseconds_are_normalised_and_rounded() {
 #[test]
 fn time_arithmetic_and_saturation() {
     let t = Time::from_seconds(10.0);
-    let later = t.add(Duration::from_seconds(0.75));
+    let later = t + Duration::from_seconds(0.75);
     assert_eq!(
         later,
         Time {

@@ -268,7 +268,9 @@ mod tests {
         let last = s.angle_min as f64 + 810.0 * s.angle_increment as f64;
         assert!((last - s.angle_max as f64).abs() < 1e-5);
         assert_eq!(s.scan_time, (1.0f64 / 15.0) as f32);
-        assert!((s.time_increment as f64 - 0.000061722).abs() < 1e-9);
+        // sick_tim's TiM5xx override value is 0.000061722 (= 1 / 16200 s, rounded).
+        assert!((s.time_increment as f64 - 0.000061722).abs() < 1e-8);
+        assert_eq!(s.time_increment, (1.0f64 / (15.0 * 1080.0)) as f32);
         assert_eq!((s.range_min, s.range_max), (0.05, 10.0));
         assert_eq!(s.frame_id, "laser_front");
         assert_eq!(rear.frame_id, "laser_rear");
@@ -293,7 +295,14 @@ mod tests {
         // Any beam at angle a toward the right wall: 7 / cos a (while it hits that wall).
         for i in (300..=500).step_by(7) {
             let a = TIM561_ANGLE_MIN + i as f64 * tim561_angle_increment();
-            let expect = (7.0 / a.cos()).min(if a > 0.0 { 6.0 / a.sin() } else { 4.0 / -a.sin() });
+            let side = if a > 0.0 {
+                6.0 / a.sin()
+            } else if a < 0.0 {
+                4.0 / -a.sin()
+            } else {
+                f64::INFINITY
+            };
+            let expect = (7.0 / a.cos()).min(side);
             assert!((r[i] - expect).abs() < 1e-4, "beam {i}: {} vs {expect}", r[i]);
         }
         // Far beyond range: +inf in the published scan.

@@ -61,7 +61,7 @@ pub struct SimParams {
     pub personal_space_floor: f64,
     /// Social force: relaxation time τ_α of the goal attraction, s (Helbing–Molnár 1995: 0.5).
     pub sf_relaxation_time: f64,
-    /// Social force: strength A of pedestrian–pedestrian repulsion, m/s² (Helbing 2000: 2.0).
+    /// Social force: strength A of pedestrian–pedestrian repulsion, m/s² (Helbing–Molnár: V⁰/σ ≈ 7 at contact; 3.0 here, with collision prediction).
     pub sf_ped_strength: f64,
     /// Social force: range B of pedestrian–pedestrian repulsion, m (Helbing 2000: 0.3).
     pub sf_ped_range: f64,
@@ -84,6 +84,9 @@ pub struct SimParams {
     /// Helbing–Molnár: without it two people walking exactly head-on only brake, because the
     /// exponential repulsion is collinear with their motion; people keep right instead.
     pub sf_sidestep: f64,
+    /// Social force: anticipation horizon, s — repulsion from people and the wheelchair acts at
+    /// their predicted closest approach within this time (0 = current positions only).
+    pub sf_anticipation_s: f64,
     /// Social force: speed cap, m/s (Helbing: 1.3 × the 1.0–1.34 m/s desired speed).
     pub sf_max_speed: f64,
     /// Social force: desired speed of a pedestrian given a goal and zero velocity, m/s.
@@ -122,7 +125,7 @@ impl Default for SimParams {
             goal_tolerance: 0.2,
             personal_space_floor: 0.45,
             sf_relaxation_time: 0.5,
-            sf_ped_strength: 2.0,
+            sf_ped_strength: 3.0,
             sf_ped_range: 0.3,
             sf_wall_strength: 5.0,
             sf_wall_range: 0.2,
@@ -131,6 +134,7 @@ impl Default for SimParams {
             sf_anisotropy: 0.35,
             sf_body_stiffness: 1500.0,
             sf_sidestep: 0.3,
+            sf_anticipation_s: 1.0,
             sf_max_speed: 1.3,
             sf_default_speed: 1.0,
             sf_goal_tolerance: 0.3,
@@ -212,6 +216,7 @@ impl NodeParameters for SimParams {
         check_range("sf_anisotropy", self.sf_anisotropy, 0.0, 1.0)?;
         check_range("sf_body_stiffness", self.sf_body_stiffness, 0.0, 1e6)?;
         check_range("sf_sidestep", self.sf_sidestep, 0.0, 2.0)?;
+        check_range("sf_anticipation_s", self.sf_anticipation_s, 0.0, 10.0)?;
         check_positive("sf_max_speed", self.sf_max_speed)?;
         check_range("sf_default_speed", self.sf_default_speed, 0.0, self.sf_max_speed)?;
         check_positive("sf_goal_tolerance", self.sf_goal_tolerance)?;

@@ -7,7 +7,9 @@
 //!        + w(φ_iR) A_R exp((r_iR − d_iR)/B_R) ñ_iR + k (r − d)⁺ n` (body compression),
 //! with anisotropy `w(φ) = λ + (1 − λ)(1 + cos φ)/2`, φ the angle between i's walking
 //! direction and the direction to the other, and ñ = n plus a sideways share (`sf_sidestep`) to
-//! the right of the walking direction for someone ahead. The wheelchair (R) is one more body
+//! the right of the walking direction for someone ahead. Distances to other people and to the
+//! wheelchair are taken at the predicted closest approach within `sf_anticipation_s`
+//! (collision prediction, Zanlungo et al. 2011), not at the current positions. The wheelchair (R) is one more body
 //! people react to, with its own strength and range. Speeds are capped at `sf_max_speed`.
 //! Integration is semi-implicit Euler at the simulator's step.
 
@@ -57,6 +59,7 @@ struct SocialForce {
     lambda: f64,
     k_body: f64,
     sidestep: f64,
+    anticipation: f64,
     v_cap: f64,
     goal_tol: f64,
     cutoff: f64,
@@ -119,6 +122,7 @@ impl Crowd {
                 lambda: params.sf_anisotropy,
                 k_body: params.sf_body_stiffness,
                 sidestep: params.sf_sidestep,
+                anticipation: params.sf_anticipation_s,
                 v_cap: params.sf_max_speed,
                 goal_tol: params.sf_goal_tolerance,
                 cutoff: params.sf_interaction_cutoff,
@@ -202,31 +206,51 @@ impl Crowd {
         let sf = &self.sf;
         let p = &self.peds[i];
         let v0 = self.desired_velocity(p);
+        // Walking direction e; a pedestrian who wants to stand (v0 = 0) has none and faces
+        // whoever comes (see `steer`), even while being pushed.
         let heading = if v0.norm() > 1e-9 {
             v0 / v0.norm()
-        } else if p.velocity.norm() > 1e-3 {
-            p.velocity / p.velocity.norm()
         } else {
             Vec2::zeros()
         };
         let mut f = (v0 - p.velocity) / sf.tau; // goal attraction with relaxation time τ
-        let body = |other: Vec2, r_sum: f64, a: f64, b: f64| -> Vec2 {
+        // Collision prediction (Zanlungo, Ikeda & Kanda, EPL 93, 2011): the repulsion acts at
+        // the relative position of closest approach within the anticipation horizon, so people
+        // start avoiding before they are close. Body compression uses the current distance.
+        let body = |other: Vec2, other_v: Vec2, r_sum: f64, a: f64, b: f64| -> Vec2 {
             let diff = p.position - other;
             let d = diff.norm();
             if d > sf.cutoff || d < 1e-9 {
                 return Vec2::zeros();
             }
             let n = diff / d;
-            let (dir, w) = self.steer(n, heading);
-            dir * (w * a * ((r_sum - d) / b).exp()) + n * (sf.k_body * (r_sum - d).max(0.0))
+            let u = p.velocity - other_v;
+            let uu = u.norm_squared();
+            let t_star = if uu > 1e-12 {
+                (-diff.dot(&u) / uu).clamp(0.0, sf.anticipation)
+            } else {
+                0.0
+            };
+            let x_star = diff + u * t_star;
+            let d_star = x_star.norm();
+            let n_star = if d_star > 1e-6 { x_star / d_star } else { n };
+            let (dir, w) = self.steer(n_star, heading);
+            dir * (w * a * ((r_sum - d_star) / b).exp()) + n * (sf.k_body * (r_sum - d).max(0.0))
         };
         for (j, q) in self.peds.iter().enumerate() {
             if j != i {
-                f += body(q.position, p.radius + q.radius, sf.a_ped, sf.b_ped);
+                f += body(
+                    q.position,
+                    q.velocity,
+                    p.radius + q.radius,
+                    sf.a_ped,
+                    sf.b_ped,
+                );
             }
         }
         f += body(
             robot.position,
+            robot.velocity,
             p.radius + robot.radius,
             sf.a_robot,
             sf.b_robot,

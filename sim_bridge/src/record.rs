@@ -314,7 +314,8 @@ mod tests {
         }
         let rep = r.report();
         assert_eq!(rep.collisions, 2);
-        assert!((rep.min_distance_m.unwrap() - 0.2).abs() < 1e-9);
+        // Closest: t = 2.1, C at x = 3.1, 0.1 m from the pedestrian.
+        assert!((rep.min_distance_m.unwrap() - 0.1).abs() < 1e-9);
         assert_eq!(rep.wall_collisions, 0);
         assert!((rep.path_length_m - 4.0).abs() < 1e-9);
         // Goal (5.2, 2.5) reached by P = C + 0.25 within 0.2 m from t = 3.8 (P.x = 5.05).

@@ -349,7 +349,7 @@ wheelchair: {start: [1.0, 2.5, 0.0], goal: [8.0, 2.5]}
 pedestrians:
   model: constant_velocity
   list:
-    - {position: [6.0, 1.0], velocity: [0.0, 0.1], radius: 0.3}
+    - {position: [6.0, 1.0], velocity: [0.1, 0.0], radius: 0.3}
 duration: 30.0
 seed: 4
 ";

@@ -1,1 +1,106 @@
-fn main() {}
+//! One perception cycle: two TiM561 scans (2 × 811 beams) of a 10 × 10 m room with 20
+//! pedestrians, map loaded, 20 tracks live. Target: under 150 µs.
+
+#[path = "../tests/common/mod.rs"]
+mod common;
+
+use common::{cast_ranges, mounts, raw, SCAN_RATE};
+use criterion::{criterion_group, criterion_main, Criterion};
+use folla_perception::{scan_to_sweep, Perception, PerceptionParams};
+use folla_types::{GridMap, Pose2, Vec2, World};
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use std::hint::black_box;
+
+fn scene() -> (World, Vec<(Vec2, Vec2)>) {
+    let world = World::new([0.0, 0.0, 10.0, 10.0], vec![]).unwrap();
+    // 20 pedestrians on a 5 × 4 grid around the wheelchair at (5, 5), walking.
+    let mut peds = Vec::new();
+    for i in 0..5 {
+        for j in 0..4 {
+            let p = Vec2::new(1.2 + 1.9 * i as f64, 1.3 + 2.45 * j as f64 + 0.3 * (i % 2) as f64);
+            let v = Vec2::new(0.3 * ((i + j) % 3) as f64 - 0.3, 0.2 * (j % 2) as f64 - 0.1);
+            peds.push((p, v));
+        }
+    }
+    (world, peds)
+}
+
+fn bench(c: &mut Criterion) {
+    let (world, peds) = scene();
+    let walls = world.segments();
+    let base = Pose2::new(5.0, 5.0, 0.3);
+    let poses: Vec<Pose2> = mounts().iter().map(|m| base.compose(m)).collect();
+    let mut rng = ChaCha8Rng::seed_from_u64(1);
+    let mut perception = Perception::new(PerceptionParams::default()).unwrap();
+    perception.set_map(&GridMap::from_world(&world, 0.05).unwrap());
+
+    let cast = |t: f64, rng: &mut ChaCha8Rng| -> Vec<Vec<f32>> {
+        let now: Vec<(Vec2, f64)> = peds.iter().map(|(p, v)| (p + v * t, 0.3)).collect();
+        poses.iter().map(|s| cast_ranges(s, &now, &walls, 0.02, rng)).collect()
+    };
+    // Warm up: tracks confirmed and moving.
+    let mut t = 0.0;
+    for _ in 0..30 {
+        let ranges = cast(t, &mut rng);
+        let sweeps: Vec<_> = ranges
+            .iter()
+            .zip(&poses)
+            .map(|(r, p)| scan_to_sweep(&raw(r), p).unwrap())
+            .collect();
+        perception.update(t, &sweeps).unwrap();
+        t += 1.0 / SCAN_RATE;
+    }
+    let published = perception.update(t, &[]).map(|o| o.len()).unwrap_or(0);
+    let ranges = cast(t, &mut rng);
+    let sweeps: Vec<_> = ranges
+        .iter()
+        .zip(&poses)
+        .map(|(r, p)| scan_to_sweep(&raw(r), p).unwrap())
+        .collect();
+    let obs = perception.update(t, &sweeps).unwrap();
+    eprintln!(
+        "scene: {} points, {} tracks, {} obstacles published ({} after an empty cycle)",
+        sweeps.iter().map(|s| s.points.len()).sum::<usize>(),
+        perception.tracks().len(),
+        obs.len(),
+        published
+    );
+
+    let mut stamp = t;
+    c.bench_function("cycle: 2 scans to sweeps + update (20 pedestrians)", |b| {
+        b.iter(|| {
+            stamp += 1e-6;
+            let sweeps: Vec<_> = ranges
+                .iter()
+                .zip(&poses)
+                .map(|(r, p)| scan_to_sweep(&raw(r), p).unwrap())
+                .collect();
+            black_box(perception.update(stamp, black_box(&sweeps)).unwrap())
+        })
+    });
+    c.bench_function("update only (2 × 811 points, 20 pedestrians)", |b| {
+        b.iter(|| {
+            stamp += 1e-6;
+            black_box(perception.update(stamp, black_box(&sweeps)).unwrap())
+        })
+    });
+    let mut no_map = Perception::new(PerceptionParams::default()).unwrap();
+    for k in 0..10 {
+        no_map.update(k as f64, &sweeps).unwrap();
+    }
+    let mut stamp2 = 10.0;
+    c.bench_function("update only, no map (segment filter)", |b| {
+        b.iter(|| {
+            stamp2 += 1e-6;
+            black_box(no_map.update(stamp2, black_box(&sweeps)).unwrap())
+        })
+    });
+}
+
+criterion_group! {
+    name = benches;
+    config = Criterion::default().sample_size(50).measurement_time(std::time::Duration::from_secs(3));
+    targets = bench
+}
+criterion_main!(benches);

@@ -18,6 +18,10 @@ pub struct PerceptionParams {
     /// Body radius of a pedestrian, m: the virtual box is never smaller (thesis 4.2.2,
     /// THESIS-NOTES 0.30). Range (0, 2].
     pub body_radius: f64,
+    /// When a one-sided view is pushed onto the body (see [`crate::virtual_box()`]), how far a
+    /// point may stick out of the box, m (lidar noise: ≈ 1σ). 0 keeps every point inside.
+    /// Range [0, 0.5].
+    pub box_point_tolerance: f64,
     /// Largest virtual box kept as an obstacle, m; bigger clusters (furniture, an unmapped
     /// wall corner) are dropped. Range [body_radius, 20].
     pub max_obstacle_radius: f64,
@@ -87,6 +91,7 @@ impl Default for PerceptionParams {
             cloud_topics: Vec::new(),
             global_frame: "map".into(),
             body_radius: 0.30,
+            box_point_tolerance: 0.02,
             max_obstacle_radius: 1.2,
             static_margin: 0.15,
             occupied_threshold: 50,
@@ -97,8 +102,8 @@ impl Default for PerceptionParams {
             wall_min_points: 6,
             cluster_distance: 0.15,
             cluster_min_points: 3,
-            process_noise: 0.5,
-            measurement_noise: 0.05,
+            process_noise: 0.2,
+            measurement_noise: 0.08,
             initial_velocity_std: 1.0,
             gate_chi2: 9.21,
             gate_distance: 1.0,
@@ -129,6 +134,7 @@ impl NodeParameters for PerceptionParams {
             return Err(ParamError::new("global_frame", "must not be empty"));
         }
         check_range("body_radius", self.body_radius, f64::MIN_POSITIVE, 2.0)?;
+        check_range("box_point_tolerance", self.box_point_tolerance, 0.0, 0.5)?;
         check_range("max_obstacle_radius", self.max_obstacle_radius, self.body_radius, 20.0)?;
         check_range("static_margin", self.static_margin, 0.0, 5.0)?;
         if !(1..=100).contains(&self.occupied_threshold) {

@@ -5,7 +5,10 @@ use crate::clustering::Clusterer;
 use crate::error::PerceptionError;
 use crate::params::PerceptionParams;
 use crate::scan::Sweep;
-use crate::static_filter::{straight_segment_mask, SegmentFilter, StaticMap};
+use crate::static_filter::{
+    collinear_fragment_walls, straight_segment_mask, Fragment, SegmentFilter, StaticMap,
+    WallLine,
+};
 use crate::tracker::{Detection, Track, Tracker, TrackerParams};
 use crate::virtual_box::{enlarge_to_body, min_enclosing_circle, VirtualBox};
 use folla_types::{GridMap, NodeParameters, Obstacle, ParamError, Vec2};
@@ -47,7 +50,12 @@ pub struct Perception {
     stats: CycleStats,
     // Scratch, reused every cycle.
     sweep_kept: Vec<Vec2>,
+    flat: Vec<Vec2>,
+    flat_sweep: Vec<usize>,
+    flat_wall: Vec<bool>,
+    fragments: Vec<Fragment>,
     wall: Vec<bool>,
+    lines: Vec<WallLine>,
     stack: Vec<(usize, usize)>,
     points: Vec<Vec2>,
     point_sweep: Vec<usize>,
@@ -85,7 +93,12 @@ impl Perception {
             boxes: Vec::new(),
             stats: CycleStats::default(),
             sweep_kept: Vec::new(),
+            flat: Vec::new(),
+            flat_sweep: Vec::new(),
+            flat_wall: Vec::new(),
+            fragments: Vec::new(),
             wall: Vec::new(),
+            lines: Vec::new(),
             stack: Vec::new(),
             points: Vec::new(),
             point_sweep: Vec::new(),
@@ -146,8 +159,13 @@ impl Perception {
         let mut stats = CycleStats::default();
 
         // 1. Static structure removal, sweep by sweep (the wall filter needs beam order).
-        self.points.clear();
-        self.point_sweep.clear();
+        // `flat` holds what the map left of every sweep, `flat_wall` what the wall filter
+        // then takes.
+        self.flat.clear();
+        self.flat_sweep.clear();
+        self.flat_wall.clear();
+        self.lines.clear();
+        self.fragments.clear();
         for (k, sweep) in sweeps.iter().enumerate() {
             stats.input_points += sweep.points.len();
             self.sweep_kept.clear();
@@ -165,19 +183,44 @@ impl Perception {
                     &self.sweep_kept,
                     &self.segment_filter,
                     &mut self.wall,
+                    &mut self.lines,
+                    &mut self.fragments,
+                    self.flat.len(),
                     &mut self.stack,
                 );
             } else {
                 self.wall.clear();
                 self.wall.resize(self.sweep_kept.len(), false);
             }
-            for (&p, &w) in self.sweep_kept.iter().zip(&self.wall) {
+            self.flat.extend_from_slice(&self.sweep_kept);
+            self.flat_wall.extend_from_slice(&self.wall);
+            self.flat_sweep
+                .extend(std::iter::repeat_n(k, self.sweep_kept.len()));
+        }
+        // Wall bits between shadows: collinear fragments spanning a wall length.
+        let tol = self.params.segment_split_tolerance;
+        if !self.fragments.is_empty() {
+            let on_wall =
+                collinear_fragment_walls(&self.fragments, tol, self.params.wall_min_length);
+            for (f, w) in self.fragments.iter().zip(on_wall) {
                 if w {
-                    stats.wall_points += 1;
-                } else {
-                    self.points.push(p);
-                    self.point_sweep.push(k);
+                    self.flat_wall[f.first..=f.last]
+                        .iter_mut()
+                        .for_each(|m| *m = true);
                 }
+            }
+        }
+        // Then every point on a wall's line: the short pieces of it and what the other sensor
+        // saw of it.
+        self.points.clear();
+        self.point_sweep.clear();
+        for i in 0..self.flat.len() {
+            let p = self.flat[i];
+            if self.flat_wall[i] || self.lines.iter().any(|l| l.distance(p) <= tol) {
+                stats.wall_points += 1;
+            } else {
+                self.points.push(p);
+                self.point_sweep.push(self.flat_sweep[i]);
             }
         }
         stats.candidate_points = self.points.len();
@@ -193,6 +236,7 @@ impl Perception {
         // 3. Virtual boxes; a cluster holding two confirmed tracks is split between them.
         self.boxes.clear();
         let body = self.params.body_radius;
+        let tol = self.params.box_point_tolerance;
         let predicted: Vec<Vec2> = self
             .tracker
             .tracks()
@@ -241,12 +285,12 @@ impl Perception {
                     self.part.extend(sub.iter().map(|&i| self.points[i]));
                     if let Some(m) = min_enclosing_circle(&self.part) {
                         let view = self.viewpoint(&sub, sweeps);
-                        self.boxes.push(enlarge_to_body(&m, &self.part, view, body));
+                        self.boxes.push(enlarge_to_body(&m, &self.part, view, body, tol));
                     }
                 }
             } else {
                 let view = self.viewpoint(members, sweeps);
-                self.boxes.push(enlarge_to_body(&mec, &self.part, view, body));
+                self.boxes.push(enlarge_to_body(&mec, &self.part, view, body, tol));
             }
         }
         let max_r = self.params.max_obstacle_radius;

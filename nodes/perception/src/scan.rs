@@ -99,11 +99,12 @@ pub fn scan_to_sweep(scan: &RawScan<'_>, sensor_pose: &Pose2) -> Result<Sweep, S
         });
     }
     // A scan with a single beam has angle_min == angle_max.
-    let expected = steps.round().max(0.0) as usize + 1;
-    if scan.ranges.len() != expected {
+    // In f64: a huge span over a tiny increment must not overflow.
+    let expected = steps.round().max(0.0) + 1.0;
+    if scan.ranges.len() as f64 != expected {
         return Err(ScanError::CountMismatch {
             got: scan.ranges.len(),
-            expected,
+            expected: expected.min(usize::MAX as f64) as usize,
         });
     }
 

@@ -152,10 +152,16 @@ pub struct VirtualBox {
 /// normal (the direction viewpoint → centre when three points fix the circle) by
 /// `sqrt(b² − r²)`: the circle of radius `b` through the chord's ends, so the visible arc lies
 /// on the body's surface and the centre is where the person's centre is. The move is clamped
-/// so that the box still contains every point of the cluster.
-pub fn virtual_box(points: &[Vec2], viewpoint: Vec2, body_radius: f64) -> Option<VirtualBox> {
+/// so that no point of the cluster lies farther than `tolerance` (m, lidar noise) outside the
+/// box; with `tolerance = 0` the box contains every point.
+pub fn virtual_box(
+    points: &[Vec2],
+    viewpoint: Vec2,
+    body_radius: f64,
+    tolerance: f64,
+) -> Option<VirtualBox> {
     let mec = min_enclosing_circle(points)?;
-    Some(enlarge_to_body(&mec, points, viewpoint, body_radius))
+    Some(enlarge_to_body(&mec, points, viewpoint, body_radius, tolerance))
 }
 
 /// The enlargement step of [`virtual_box`], for a known enclosing circle of `points`.
@@ -164,6 +170,7 @@ pub fn enlarge_to_body(
     points: &[Vec2],
     viewpoint: Vec2,
     body_radius: f64,
+    tolerance: f64,
 ) -> VirtualBox {
     let c = mec.circle;
     if c.radius >= body_radius {
@@ -195,13 +202,14 @@ pub fn enlarge_to_body(
     }
     let n = dir / norm;
     let want = (body_radius * body_radius - c.radius * c.radius).sqrt();
-    // Largest t with |p − (c + t n)| ≤ b for every p: t ≤ q·n + sqrt(b² − |q × n|²).
+    // Largest t with |p − (c + t n)| ≤ b + tol for every p: t ≤ q·n + sqrt((b + tol)² − |q × n|²).
     let mut t_max = want;
     for p in points {
         let q = p - c.center;
         let along = q.dot(&n);
         let across2 = (q.norm_squared() - along * along).max(0.0);
-        let room = (body_radius * body_radius - across2).max(0.0).sqrt();
+        let reach = body_radius + tolerance;
+        let room = (reach * reach - across2).max(0.0).sqrt();
         t_max = t_max.min(along + room);
     }
     let push = t_max.clamp(0.0, want);
@@ -323,7 +331,7 @@ mod tests {
                 c + 0.3 * Vec2::new(a.cos(), a.sin())
             })
             .collect();
-        let vb = virtual_box(&pts, Vec2::zeros(), 0.3).unwrap();
+        let vb = virtual_box(&pts, Vec2::zeros(), 0.3, 0.0).unwrap();
         assert!(vb.enclosing.radius < 0.3);
         assert!((vb.circle.radius - 0.3).abs() < 1e-12);
         assert!((vb.circle.center - c).norm() < 1e-6, "{:?}", vb.circle.center);
@@ -335,7 +343,7 @@ mod tests {
                 Vec2::new(1.0, 1.0) + 0.6 * Vec2::new(a.cos(), a.sin())
             })
             .collect();
-        let vb = virtual_box(&big, Vec2::zeros(), 0.3).unwrap();
+        let vb = virtual_box(&big, Vec2::zeros(), 0.3, 0.0).unwrap();
         assert_eq!(vb.push, 0.0);
         assert!((vb.circle.radius - 0.6).abs() < 1e-9);
     }
@@ -351,17 +359,17 @@ mod tests {
                 c + 0.2 * Vec2::new(a.cos(), a.sin())
             })
             .collect();
-        let vb = virtual_box(&pts, Vec2::zeros(), 0.3).unwrap();
+        let vb = virtual_box(&pts, Vec2::zeros(), 0.3, 0.0).unwrap();
         assert!(pts.iter().all(|&p| vb.circle.contains(p)));
         let want = (0.09 - vb.enclosing.radius.powi(2)).sqrt();
         assert!(vb.push > 0.0 && vb.push < want - 0.01, "push {} want {want}", vb.push);
         // A straight cluster does lie inside the body circle through its ends.
         let flat: Vec<Vec2> = (0..11).map(|i| Vec2::new(2.0, -0.25 + 0.05 * i as f64)).collect();
-        let vb = virtual_box(&flat, Vec2::zeros(), 0.3).unwrap();
+        let vb = virtual_box(&flat, Vec2::zeros(), 0.3, 0.0).unwrap();
         assert!(flat.iter().all(|&p| vb.circle.contains(p)));
         assert!((vb.push - (0.09f64 - 0.0625).sqrt()).abs() < 1e-9);
         // A single point: the body is behind it as seen from the viewpoint.
-        let vb = virtual_box(&[Vec2::new(0.0, 2.0)], Vec2::zeros(), 0.3).unwrap();
+        let vb = virtual_box(&[Vec2::new(0.0, 2.0)], Vec2::zeros(), 0.3, 0.0).unwrap();
         assert!((vb.circle.center - Vec2::new(0.0, 2.3)).norm() < 1e-12);
     }
 }

@@ -448,7 +448,13 @@ mod tests {
         let grid = GridMap::from_world(&world, 0.05).unwrap();
         let g = InflatedGrid::new(&grid, 0.45, 50, true);
         let w = InflatedWorld::new(world, 0.45);
-        for p in [v(1.4, 2.5), v(2.5, 1.4), v(1.0, 1.0), v(0.3, 2.5), v(4.7, 4.7)] {
+        for p in [
+            v(1.4, 2.5),
+            v(2.5, 1.4),
+            v(1.0, 1.0),
+            v(0.3, 2.5),
+            v(4.7, 4.7),
+        ] {
             assert_eq!(g.point_free(p), w.point_free(p), "{p:?}");
         }
         assert!(!g.point_free(v(1.7, 2.5)) && !w.point_free(v(1.7, 2.5)));

@@ -55,9 +55,13 @@ impl std::fmt::Display for NoPathReason {
 #[derive(Debug, Clone, PartialEq)]
 pub enum PlanOutcome {
     Found(PlannedPath),
-    NoPath { reason: NoPathReason },
+    NoPath {
+        reason: NoPathReason,
+    },
     /// The wheelchair's position is inside a static obstacle (inflated).
-    StartBlocked { position: Vec2 },
+    StartBlocked {
+        position: Vec2,
+    },
     /// No goal has been set.
     NoGoal,
 }
@@ -263,7 +267,10 @@ impl Planner {
         if let Some(w) = ids.windows(2).find(|w| w[0] == w[1]) {
             return Err(PlannerError::DuplicateObstacleId(w[0]));
         }
-        let (r, h) = (self.params.wheelchair_radius, self.params.prediction_horizon);
+        let (r, h) = (
+            self.params.wheelchair_radius,
+            self.params.prediction_horizon,
+        );
         self.peds = obstacles
             .iter()
             .map(|o| PedestrianShape::new(o, r, h))
@@ -345,8 +352,7 @@ impl Planner {
             cruise_speed: self.params.cruise_speed,
             acceleration: self.params.acceleration,
         };
-        let timed = time_law(&path.waypoints, t_now, speed, lim, self.params.tau)
-?;
+        let timed = time_law(&path.waypoints, t_now, speed, lim, self.params.tau)?;
         self.last_path = path.waypoints.clone();
         Ok(PlanOutcome::Found(PlannedPath {
             trajectory: timed.trajectory,
@@ -365,7 +371,11 @@ impl Planner {
                 .as_ref()
                 .map(|r| r.tree_segments())
                 .unwrap_or_default(),
-            virtual_boxes: self.peds.iter().map(|p| (p.position, p.box_radius)).collect(),
+            virtual_boxes: self
+                .peds
+                .iter()
+                .map(|p| (p.position, p.box_radius))
+                .collect(),
             predicted_areas: self.peds.iter().map(|p| p.predicted).collect(),
             path: self.last_path.clone(),
             goal: self.goal(),

@@ -133,10 +133,7 @@ impl Profile {
             return (self.length, 0.0);
         }
         let t = t.max(0.0);
-        let i = self
-            .phases
-            .partition_point(|p| p.t0 <= t)
-            .saturating_sub(1);
+        let i = self.phases.partition_point(|p| p.t0 <= t).saturating_sub(1);
         let p = &self.phases[i];
         let dt = (t - p.t0).clamp(0.0, p.duration);
         let s = p.s0 + p.v0 * dt + 0.5 * p.a * dt * dt;
@@ -202,7 +199,11 @@ impl Polyline {
             return (self.pts[0], Vec2::zeros());
         }
         let last_seg = self.pts.len() - 2;
-        let i = self.cum.partition_point(|&c| c <= s).saturating_sub(1).min(last_seg);
+        let i = self
+            .cum
+            .partition_point(|&c| c <= s)
+            .saturating_sub(1)
+            .min(last_seg);
         let (a, b) = (self.pts[i], self.pts[i + 1]);
         let seg = self.cum[i + 1] - self.cum[i];
         let u = (b - a) / seg;
@@ -234,7 +235,10 @@ pub fn time_law(
     if !t0.is_finite() {
         return Err(TvpError::NonFinite("start time"));
     }
-    if waypoints.iter().any(|p| !(p.x.is_finite() && p.y.is_finite())) {
+    if waypoints
+        .iter()
+        .any(|p| !(p.x.is_finite() && p.y.is_finite()))
+    {
         return Err(TvpError::NonFinite("waypoint"));
     }
     if !(tau.is_finite() && tau > 0.0) {
@@ -315,7 +319,11 @@ mod tests {
 
     #[test]
     fn samples_follow_the_polyline_at_tau() {
-        let wp = [Vec2::new(0.0, 0.0), Vec2::new(2.0, 0.0), Vec2::new(2.0, 2.0)];
+        let wp = [
+            Vec2::new(0.0, 0.0),
+            Vec2::new(2.0, 0.0),
+            Vec2::new(2.0, 2.0),
+        ];
         let tl = time_law(&wp, 100.0, 0.0, LIM, 0.2).unwrap();
         let pts = tl.trajectory.points();
         assert_eq!(pts[0].t, 100.0);

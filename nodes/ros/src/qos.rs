@@ -125,7 +125,7 @@ mod tests {
     #[test]
     fn presets_follow_the_contract_table() {
         let reliable = |q: &QosProfile| matches!(q.reliability, Reliability::Reliable { .. });
-        let latched = |q: &QosProfile| q.durability == Durability::TransientLocal;
+        let transient = |q: &QosProfile| q.durability == Durability::TransientLocal;
         // (preset, reliable, transient local, depth)
         let table = [
             (sensor_publisher(), true, false, 5),
@@ -142,7 +142,7 @@ mod tests {
         ];
         for (i, (q, rel, tl, d)) in table.iter().enumerate() {
             assert_eq!(reliable(q), *rel, "row {i}");
-            assert_eq!(latched(q), *tl, "row {i}");
+            assert_eq!(transient(q), *tl, "row {i}");
             assert_eq!(depth(q), *d, "row {i}");
         }
     }

@@ -21,7 +21,7 @@ use crate::{
     args::{ArgsError, ParsedArgs},
     clock::Clock,
     logging,
-    names::{split_fqn, NameError, NameResolver},
+    names::{NameError, NameResolver},
     param_server,
     params::{cli_overrides, load_parameters, LoadedParams, ParamLoadError},
     qos,

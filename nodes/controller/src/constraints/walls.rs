@@ -186,10 +186,10 @@ mod tests {
         // Admissible: C itself; forbidden: within 0.45 of the wall.
         assert!(bottom.residual(c) <= 0.0);
         assert!(bottom.residual(Vec2::new(5.0, 0.4)) > 0.0);
-        // Boundary ≈ y = cell centre + 0.45 + half-diagonal.
-        let y_line = -bottom.l / -bottom.h.y;
+        // Boundary ≈ y = cell centre + 0.45 + half-diagonal (at x = 5).
         let expect = 0.025 + 0.45 + 0.05 * std::f64::consts::FRAC_1_SQRT_2;
-        assert!((y_line - expect).abs() < 5e-3, "{y_line}");
+        assert!(bottom.residual(Vec2::new(5.0, expect + 0.005)) < 0.0);
+        assert!(bottom.residual(Vec2::new(5.0, expect - 0.005)) > 0.0);
         // The top wall (y = 2) is second.
         assert!(cs[1].plane.h.y > 0.99);
         // Relaxation: already at y = 0.3, the plane passes through C.

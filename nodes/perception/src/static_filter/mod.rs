@@ -9,4 +9,7 @@ mod map_mask;
 mod straight_segments;
 
 pub use map_mask::StaticMap;
-pub use straight_segments::{straight_segment_mask, SegmentFilter};
+pub use straight_segments::{
+    collinear_fragment_walls, straight_segment_mask, Fragment, SegmentFilter, WallLine,
+    FRAGMENT_MIN_LENGTH, FRAGMENT_MIN_POINTS,
+};

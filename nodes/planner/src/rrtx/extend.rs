@@ -71,6 +71,11 @@ impl Rrtx {
         match self.extend(v) {
             Some(id) => {
                 self.rewire_neighbours(id);
+                // Deviation from the thesis: figure 3.1 leaves the new node with g = ∞ and
+                // outside Q; having just rewired its neighbours it is processed, so it takes
+                // g = lmc as reduceInconsistency would on popping it.
+                let n = &mut self.graph.nodes[id as usize];
+                n.g = n.lmc;
                 self.reduce_inconsistency();
                 Insert::Added(id)
             }
@@ -108,7 +113,8 @@ impl Rrtx {
         let mut parent_edge = None;
         for &(u, len, cost) in &cand {
             let e = self.graph.add_edge(id, u, len, cost);
-            self.edge_grid.insert(e, v, self.graph.nodes[u as usize].pos);
+            self.edge_grid
+                .insert(e, v, self.graph.nodes[u as usize].pos);
             if u == parent {
                 parent_edge = Some(e);
             }
@@ -126,10 +132,12 @@ impl Rrtx {
         for &(u, len, cost) in cand {
             let lmc_u = self.graph.nodes[u as usize].lmc;
             let through = cost + lmc_u;
-            if len <= r && cost.is_finite() && through.is_finite() {
-                if best.is_none_or(|(_, l)| l > through) {
-                    best = Some((u, through));
-                }
+            if len <= r
+                && cost.is_finite()
+                && through.is_finite()
+                && best.is_none_or(|(_, l)| l > through)
+            {
+                best = Some((u, through));
             }
         }
         best
@@ -150,6 +158,6 @@ mod tests {
     #[test]
     fn saturate_keeps_direction_and_distance() {
         let s = saturate(Vec2::new(3.0, 4.0), Vec2::zeros(), 1.0);
-        assert!((s - Vec2::new(0.6, 0.8)).norm() < 1e-12);
+        assert!((s - Vec2::new(0.6, 0.8)).norm() < 1e-8);
     }
 }

@@ -227,6 +227,52 @@ impl Rrtx {
         self.scratch = s;
     }
 
+    /// Shortest cost-to-goal of every node over the graph's current out-neighbour sets and
+    /// edge costs (Dijkstra from the goal on reversed edges) — the reference the tree is
+    /// checked against in the tests. O((|V| + |E|) log |V|).
+    pub fn graph_shortest_costs(&self) -> Vec<f64> {
+        use std::cmp::Reverse;
+        use std::collections::BinaryHeap;
+        #[derive(PartialEq)]
+        struct D(f64);
+        impl Eq for D {}
+        impl PartialOrd for D {
+            fn partial_cmp(&self, o: &Self) -> Option<std::cmp::Ordering> {
+                Some(self.cmp(o))
+            }
+        }
+        impl Ord for D {
+            fn cmp(&self, o: &Self) -> std::cmp::Ordering {
+                self.0.total_cmp(&o.0)
+            }
+        }
+        let n = self.graph.nodes.len();
+        // Reverse adjacency: for each directed edge v → u, an entry u ← v.
+        let mut rev: Vec<Vec<(NodeId, f64)>> = vec![Vec::new(); n];
+        for (v, node) in self.graph.nodes.iter().enumerate() {
+            for a in node.out_neighbours() {
+                rev[a.node as usize].push((v as NodeId, self.graph.cost(a.edge)));
+            }
+        }
+        let mut dist = vec![f64::INFINITY; n];
+        dist[self.goal as usize] = 0.0;
+        let mut heap = BinaryHeap::new();
+        heap.push(Reverse((D(0.0), self.goal)));
+        while let Some(Reverse((D(d), u))) = heap.pop() {
+            if d > dist[u as usize] {
+                continue;
+            }
+            for &(v, c) in &rev[u as usize] {
+                let nd = d + c;
+                if nd < dist[v as usize] {
+                    dist[v as usize] = nd;
+                    heap.push(Reverse((D(nd), v)));
+                }
+            }
+        }
+        dist
+    }
+
     /// Checks the structural invariants; `Err` names the first violation. Used by the
     /// tests after every operation, and cheap enough for debugging (O(|V| + |E|)).
     ///
@@ -325,8 +371,8 @@ impl Rrtx {
                 None => true,
                 Some((k, _)) => !k.less(&self.key(b)) || k.0.is_infinite(),
             };
-            let unreachable = nb.g.is_infinite()
-                && self.queue.peek().is_none_or(|(k, _)| k.0.is_infinite());
+            let unreachable =
+                nb.g.is_infinite() && self.queue.peek().is_none_or(|(k, _)| k.0.is_infinite());
             if !(unreachable || (settled && top_ok)) {
                 return Err(format!(
                     "v_bot {b} not settled: g {} lmc {} queued {} top {:?}",

@@ -282,6 +282,9 @@ mod tests {
         q.id = 2;
         let (a, b) = (Vec2::new(1.5, -2.0), Vec2::new(1.5, 2.0));
         let c2 = edge_cost(4.0, a, b, &[p, q], 0.1);
-        assert!((c2 - 4.0 * (1.0f64 + 1.0 / 1.5).powi(2)).abs() < 1e-12, "{c2}");
+        assert!(
+            (c2 - 4.0 * (1.0f64 + 1.0 / 1.5).powi(2)).abs() < 1e-12,
+            "{c2}"
+        );
     }
 }

@@ -36,7 +36,9 @@ impl Rrtx {
     /// inconsistent.
     pub(crate) fn rewire_neighbours(&mut self, v: NodeId) {
         let n = &self.graph.nodes[v as usize];
-        if !(n.g - n.lmc > self.cfg.epsilon) {
+        // `g − lmc` is NaN when both are ∞: not inconsistent.
+        let inconsistent = n.g - n.lmc > self.cfg.epsilon;
+        if !inconsistent {
             return;
         }
         self.cull_neighbours(v);

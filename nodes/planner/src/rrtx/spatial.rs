@@ -75,7 +75,13 @@ impl NodeGrid {
 
     /// Appends to `out` the ids of nodes within distance `r` of `p` (inclusive), in
     /// cell-then-insertion order (deterministic).
-    pub fn near(&self, p: Vec2, r: f64, positions: &impl Fn(NodeId) -> Vec2, out: &mut Vec<NodeId>) {
+    pub fn near(
+        &self,
+        p: Vec2,
+        r: f64,
+        positions: &impl Fn(NodeId) -> Vec2,
+        out: &mut Vec<NodeId>,
+    ) {
         let (x0, y0, x1, y1) = self.grid.range([p.x - r, p.y - r, p.x + r, p.y + r]);
         let r2 = r * r;
         for cy in y0..=y1 {
@@ -154,9 +160,9 @@ impl EdgeGrid {
     }
 
     pub fn insert(&mut self, id: EdgeId, a: Vec2, b: Vec2) {
-        let (x0, y0, x1, y1) = self
-            .grid
-            .range([a.x.min(b.x), a.y.min(b.y), a.x.max(b.x), a.y.max(b.y)]);
+        let (x0, y0, x1, y1) =
+            self.grid
+                .range([a.x.min(b.x), a.y.min(b.y), a.x.max(b.x), a.y.max(b.y)]);
         for cy in y0..=y1 {
             for cx in x0..=x1 {
                 self.cells[cy * self.grid.nx + cx].push(id);

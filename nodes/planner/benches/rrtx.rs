@@ -1,0 +1,130 @@
+//! Planner benchmarks: building 10 000 nodes in the 10 × 10 m room, obstacle-update latency
+//! with 10 moving pedestrians (p50 / p99 printed), replan latency (p50 / p99 printed).
+//!
+//! `cargo bench -p folla_planner --no-default-features --bench rrtx`
+
+use criterion::{black_box, Criterion};
+use folla_planner::{PlanOutcome, Planner, PlannerParams};
+use folla_types::{GridMap, Obstacle, Vec2, World};
+use rand::{Rng, SeedableRng};
+use std::time::{Duration, Instant};
+
+/// The thesis's Sim 2/3 room: 10 × 10 m, walls only, as the simulated `/map` (5 cm cells).
+fn room_planner(seed: u64) -> Planner {
+    let world = World::new([0.0, 0.0, 10.0, 10.0], vec![]).expect("room");
+    let grid = GridMap::from_world(&world, 0.05).expect("grid");
+    let params = PlannerParams {
+        seed,
+        ..Default::default()
+    };
+    let mut p = Planner::from_grid(params, &grid).expect("planner");
+    p.set_goal(Vec2::new(9.0, 5.0)).expect("goal");
+    p
+}
+
+fn grow_to(p: &mut Planner, nodes: usize) {
+    while p.stats().map_or(0, |s| s.nodes) < nodes {
+        p.grow(100);
+    }
+}
+
+fn percentiles(mut v: Vec<Duration>) -> (f64, f64, f64) {
+    v.sort();
+    let ms = |d: Duration| d.as_secs_f64() * 1e3;
+    let at = |q: f64| ms(v[((v.len() - 1) as f64 * q).round() as usize]);
+    (at(0.5), at(0.99), ms(v[v.len() - 1]))
+}
+
+/// 10 pedestrians crossing the room at 0.1–0.5 m/s, updated at the perception rate (15 Hz),
+/// bouncing off the walls; after each update the wheelchair (moving along its plan) replans.
+fn latency_report() {
+    let mut p = room_planner(1);
+    grow_to(&mut p, 10_000);
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
+    let mut peds: Vec<Obstacle> = (0..10)
+        .map(|i| {
+            let a: f64 = rng.gen_range(0.0..std::f64::consts::TAU);
+            let s: f64 = rng.gen_range(0.1..0.5);
+            Obstacle::new(
+                i,
+                Vec2::new(rng.gen_range(1.5..8.5), rng.gen_range(1.5..8.5)),
+                Vec2::new(a.cos(), a.sin()) * s,
+                0.3,
+            )
+        })
+        .collect();
+    let dt = 1.0 / 15.0;
+    let mut robot = Vec2::new(0.5, 5.0);
+    let (mut upd, mut replan) = (Vec::new(), Vec::new());
+    let (mut examined, mut changed) = (0usize, 0usize);
+    let steps = 300;
+    for k in 0..steps {
+        for o in peds.iter_mut() {
+            o.position += o.velocity * dt;
+            if !(0.8..9.2).contains(&o.position.x) {
+                o.velocity.x = -o.velocity.x;
+            }
+            if !(0.8..9.2).contains(&o.position.y) {
+                o.velocity.y = -o.velocity.y;
+            }
+        }
+        let t0 = Instant::now();
+        let rep = p.update_obstacles(&peds).expect("update");
+        upd.push(t0.elapsed());
+        examined += rep.edges_examined;
+        changed += rep.increased + rep.decreased;
+        let t = k as f64 * dt;
+        let t0 = Instant::now();
+        let out = p.plan(t, robot, 0.3).expect("plan");
+        replan.push(t0.elapsed());
+        if let PlanOutcome::Found(path) = out {
+            robot = path.trajectory.sample(t + dt).position;
+        }
+    }
+    let stats = p.stats().expect("stats");
+    let (u50, u99, umax) = percentiles(upd);
+    let (r50, r99, rmax) = percentiles(replan);
+    println!(
+        "graph: {} nodes, {} edges, ball radius {:.3} m",
+        stats.nodes, stats.edges, stats.ball_radius
+    );
+    println!(
+        "obstacle update, 10 moving pedestrians, {steps} updates at 15 Hz: p50 {u50:.2} ms, p99 {u99:.2} ms, max {umax:.2} ms ({} edges examined, {} changed per update)",
+        examined / steps,
+        changed / steps
+    );
+    println!("replan after each update: p50 {r50:.3} ms, p99 {r99:.3} ms, max {rmax:.3} ms");
+}
+
+fn benches(c: &mut Criterion) {
+    let mut g = c.benchmark_group("rrtx");
+    g.sample_size(10);
+    g.measurement_time(Duration::from_secs(8));
+    g.bench_function("build_10000_nodes_room_10x10", |b| {
+        b.iter(|| {
+            let mut p = room_planner(3);
+            grow_to(&mut p, 10_000);
+            black_box(p.stats())
+        })
+    });
+    let mut p = room_planner(4);
+    grow_to(&mut p, 10_000);
+    g.bench_function("replan_static_10000_nodes", |b| {
+        b.iter(|| black_box(p.plan(0.0, Vec2::new(0.5, 5.0), 0.0).expect("plan")))
+    });
+    g.bench_function("grow_100_iterations_at_10000_nodes", |b| {
+        b.iter_batched(
+            || p.clone(),
+            |mut q| black_box(q.grow(100)),
+            criterion::BatchSize::LargeInput,
+        )
+    });
+    g.finish();
+}
+
+fn main() {
+    latency_report();
+    let mut c = Criterion::default().configure_from_args();
+    benches(&mut c);
+    c.final_summary();
+}
