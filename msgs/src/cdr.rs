@@ -109,3 +109,22 @@ pub fn from_slice<T: DeserializeOwned>(bytes: &[u8]) -> Result<T, CdrError> {
     }
     Ok(value)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::std_msgs::Header;
+    use crate::Time;
+
+    #[test]
+    fn payload_is_header_then_body() {
+        let h = Header::new(Time { sec: 1, nanosec: 2 }, "ab");
+        let payload = to_vec(&h).unwrap();
+        let body = to_body(&h).unwrap();
+        assert_eq!(&payload[..4], &CDR_LE_HEADER);
+        assert_eq!(&payload[4..], body.as_slice());
+        // sec, nanosec, string length 3 (with NUL), "ab\0"; no trailing padding.
+        assert_eq!(body, [1, 0, 0, 0, 2, 0, 0, 0, 3, 0, 0, 0, b'a', b'b', 0]);
+        assert_eq!(from_slice::<Header>(&payload).unwrap(), h);
+    }
+}

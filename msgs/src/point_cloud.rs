@@ -189,12 +189,13 @@ impl<'a> CloudReader<'a> {
     }
 }
 
-/// Decodes one element; `bytes.len()` is the datatype's size (checked by the caller).
+/// Decodes the element at the start of `bytes`; NaN when `bytes` is too short.
 fn decode(bytes: &[u8], datatype: u8, big_endian: bool) -> f64 {
     macro_rules! num {
         ($t:ty, $n:literal) => {{
-            let mut a = [0u8; $n];
-            a.copy_from_slice(&bytes[..$n]);
+            let Some(a) = bytes.first_chunk::<$n>().copied() else {
+                return f64::NAN;
+            };
             f64::from(if big_endian {
                 <$t>::from_be_bytes(a)
             } else {
@@ -222,15 +223,28 @@ pub fn read_points(cloud: &PointCloud2) -> Result<Vec<CloudPoint>, PointCloudErr
     let fy = r.field("y")?;
     let fz = r.optional_field("z")?;
     let fi = r.optional_field("intensity")?;
-    let opt = |f: Option<FieldLocation>, i| f.and_then(|f| r.value(f, i)).unwrap_or(0.0);
-    Ok((0..r.len())
-        .map(|i| CloudPoint {
-            x: r.value(fx, i).unwrap_or(f64::NAN),
-            y: r.value(fy, i).unwrap_or(f64::NAN),
-            z: opt(fz, i),
-            intensity: opt(fi, i),
-        })
-        .collect())
+    let be = cloud.is_bigendian;
+    let (row_step, point_step) = (cloud.row_step as usize, cloud.point_step as usize);
+    let mut out = Vec::with_capacity(r.len());
+    for row in 0..cloud.height as usize {
+        for col in 0..cloud.width as usize {
+            // In bounds: the layout and every field were checked against data.len().
+            let base = row * row_step + col * point_step;
+            let get = |f: FieldLocation| {
+                cloud
+                    .data
+                    .get(base + f.offset..)
+                    .map_or(f64::NAN, |b| decode(b, f.datatype, be))
+            };
+            out.push(CloudPoint {
+                x: get(fx),
+                y: get(fy),
+                z: fz.map_or(0.0, get),
+                intensity: fi.map_or(0.0, get),
+            });
+        }
+    }
+    Ok(out)
 }
 
 /// Builds the contract's `/cloud` layout: an unordered (height 1), little-endian cloud of

@@ -30,3 +30,25 @@ pub fn to_yaw(q: &Quaternion) -> f64 {
         yaw
     }
 }
+
+impl Quaternion {
+    /// The rotation by `yaw` rad about z (see [`from_yaw`]).
+    pub fn from_yaw(yaw: f64) -> Self {
+        from_yaw(yaw)
+    }
+
+    /// The yaw of this rotation in `(-π, π]` (see [`to_yaw`]).
+    pub fn yaw(&self) -> f64 {
+        to_yaw(self)
+    }
+}
+
+impl crate::geometry_msgs::Pose {
+    /// A planar pose: position `(x, y, 0)`, rotation `yaw` about z.
+    pub fn from_xy_yaw(x: f64, y: f64, yaw: f64) -> Self {
+        Self {
+            position: crate::geometry_msgs::Point::new(x, y, 0.0),
+            orientation: from_yaw(yaw),
+        }
+    }
+}

@@ -1,5 +1,6 @@
 //! `visualization_msgs` (Jazzy layout): Marker, MarkerArray and what Marker nests
-//! (UVCoordinate, MeshFile; the texture is a [`CompressedImage`]).
+//! (UVCoordinate, MeshFile; the texture is a [`CompressedImage`]). Humble's Marker has the
+//! same wire layout (only the constant `ARROW_STRIP` is new in Jazzy).
 
 use serde::{Deserialize, Serialize};
 
@@ -100,7 +101,7 @@ impl Marker {
     pub const MESH_RESOURCE: i32 = 10;
     /// Shape: a triangle per three `points`.
     pub const TRIANGLE_LIST: i32 = 11;
-    /// Shape: arrow strip.
+    /// Shape: arrow strip (new in Jazzy; Humble's RViz does not draw it).
     pub const ARROW_STRIP: i32 = 12;
     /// Action: add (or modify).
     pub const ADD: i32 = 0;

@@ -538,3 +538,12 @@ fn time_arithmetic_and_saturation() {
         } < Time { sec: 0, nanosec: 0 }
     );
 }
+
+#[test]
+fn planar_pose_helpers() {
+    use folla_msgs::geometry_msgs::Pose;
+    let p = Pose::from_xy_yaw(1.0, -2.0, -3.0);
+    assert_eq!((p.position.x, p.position.y, p.position.z), (1.0, -2.0, 0.0));
+    assert!((p.orientation.yaw() + 3.0).abs() < 1e-12);
+    assert_eq!(Quaternion::from_yaw(0.0), Quaternion::IDENTITY);
+}

@@ -20,6 +20,9 @@ encapsulation header included), for these cases:
 * hand-written `typical_*` cases with realistic values (an 811-ray scan, a 1600-point
   cloud, the static transforms, ...), written identically in `msgs/tests/fixtures.rs`.
 
+Each generated case is also serialized with the ROS 2 Humble typestore and must give the
+same bytes (these layouts did not change between Humble and Jazzy).
+
 It also writes `schema.json`: each type's field names and kinds in order, which the Rust
 test compares with the Rust structs' serde field names.
 """
@@ -400,8 +403,8 @@ def typical_cases(ts):
 
 
 # ---------------------------------------------------------------- main
-def typestore():
-    ts = get_typestore(Stores.ROS2_JAZZY)
+def typestore(store=Stores.ROS2_JAZZY):
+    ts = get_typestore(store)
     add = {}
     for name in ["Obstacle", "ObstacleArray"]:
         text = (ROS_PKG / "msg" / f"{name}.msg").read_text(encoding="utf-8")
@@ -425,6 +428,9 @@ def main():
     for old in out.glob("*.cdr"):
         old.unlink()
     ts = typestore()
+    # Humble's typestore must give the same bytes: its layouts of these types are Jazzy's
+    # (Marker differs only by the constant ARROW_STRIP), so one build serves both.
+    humble = typestore(Stores.ROS2_HUMBLE)
     written = 0
     for typename in TYPES:
         for case in GENERATED_CASES:
@@ -433,6 +439,8 @@ def main():
             data = bytes(ts.serialize_cdr(msg, rb_name))
             # The typestore must read its own bytes back (a sanity check of the script).
             ts.deserialize_cdr(data, rb_name)
+            again = bytes(humble.serialize_cdr(build(humble, typename, Gen(case)), rb_name))
+            assert again == data, f"Humble layout of {typename} differs from Jazzy's"
             (out / file_name(typename, case)).write_bytes(data)
             written += 1
     for typename, case, msg in typical_cases(ts):

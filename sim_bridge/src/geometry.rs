@@ -82,7 +82,9 @@ mod tests {
         let d = s.cast(o, Vec2::new(1.0, 0.0), 20.0).unwrap();
         assert!((d - 9.0).abs() < 1e-5);
         assert_eq!(s.cast(o, Vec2::new(1.0, 0.0), 5.0), None);
-        let d = s.cast(Vec2::new(1.0, 2.5), Vec2::new(1.0, 0.0), 20.0).unwrap();
+        let d = s
+            .cast(Vec2::new(1.0, 2.5), Vec2::new(1.0, 0.0), 20.0)
+            .unwrap();
         assert!((d - 3.0).abs() < 1e-5);
         let d = cast_disc(Vec2::new(3.0, 1.0), 0.3, o, Vec2::new(1.0, 0.0), 10.0).unwrap();
         assert!((d - 1.7).abs() < 1e-5);

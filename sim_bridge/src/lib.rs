@@ -42,8 +42,8 @@ pub use params::SimParams;
 pub use pedestrians::{Crowd, Pedestrian, RobotDisc};
 pub use record::{EndReason, Percentiles, RunRecord, RunReport, Sample};
 pub use scenario::{
-    parse_random_spec, random_scenarios, PedestrianModel, PedestrianSpec, Scenario,
-    ScenarioError, ScenarioErrorKind,
+    parse_random_spec, random_scenarios, PedestrianModel, PedestrianSpec, Scenario, ScenarioError,
+    ScenarioErrorKind,
 };
 pub use simulation::{OdometrySample, SimError, SimOutput, Simulation, StaticTransform};
 pub use wheelchair::{CommandOutcome, Wheelchair};

@@ -192,7 +192,7 @@ impl Lidar {
         let mut ranges = Vec::with_capacity(TIM561_BEAMS);
         let mut intensities = Vec::with_capacity(TIM561_BEAMS);
         for (d, is_person) in truth.into_iter().zip(person) {
-            if !(d <= self.range_max) {
+            if d.is_nan() || d > self.range_max {
                 ranges.push(f32::INFINITY);
                 intensities.push(0.0);
             } else if d < self.range_min {
@@ -303,7 +303,11 @@ mod tests {
                 f64::INFINITY
             };
             let expect = (7.0 / a.cos()).min(side);
-            assert!((r[i] - expect).abs() < 1e-4, "beam {i}: {} vs {expect}", r[i]);
+            assert!(
+                (r[i] - expect).abs() < 1e-4,
+                "beam {i}: {} vs {expect}",
+                r[i]
+            );
         }
         // Far beyond range: +inf in the published scan.
         let big = World::new([0.0, 0.0, 30.0, 30.0], vec![]).unwrap();
@@ -389,8 +393,8 @@ mod tests {
             assert!((r[405] - 1.7).abs() < 1e-5);
             // The far person's silhouette (±3.4°) lies inside the near one's (±8.6°): no
             // beam reaches it.
-            for i in 390..=420 {
-                assert!(r[i] < 2.0, "beam {i} sees past the near person: {}", r[i]);
+            for (i, ri) in r.iter().enumerate().take(421).skip(390) {
+                assert!(*ri < 2.0, "beam {i} sees past the near person: {ri}");
             }
         }
     }

@@ -162,12 +162,43 @@ impl SimParams {
     pub fn dt(&self) -> f64 {
         1.0 / self.integration_rate_hz
     }
+
+    /// These parameters with a scenario's `parameters: {wheelchair_sim: {...}}` overrides
+    /// applied (unknown names and wrong types refused, the result validated).
+    pub fn with_overrides(
+        &self,
+        overrides: &std::collections::BTreeMap<String, serde_yaml::Value>,
+    ) -> Result<Self, ParamError> {
+        let mut value = serde_yaml::to_value(self)
+            .map_err(|e| ParamError::new("wheelchair_sim", e.to_string()))?;
+        if let serde_yaml::Value::Mapping(map) = &mut value {
+            for (k, v) in overrides {
+                map.insert(serde_yaml::Value::String(k.clone()), v.clone());
+            }
+        }
+        let merged: Self = serde_yaml::from_value(value).map_err(|e| {
+            let name = overrides.keys().cloned().collect::<Vec<_>>().join(", ");
+            ParamError::new(name, e.to_string())
+        })?;
+        merged.validate()?;
+        Ok(merged)
+    }
 }
 
 impl NodeParameters for SimParams {
     fn validate(&self) -> Result<(), ParamError> {
-        check_range("integration_rate_hz", self.integration_rate_hz, 100.0, 10_000.0)?;
-        check_range("odom_rate_hz", self.odom_rate_hz, 1.0, self.integration_rate_hz)?;
+        check_range(
+            "integration_rate_hz",
+            self.integration_rate_hz,
+            100.0,
+            10_000.0,
+        )?;
+        check_range(
+            "odom_rate_hz",
+            self.odom_rate_hz,
+            1.0,
+            self.integration_rate_hz,
+        )?;
         check_range(
             "ground_truth_rate_hz",
             self.ground_truth_rate_hz,
@@ -181,7 +212,12 @@ impl NodeParameters for SimParams {
         check_positive("robot_radius", self.robot_radius)?;
         check_range("epsilon", self.epsilon, 0.0, 5.0)?;
         check_range("heading_noise_sigma", self.heading_noise_sigma, 0.0, 10.0)?;
-        check_range("scan_rate_hz", self.scan_rate_hz, 0.1, self.integration_rate_hz)?;
+        check_range(
+            "scan_rate_hz",
+            self.scan_rate_hz,
+            0.1,
+            self.integration_rate_hz,
+        )?;
         check_positive("range_min", self.range_min)?;
         if !(self.range_max.is_finite() && self.range_max > self.range_min) {
             return Err(ParamError::new(
@@ -218,7 +254,12 @@ impl NodeParameters for SimParams {
         check_range("sf_sidestep", self.sf_sidestep, 0.0, 2.0)?;
         check_range("sf_anticipation_s", self.sf_anticipation_s, 0.0, 10.0)?;
         check_positive("sf_max_speed", self.sf_max_speed)?;
-        check_range("sf_default_speed", self.sf_default_speed, 0.0, self.sf_max_speed)?;
+        check_range(
+            "sf_default_speed",
+            self.sf_default_speed,
+            0.0,
+            self.sf_max_speed,
+        )?;
         check_positive("sf_goal_tolerance", self.sf_goal_tolerance)?;
         check_positive("sf_interaction_cutoff", self.sf_interaction_cutoff)?;
         Ok(())
@@ -249,6 +290,22 @@ mod tests {
             ..SimParams::default()
         };
         assert_eq!(p.validate().unwrap_err().name, "range_max");
+    }
+
+    #[test]
+    fn scenario_overrides_apply_and_are_checked() {
+        let mut o = std::collections::BTreeMap::new();
+        o.insert("heading_noise_sigma".to_string(), serde_yaml::Value::from(0.05));
+        let p = SimParams::default().with_overrides(&o).unwrap();
+        assert_eq!(p.heading_noise_sigma, 0.05);
+        o.insert("no_such_param".to_string(), serde_yaml::Value::from(1));
+        assert!(SimParams::default().with_overrides(&o).is_err());
+        let mut bad = std::collections::BTreeMap::new();
+        bad.insert("v_max".to_string(), serde_yaml::Value::from(-1.0));
+        assert_eq!(
+            SimParams::default().with_overrides(&bad).unwrap_err().name,
+            "v_max"
+        );
     }
 
     #[test]

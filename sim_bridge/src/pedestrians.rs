@@ -214,9 +214,9 @@ impl Crowd {
             Vec2::zeros()
         };
         let mut f = (v0 - p.velocity) / sf.tau; // goal attraction with relaxation time τ
-        // Collision prediction (Zanlungo, Ikeda & Kanda, EPL 93, 2011): the repulsion acts at
-        // the relative position of closest approach within the anticipation horizon, so people
-        // start avoiding before they are close. Body compression uses the current distance.
+                                                // Collision prediction (Zanlungo, Ikeda & Kanda, EPL 93, 2011): the repulsion acts at
+                                                // the relative position of closest approach within the anticipation horizon, so people
+                                                // start avoiding before they are close. Body compression uses the current distance.
         let body = |other: Vec2, other_v: Vec2, r_sum: f64, a: f64, b: f64| -> Vec2 {
             let diff = p.position - other;
             let d = diff.norm();
@@ -263,8 +263,9 @@ impl Crowd {
                 continue;
             }
             let n = diff / d;
-            f += n * (sf.a_wall * ((p.radius - d) / sf.b_wall).exp()
-                + sf.k_body * (p.radius - d).max(0.0));
+            f += n
+                * (sf.a_wall * ((p.radius - d) / sf.b_wall).exp()
+                    + sf.k_body * (p.radius - d).max(0.0));
         }
         f
     }

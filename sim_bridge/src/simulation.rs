@@ -13,9 +13,7 @@ use crate::pedestrians::{Crowd, RobotDisc};
 use crate::record::{EndReason, RecordRules, RunRecord, RunReport};
 use crate::scenario::Scenario;
 use crate::wheelchair::{CommandOutcome, Wheelchair};
-use folla_types::{
-    GridError, GridMap, NodeParameters, Obstacle, ParamError, Pose2, Twist2, World,
-};
+use folla_types::{GridError, GridMap, NodeParameters, Obstacle, ParamError, Pose2, Twist2, World};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use thiserror::Error;
@@ -50,7 +48,10 @@ pub enum SimOutput {
     /// `/scan_front` or `/scan_rear` (by `frame_id`).
     Scan(LaserScan),
     /// `/sim/pedestrians`.
-    Pedestrians { stamp: f64, obstacles: Vec<Obstacle> },
+    Pedestrians {
+        stamp: f64,
+        obstacles: Vec<Obstacle>,
+    },
     /// The run ended; nothing follows.
     Ended { stamp: f64, reason: EndReason },
 }
@@ -319,7 +320,13 @@ impl Simulation {
                 self.next_scan += 1;
             }
             for (lidar, rng) in self.lidars.iter().zip(self.rng_lidar.iter_mut()) {
-                out.push(SimOutput::Scan(lidar.scan(&self.scene, pose, &peds, t, rng)));
+                out.push(SimOutput::Scan(lidar.scan(
+                    &self.scene,
+                    pose,
+                    &peds,
+                    t,
+                    rng,
+                )));
             }
         }
         if truth_due {

@@ -64,7 +64,8 @@ impl Wheelchair {
 
     /// Wheel angular speeds (ω_R, ω_L) of the applied twist, rad/s (eq. 4.1).
     pub fn wheel_speeds(&self) -> (f64, f64) {
-        self.geometry.wheel_speeds(self.applied.v, self.applied.omega)
+        self.geometry
+            .wheel_speeds(self.applied.v, self.applied.omega)
     }
 
     pub fn geometry(&self) -> &WheelchairGeometry {
@@ -133,7 +134,11 @@ impl Wheelchair {
                 -r * ((th + dth).cos() - th.cos()),
             )
         };
-        self.pose = Pose2::new(self.pose.x + dx, self.pose.y + dy, normalize_angle(th + dth));
+        self.pose = Pose2::new(
+            self.pose.x + dx,
+            self.pose.y + dy,
+            normalize_angle(th + dth),
+        );
         self.applied = cmd;
     }
 }

@@ -1,6 +1,8 @@
 //! Every shipped scenario loads; every invalid scenario fails with file, line, field and reason.
 
-use folla_sim::{PedestrianModel, Scenario, ScenarioError, ScenarioErrorKind, SimParams, Simulation};
+use folla_sim::{
+    PedestrianModel, Scenario, ScenarioError, ScenarioErrorKind, SimParams, Simulation,
+};
 use std::path::{Path, PathBuf};
 
 fn repo_scenarios() -> PathBuf {
@@ -15,6 +17,7 @@ fn invalid(name: &str) -> ScenarioError {
     assert_eq!(err.file, path.display().to_string(), "file named");
     assert!(err.to_string().starts_with(&err.file));
     assert!(!err.reason.is_empty());
+    println!("{err}");
     err
 }
 
@@ -81,7 +84,10 @@ fn thesis_scenarios_carry_the_thesis_numbers() {
     assert_eq!(s1.world.bounds, [0.0, 0.0, 10.0, 5.0]);
     assert_eq!(s1.pedestrians.len(), 3);
     let s2 = Scenario::load(&repo_scenarios().join("thesis_sim2.yaml")).unwrap();
-    assert_eq!((s2.start.x, s2.start.y, s2.goal.x, s2.goal.y), (0.5, 6.0, 8.5, 6.0));
+    assert_eq!(
+        (s2.start.x, s2.start.y, s2.goal.x, s2.goal.y),
+        (0.5, 6.0, 8.5, 6.0)
+    );
     assert_eq!(s2.pedestrians.len(), 4);
     let dense = Scenario::load(&repo_scenarios().join("dense_crowd.yaml")).unwrap();
     assert!(dense.pedestrians.len() >= 15);
@@ -113,7 +119,10 @@ fn start_inside_a_wall() {
     assert_eq!(e.kind, ScenarioErrorKind::Invalid);
     assert_eq!(e.field, "wheelchair.start");
     assert_eq!(e.line, Some(8));
-    assert!(e.reason.contains("(0.2, 2)") && e.reason.contains("0.45"), "{e}");
+    assert!(
+        e.reason.contains("(0.2, 2)") && e.reason.contains("0.45"),
+        "{e}"
+    );
 }
 
 #[test]
@@ -171,7 +180,7 @@ fn unknown_key() {
 fn syntax_error() {
     let e = invalid("syntax_error.yaml");
     assert_eq!(e.kind, ScenarioErrorKind::Syntax);
-    assert!(e.line.is_some(), "{e}");
+    assert_eq!(e.line, Some(8), "{e}");
 }
 
 #[test]

@@ -1,1 +1,104 @@
-fn main() {}
+//! The whole controller step (constraints + Clarabel solve) at 0, 5, 10 and 20 pedestrians.
+//!
+//! First a closed-loop run per crowd size is timed step by step and p50/p99/max printed (the
+//! figures the report quotes), then criterion measures one step on a fixed state.
+
+use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
+use folla_controller::{Controller, ControllerParams};
+use folla_types::{Obstacle, Pose2, Trajectory, TrajectoryPoint, Twist2, Vec2, World};
+use std::time::Instant;
+
+fn trajectory() -> Trajectory {
+    let pts = (0..=150)
+        .map(|k| {
+            let t = k as f64 * 0.2;
+            let v = (0.25 * t).min(0.5);
+            let x = if t < 2.0 { 0.125 * t * t } else { 0.5 + 0.5 * (t - 2.0) };
+            TrajectoryPoint::new(t, Vec2::new(0.75 + x, 4.0), Vec2::new(v, 0.0))
+        })
+        .collect();
+    Trajectory::new(pts).unwrap()
+}
+
+/// `n` pedestrians spread over the room, walking slowly across the wheelchair's path.
+fn crowd(n: usize) -> Vec<Obstacle> {
+    (0..n)
+        .map(|j| {
+            let col = (j / 4) as f64;
+            let row = (j % 4) as f64;
+            let x = 2.5 + 1.6 * col;
+            let y = 1.0 + 2.0 * row + 0.3 * (j % 3) as f64;
+            let vy = if j % 2 == 0 { 0.15 } else { -0.15 };
+            Obstacle::new(j as u32, Vec2::new(x, y), Vec2::new(-0.05, vy), 0.3)
+        })
+        .collect()
+}
+
+fn controller() -> Controller {
+    let mut c = Controller::new(ControllerParams::default()).unwrap();
+    let world = World::new([0.0, 0.0, 14.0, 8.0], vec![]).unwrap();
+    c.set_world(&world, 0.05).unwrap();
+    c.set_trajectory(trajectory());
+    c
+}
+
+fn percentile(sorted: &[f64], p: f64) -> f64 {
+    let i = ((sorted.len() as f64 - 1.0) * p).round() as usize;
+    sorted[i]
+}
+
+fn closed_loop_figures() {
+    println!("controller step, closed loop 30 s (150 steps), wall clock per step:");
+    for &n in &[0usize, 5, 10, 20] {
+        let mut c = controller();
+        let peds0 = crowd(n);
+        let mut pose = Pose2::new(0.5, 4.0, 0.0);
+        let mut tw = Twist2::new(0.0, 0.0);
+        let mut ms = Vec::new();
+        let mut braking = 0;
+        for k in 0..150 {
+            let t = k as f64 * 0.2;
+            let peds: Vec<Obstacle> = peds0
+                .iter()
+                .map(|o| Obstacle { position: o.predict(t), ..*o })
+                .collect();
+            let t0 = Instant::now();
+            let out = c.step(t, pose, tw, t, &peds);
+            ms.push(t0.elapsed().as_secs_f64() * 1e3);
+            braking += usize::from(out.status.is_braking());
+            tw = out.cmd;
+            for _ in 0..20 {
+                pose.x += tw.v * pose.yaw.cos() * 0.01;
+                pose.y += tw.v * pose.yaw.sin() * 0.01;
+                pose.yaw += tw.omega * 0.01;
+            }
+        }
+        ms.sort_by(f64::total_cmp);
+        println!(
+            "  {n:2} pedestrians: p50 {:.3} ms  p99 {:.3} ms  max {:.3} ms  (braking steps {braking})",
+            percentile(&ms, 0.5),
+            percentile(&ms, 0.99),
+            ms[ms.len() - 1]
+        );
+    }
+}
+
+fn bench_step(cr: &mut Criterion) {
+    closed_loop_figures();
+    let mut g = cr.benchmark_group("controller_step");
+    g.sample_size(30);
+    g.measurement_time(std::time::Duration::from_secs(3));
+    for &n in &[0usize, 5, 10, 20] {
+        let peds: Vec<Obstacle> = crowd(n).iter().map(|o| Obstacle { position: o.predict(6.0), ..*o }).collect();
+        let mut c = controller();
+        let pose = Pose2::new(2.0, 4.0, 0.0);
+        let tw = Twist2::new(0.5, 0.0);
+        g.bench_with_input(BenchmarkId::from_parameter(n), &n, |b, _| {
+            b.iter(|| c.step(6.0, pose, tw, 6.0, &peds))
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(benches, bench_step);
+criterion_main!(benches);

@@ -10,7 +10,7 @@ use crate::feedback_linearization::{point_c, point_p, unicycle_command, velocity
 use crate::mpc::{assemble, predict, shift_solution, CostModel, MpcInputs};
 use crate::params::ControllerParams;
 use crate::personal_space::PersonalSpace;
-use crate::qp::{QpData, QpLayout, QpSolver};
+use crate::qp::{check_solution, QpData, QpLayout, QpSolver};
 use clarabel::solver::SolverStatus;
 use folla_types::{
     GridMap, NodeParameters, Obstacle, Pose2, Trajectory, TrajectoryPoint, Twist2, Vec2, World,
@@ -319,6 +319,11 @@ impl Controller {
         diag.reference = Some(reference.position);
         diag.p = Some(xi);
         let goal = traj.last().position;
+        let u_ref = if params.track_reference_velocity {
+            DVector::from_fn(2 * n, |r, _| traj.sample(t + (r / 2) as f64 * params.tau).velocity[r % 2])
+        } else {
+            DVector::zeros(2 * n)
+        };
         let xi_ref = DVector::from_fn(2 * n, |r, _| {
             let i = r / 2 + 1;
             traj.sample(t + i as f64 * params.tau).position[r % 2]
@@ -412,6 +417,7 @@ impl Controller {
             xi,
             v0,
             xi_ref,
+            u_ref,
             prediction: &pred,
             pedestrians: &ped_cs,
             walls: &walls,
@@ -470,9 +476,11 @@ impl Controller {
         }
         let outcome = match sol.status {
             SolverStatus::Solved | SolverStatus::AlmostSolved => {
-                if sol.z.iter().all(|v| v.is_finite()) {
+                let violations = check_solution(qp, &sol.z, params.solution_tolerance);
+                if sol.z.iter().all(|v| v.is_finite()) && violations.is_empty() {
                     MpcOutcome::Solved
                 } else {
+                    warn!("solution violates {} rows", violations.len());
                     MpcOutcome::Failed
                 }
             }

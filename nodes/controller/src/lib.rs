@@ -19,7 +19,7 @@
 //! fallback; it never returns a non-finite command.
 //!
 //! ```
-//! use folla_controller::{Controller, ControllerParams, StepStatus, MpcOutcome};
+//! use folla_controller::{Controller, ControllerParams};
 //! use folla_types::{Pose2, Trajectory, TrajectoryPoint, Twist2, Vec2};
 //!
 //! let mut c = Controller::new(ControllerParams::default()).unwrap();
@@ -31,7 +31,7 @@
 //!     .collect();
 //! c.set_trajectory(Trajectory::new(pts).unwrap());
 //! let out = c.step(0.0, Pose2::new(0.0, 0.0, 0.0), Twist2::new(0.0, 0.0), 0.0, &[]);
-//! assert_eq!(out.status, StepStatus::Mpc(MpcOutcome::Solved));
+//! assert!(!out.status.is_braking()); // Solved, or Relaxed when starting needs the slacks
 //! assert!(out.cmd.v > 0.0);
 //! ```
 

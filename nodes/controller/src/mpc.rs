@@ -164,6 +164,9 @@ pub struct MpcInputs<'a> {
     pub v0: Vec2,
     /// Reference Ξ_ref: P positions at k+1..k+N, stacked (2N).
     pub xi_ref: DVector<f64>,
+    /// Reference inputs u_ref(k..k+N−1) (trajectory velocity), stacked (2N); zero for the
+    /// thesis cost.
+    pub u_ref: DVector<f64>,
     /// Prediction from the previous solution.
     pub prediction: &'a Prediction,
     /// Pedestrian constraints in slot order (len ≤ layout.ped_slots).
@@ -219,7 +222,8 @@ pub fn assemble(
     let l = qp.layout;
     qp.a.fill(0.0);
     qp.b.fill(1.0);
-    let f = cost.gradient(inputs.xi, &inputs.xi_ref);
+    // ‖u − u_ref‖²_R adds −ℛ u_ref to f (ℛ = r I).
+    let f = cost.gradient(inputs.xi, &inputs.xi_ref) - &inputs.u_ref * params.r;
     qp.q.fill(0.0);
     for i in 0..2 * l.horizon {
         qp.q[i] = 2.0 * f[i]; // 2 f̄ (eq. 5.71)

@@ -28,6 +28,11 @@ pub struct ControllerParams {
     pub r: f64,
     /// Terminal weight s, S = s I (eq. 5.16, 6.3, 6.7: 9.67). Range (0, 1e6].
     pub s: f64,
+    /// Deviation from the thesis: penalise `‖u − u_ref‖²_R` (u_ref the trajectory's velocity
+    /// at each step) instead of `‖u‖²_R` in eq. 5.16. With `‖u‖²_R` the optimum trades speed
+    /// for error: P cuts inside curves (8 cm on a 2 m radius at 0.4 m/s) and stops early.
+    /// `false` gives the thesis cost.
+    pub track_reference_velocity: bool,
     /// Weight s_p of each pedestrian's personal-space slack u_sl_p (eq. 5.69, 6.13). Range
     /// (0, 1e12].
     pub s_p: f64,
@@ -73,6 +78,9 @@ pub struct ControllerParams {
     pub map_occupied_threshold: i8,
     /// A slack above this value marks the solution `Relaxed`. Range (0, 1].
     pub slack_active_threshold: f64,
+    /// Every solution is checked against its rows (`A z ≤ b + tol`); a larger violation
+    /// (e.g. of a reduced-accuracy `AlmostSolved`) is treated as `Failed`. Range (0, 1].
+    pub solution_tolerance: f64,
     /// Interior-point iteration limit of the QP solver. Range [5, 1000].
     pub max_iterations: u32,
     /// Drive wheel radius R, m (eq. 5.31). Range (0, 2].
@@ -99,6 +107,7 @@ impl Default for ControllerParams {
             q: 1.0,
             r: 1.0,
             s: 9.67,
+            track_reference_velocity: true,
             s_p: 1e9,
             s_a: 1e3,
             a_sl_max: 0.3,
@@ -116,6 +125,7 @@ impl Default for ControllerParams {
             wall_sectors: 8,
             map_occupied_threshold: 50,
             slack_active_threshold: 1e-4,
+            solution_tolerance: 1e-3,
             max_iterations: 100,
             wheel_radius: 0.17,
             wheel_separation: 0.56,
@@ -197,6 +207,7 @@ impl NodeParameters for ControllerParams {
             100.0,
         )?;
         check_range("slack_active_threshold", self.slack_active_threshold, 1e-12, 1.0)?;
+        check_range("solution_tolerance", self.solution_tolerance, 1e-12, 1.0)?;
         check_count("max_iterations", self.max_iterations as usize, 5, 1000)?;
         check_range("wheel_radius", self.wheel_radius, 1e-6, 2.0)?;
         check_range("wheel_separation", self.wheel_separation, 1e-6, 5.0)?;

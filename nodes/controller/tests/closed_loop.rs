@@ -3,6 +3,7 @@
 mod common;
 
 use common::*;
+use clarabel::solver::SolverStatus;
 use folla_controller::qp::check_solution;
 use folla_controller::{Controller, ControllerParams, MpcOutcome, StepStatus};
 use folla_types::{Obstacle, Pose2, Trajectory, Vec2, World};
@@ -14,7 +15,9 @@ fn check_every_solution(log: &[Logged], params: &ControllerParams) {
         assert!(ws <= w_max * (1.0 + 1e-6), "t = {}: wheel speed {ws} > {w_max}", l.t);
         if let StepStatus::Mpc(MpcOutcome::Solved | MpcOutcome::Relaxed) = l.out.status {
             let rec = l.out.diagnostics.qp.as_ref().expect("recording is on");
-            let bad = check_solution(&rec.qp, &rec.z, 1e-6);
+            // Full accuracy 1e-6; a reduced-accuracy AlmostSolved within its 1e-3 gate.
+            let tol = if rec.status == SolverStatus::Solved { 1e-6 } else { 1e-3 };
+            let bad = check_solution(&rec.qp, &rec.z, tol);
             assert!(bad.is_empty(), "t = {}: violated rows {bad:?}", l.t);
         }
     }

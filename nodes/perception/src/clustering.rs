@@ -8,15 +8,41 @@ use folla_types::Vec2;
 
 const UNVISITED: u32 = u32::MAX;
 const NOISE: u32 = u32::MAX - 1;
+/// Largest number of grid cells along an axis.
+const MAX_AXIS_CELLS: usize = 1024;
 
 /// DBSCAN with reusable scratch space (keep one per node to avoid allocating every cycle).
 #[derive(Debug, Clone, Default)]
 pub struct Clusterer {
-    /// (cell key, point index), sorted.
-    cells: Vec<(u64, u32)>,
+    /// Point indices sorted by cell (counting sort), and where each cell starts.
+    order: Vec<u32>,
+    cell_start: Vec<u32>,
+    cell_of: Vec<u32>,
+    /// Per cell, points not yet in a cluster (unvisited or noise).
+    cell_open: Vec<u32>,
     labels: Vec<u32>,
     queue: Vec<u32>,
     neighbours: Vec<u32>,
+    grid: Grid,
+}
+
+/// A dense grid over the points' bounding box.
+#[derive(Debug, Clone, Copy, Default)]
+struct Grid {
+    origin_x: f64,
+    origin_y: f64,
+    inv: f64,
+    cols: usize,
+    rows: usize,
+}
+
+impl Grid {
+    fn cell(&self, p: &Vec2) -> (usize, usize) {
+        // In range by construction; clamp against rounding.
+        let c = ((p.x - self.origin_x) * self.inv) as usize;
+        let r = ((p.y - self.origin_y) * self.inv) as usize;
+        (c.min(self.cols - 1), r.min(self.rows - 1))
+    }
 }
 
 impl Clusterer {
@@ -31,18 +57,10 @@ impl Clusterer {
     pub fn cluster(&mut self, points: &[Vec2], eps: f64, min_points: usize) -> Vec<Vec<usize>> {
         let n = points.len();
         let mut clusters: Vec<Vec<usize>> = Vec::new();
-        if n == 0 || !(eps > 0.0) {
+        if n == 0 || eps.is_nan() || eps <= 0.0 {
             return clusters;
         }
-        let inv = 1.0 / eps;
-        self.cells.clear();
-        self.cells.extend(
-            points
-                .iter()
-                .enumerate()
-                .map(|(i, p)| (cell_key(cell_coord(p.x, inv), cell_coord(p.y, inv)), i as u32)),
-        );
-        self.cells.sort_unstable();
+        self.build_grid(points, eps);
         self.labels.clear();
         self.labels.resize(n, UNVISITED);
         let eps2 = eps * eps;
@@ -51,39 +69,25 @@ impl Clusterer {
             if self.labels[start] != UNVISITED {
                 continue;
             }
-            self.region(points, start, inv, eps2);
+            self.region(points, start, eps2);
             if self.neighbours.len() < min_points {
                 self.labels[start] = NOISE;
                 continue;
             }
             let id = clusters.len() as u32;
-            let mut members = Vec::new();
+            let mut members = vec![start];
             self.labels[start] = id;
-            members.push(start);
+            self.cell_open[self.cell_of[start] as usize] -= 1;
             self.queue.clear();
-            self.queue.extend_from_slice(&self.neighbours);
+            self.absorb(id, &mut members);
             while let Some(q) = self.queue.pop() {
-                let q = q as usize;
-                match self.labels[q] {
-                    NOISE => {
-                        // A border point: joins, but does not expand.
-                        self.labels[q] = id;
-                        members.push(q);
-                    }
-                    UNVISITED => {
-                        self.labels[q] = id;
-                        members.push(q);
-                        self.region(points, q, inv, eps2);
-                        if self.neighbours.len() >= min_points {
-                            for &r in &self.neighbours {
-                                let l = self.labels[r as usize];
-                                if l == UNVISITED || l == NOISE {
-                                    self.queue.push(r);
-                                }
-                            }
-                        }
-                    }
-                    _ => {}
+                // Nothing left to absorb around q: its core status no longer matters.
+                if self.all_taken_around(&points[q as usize]) {
+                    continue;
+                }
+                self.region(points, q as usize, eps2);
+                if self.neighbours.len() >= min_points {
+                    self.absorb(id, &mut members);
                 }
             }
             members.sort_unstable();
@@ -92,19 +96,95 @@ impl Clusterer {
         clusters
     }
 
+    /// Labels the current neighbours with `id`: unvisited ones are queued for expansion, noise
+    /// ones join as border points. Each point is queued at most once.
+    fn absorb(&mut self, id: u32, members: &mut Vec<usize>) {
+        for &r in &self.neighbours {
+            let l = &mut self.labels[r as usize];
+            if *l == UNVISITED || *l == NOISE {
+                if *l == UNVISITED {
+                    self.queue.push(r);
+                }
+                *l = id;
+                members.push(r as usize);
+                self.cell_open[self.cell_of[r as usize] as usize] -= 1;
+            }
+        }
+    }
+
+    /// Every point in the 3 × 3 cells around `p` already belongs to a cluster.
+    fn all_taken_around(&self, p: &Vec2) -> bool {
+        let g = self.grid;
+        let (c, r) = g.cell(p);
+        (r.saturating_sub(1)..=(r + 1).min(g.rows - 1)).all(|rr| {
+            (c.saturating_sub(1)..=(c + 1).min(g.cols - 1))
+                .all(|cc| self.cell_open[rr * g.cols + cc] == 0)
+        })
+    }
+
+    fn build_grid(&mut self, points: &[Vec2], eps: f64) {
+        let (mut lo, mut hi) = (points[0], points[0]);
+        for p in points {
+            lo = lo.inf(p);
+            hi = hi.sup(p);
+        }
+        // Cells of size ε, coarser when the points spread over more than ~1000 ε (far
+        // outliers, huge coordinates): bounded memory, only slower.
+        let span = (hi - lo).max();
+        let mut size = eps.max(span / (MAX_AXIS_CELLS - 1) as f64);
+        if !size.is_finite() {
+            size = f64::MAX;
+        }
+        let inv = 1.0 / size;
+        let axis = |d: f64| ((d * inv).min((MAX_AXIS_CELLS - 1) as f64).max(0.0) as usize) + 1;
+        let (cols, rows) = (axis(hi.x - lo.x), axis(hi.y - lo.y));
+        self.grid = Grid {
+            origin_x: lo.x,
+            origin_y: lo.y,
+            inv,
+            cols,
+            rows,
+        };
+        let cells = cols * rows;
+        self.cell_start.clear();
+        self.cell_start.resize(cells + 1, 0);
+        self.cell_of.clear();
+        for p in points {
+            let (c, r) = self.grid.cell(p);
+            let k = r * cols + c;
+            self.cell_of.push(k as u32);
+            self.cell_start[k + 1] += 1;
+        }
+        self.cell_open.clear();
+        self.cell_open
+            .extend(self.cell_start[1..].iter().copied());
+        for k in 0..cells {
+            self.cell_start[k + 1] += self.cell_start[k];
+        }
+        self.order.clear();
+        self.order.resize(points.len(), 0);
+        // Fill each cell from its start, in index order (deterministic).
+        self.queue.clear();
+        self.queue.extend_from_slice(&self.cell_start[..cells]);
+        for (i, &k) in self.cell_of.iter().enumerate() {
+            let slot = &mut self.queue[k as usize];
+            self.order[*slot as usize] = i as u32;
+            *slot += 1;
+        }
+        self.queue.clear();
+    }
+
     /// Fills `self.neighbours` with the indices within √eps2 of `points[i]` (itself included).
-    fn region(&mut self, points: &[Vec2], i: usize, inv: f64, eps2: f64) {
+    fn region(&mut self, points: &[Vec2], i: usize, eps2: f64) {
         self.neighbours.clear();
         let p = points[i];
-        let (cx, cy) = (cell_coord(p.x, inv), cell_coord(p.y, inv));
-        for dx in -1..=1 {
-            for dy in -1..=1 {
-                let key = cell_key(cx.saturating_add(dx), cy.saturating_add(dy));
-                let lo = self.cells.partition_point(|&(k, _)| k < key);
-                for &(k, j) in &self.cells[lo..] {
-                    if k != key {
-                        break;
-                    }
+        let g = self.grid;
+        let (c, r) = g.cell(&p);
+        for rr in r.saturating_sub(1)..=(r + 1).min(g.rows - 1) {
+            for cc in c.saturating_sub(1)..=(c + 1).min(g.cols - 1) {
+                let k = rr * g.cols + cc;
+                let (a, b) = (self.cell_start[k] as usize, self.cell_start[k + 1] as usize);
+                for &j in &self.order[a..b] {
                     if (points[j as usize] - p).norm_squared() <= eps2 {
                         self.neighbours.push(j);
                     }
@@ -112,15 +192,6 @@ impl Clusterer {
             }
         }
     }
-}
-
-fn cell_coord(v: f64, inv: f64) -> i32 {
-    // `as` saturates for huge values (and maps NaN to 0): only slows such points down.
-    (v * inv).floor() as i32
-}
-
-fn cell_key(x: i32, y: i32) -> u64 {
-    (u64::from(x as u32) << 32) | u64::from(y as u32)
 }
 
 #[cfg(test)]
@@ -221,5 +292,12 @@ mod tests {
         assert!(c.cluster(&same, 0.1, 6).is_empty());
         let far = [Vec2::new(1e300, -1e300), Vec2::new(1e300, -1e300)];
         assert_eq!(c.cluster(&far, 0.1, 2).len(), 1);
+        let spread = [
+            Vec2::new(1.7e308, -1.7e308),
+            Vec2::new(-1.7e308, 1.7e308),
+            Vec2::new(0.0, 0.0),
+            Vec2::new(0.01, 0.0),
+        ];
+        assert_eq!(c.cluster(&spread, 0.1, 2), vec![vec![2, 3]]);
     }
 }

@@ -56,7 +56,7 @@ fn latency_report() {
     let dt = 1.0 / 15.0;
     let mut robot = Vec2::new(0.5, 5.0);
     let (mut upd, mut replan) = (Vec::new(), Vec::new());
-    let (mut examined, mut changed) = (0usize, 0usize);
+    let (mut examined, mut changed, mut orphans) = (0usize, 0usize, 0usize);
     let steps = 300;
     for k in 0..steps {
         for o in peds.iter_mut() {
@@ -73,6 +73,7 @@ fn latency_report() {
         upd.push(t0.elapsed());
         examined += rep.edges_examined;
         changed += rep.increased + rep.decreased;
+        orphans += rep.orphaned_total;
         let t = k as f64 * dt;
         let t0 = Instant::now();
         let out = p.plan(t, robot, 0.3).expect("plan");
@@ -89,9 +90,10 @@ fn latency_report() {
         stats.nodes, stats.edges, stats.ball_radius
     );
     println!(
-        "obstacle update, 10 moving pedestrians, {steps} updates at 15 Hz: p50 {u50:.2} ms, p99 {u99:.2} ms, max {umax:.2} ms ({} edges examined, {} changed per update)",
+        "obstacle update, 10 moving pedestrians, {steps} updates at 15 Hz: p50 {u50:.2} ms, p99 {u99:.2} ms, max {umax:.2} ms ({} edges examined, {} changed, {} nodes orphaned per update)",
         examined / steps,
-        changed / steps
+        changed / steps,
+        orphans / steps
     );
     println!("replan after each update: p50 {r50:.3} ms, p99 {r99:.3} ms, max {rmax:.3} ms");
 }

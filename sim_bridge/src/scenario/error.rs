@@ -116,7 +116,7 @@ impl ScenarioError {
             (ScenarioErrorKind::UnknownField, field)
         } else if reason.starts_with("invalid")
             || reason.starts_with("unknown variant")
-            || reason.contains("expected")
+            || !path.is_empty()
         {
             (ScenarioErrorKind::WrongType, path)
         } else {

@@ -166,7 +166,10 @@ pedestrians:
         assert_eq!(locate(DOC, "world.bounds"), Some((3, 11)));
         assert_eq!(locate(DOC, "world.obstacles[0]").map(|p| p.0), Some(5));
         assert_eq!(locate(DOC, "world.obstacles[1][1]").map(|p| p.0), Some(8));
-        assert_eq!(locate(DOC, "pedestrians.list[0].radius").map(|p| p.0), Some(11));
+        assert_eq!(
+            locate(DOC, "pedestrians.list[0].radius").map(|p| p.0),
+            Some(11)
+        );
         assert_eq!(locate(DOC, "pedestrians.list[1].radius"), Some((13, 15)));
         assert_eq!(locate(DOC, "pedestrians.list[5].radius"), None);
         assert_eq!(locate(DOC, "nothing"), None);

@@ -163,7 +163,10 @@ impl Scenario {
         if !(raw.duration.is_finite() && raw.duration > 0.0) {
             return bad(
                 "duration",
-                format!("must be a finite number of seconds > 0 (got {})", raw.duration),
+                format!(
+                    "must be a finite number of seconds > 0 (got {})",
+                    raw.duration
+                ),
             );
         }
         let polygons: Vec<Polygon> = raw
@@ -327,8 +330,8 @@ seed: 1
 
     #[test]
     fn pedestrians_section_is_optional() {
-        let text = GOOD.split("pedestrians:").next().unwrap().to_string()
-            + "duration: 10.0\nseed: 3\n";
+        let text =
+            GOOD.split("pedestrians:").next().unwrap().to_string() + "duration: 10.0\nseed: 3\n";
         let s = Scenario::from_yaml_str(&text, "x.yaml").unwrap();
         assert!(s.pedestrians.is_empty());
     }

@@ -94,6 +94,9 @@ impl WallMap {
     }
 }
 
+/// Cosine above which two wall normals count as the same direction (about 25°).
+const PARALLEL_COS: f64 = 0.9;
+
 /// Settings of the wall selection (from [`crate::ControllerParams`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct WallSelection {
@@ -141,10 +144,24 @@ pub fn wall_constraints(
         .collect();
     cands.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
     let d_req = sel.wheelchair_radius + map.half_diagonal;
-    cands
+    // One plane per wall direction: a candidate nearly parallel to a nearer one (the same
+    // wall seen from two sectors) is dropped.
+    let mut normals: Vec<Vec2> = Vec::with_capacity(sel.per_step);
+    let mut chosen = Vec::with_capacity(sel.per_step);
+    for &(dist, _, o) in &cands {
+        if chosen.len() == sel.per_step {
+            break;
+        }
+        let n = (c_i - o) / dist;
+        if normals.iter().any(|m| m.dot(&n) > PARALLEL_COS) {
+            continue;
+        }
+        normals.push(n);
+        chosen.push((dist, o));
+    }
+    chosen
         .iter()
-        .take(sel.per_step)
-        .map(|&(dist, _, o)| {
+        .map(|&(dist, o)| {
             let n = (c_i - o) / dist; // outward normal, from the wall towards C
             let d_eff = d_req.min(n.dot(&(c_now - o)));
             // n·C ≥ n·o + d_eff  ⇔  (−n)·C ≤ −(n·o + d_eff)
@@ -176,7 +193,7 @@ mod tests {
             per_step: 2,
             wheelchair_radius: 0.45,
         };
-        let c = Vec2::new(5.0, 0.7);
+        let c = Vec2::new(5.0, 0.9);
         let mut scratch = Vec::new();
         let cs = wall_constraints(&map, &sel, c, c, &mut scratch);
         assert_eq!(cs.len(), 2);
@@ -190,7 +207,7 @@ mod tests {
         let expect = 0.025 + 0.45 + 0.05 * std::f64::consts::FRAC_1_SQRT_2;
         assert!(bottom.residual(Vec2::new(5.0, expect + 0.005)) < 0.0);
         assert!(bottom.residual(Vec2::new(5.0, expect - 0.005)) > 0.0);
-        // The top wall (y = 2) is second.
+        // The top wall (y = 2, 1.075 m away) is second, not the bottom wall again.
         assert!(cs[1].plane.h.y > 0.99);
         // Relaxation: already at y = 0.3, the plane passes through C.
         let close = Vec2::new(5.0, 0.3);

@@ -86,6 +86,8 @@ pub struct Edge {
     /// Current cost d_π: the length, inflated by predicted pedestrian areas (eq. 3.9), or ∞
     /// while a pedestrian's current virtual box blocks it.
     pub cost: f64,
+    /// The direction `b → a` (a running out-neighbour of b) has not been culled.
+    pub ba_alive: bool,
 }
 
 /// The arenas.
@@ -105,7 +107,13 @@ impl Graph {
     /// neighbour sets (figure 3.2, lines 7–13).
     pub fn add_edge(&mut self, a: NodeId, b: NodeId, len: f64, cost: f64) -> EdgeId {
         let e = self.edges.len() as EdgeId;
-        self.edges.push(Edge { a, b, len, cost });
+        self.edges.push(Edge {
+            a,
+            b,
+            len,
+            cost,
+            ba_alive: true,
+        });
         self.nodes[a as usize].out0.push(Adj { node: b, edge: e });
         self.nodes[b as usize].inr.push(Adj { node: a, edge: e });
         self.nodes[b as usize].outr.push(Adj { node: a, edge: e });

@@ -57,6 +57,8 @@ pub struct ObstacleUpdateReport {
     pub increased: usize,
     /// Nodes orphaned (before propagation to descendants).
     pub orphaned: usize,
+    /// Nodes that left the tree, descendants included (propagateDescendants).
+    pub orphaned_total: usize,
 }
 
 /// Size and queue statistics.

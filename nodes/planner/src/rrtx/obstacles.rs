@@ -139,7 +139,7 @@ impl Rrtx {
         }
         if !increased.is_empty() {
             rep.orphaned = self.add_new_obstacle(&increased);
-            self.propagate_descendants();
+            rep.orphaned_total = self.propagate_descendants();
             if let Some(b) = self.v_bot {
                 self.verify_queue(b);
             }
@@ -150,13 +150,26 @@ impl Rrtx {
 
     /// removeObstacle (figure 3.8), for edges whose cost went down: set the new cost, then
     /// updateLMC of each edge's start node and queue it if inconsistent.
+    ///
+    /// Deviation from the thesis: updateLMC(v) only runs when a changed edge `v → u` now
+    /// offers v a cheaper parent (`lmc(v) > d_π(v, u) + lmc(u)`, u neither an orphan nor a
+    /// child of v). The out-edges of v that did not change cannot have become better, so
+    /// the result is the same, without scanning the neighbourhood of every endpoint of the
+    /// tens of thousands of edges a crowd changes at each update.
     fn remove_obstacle(&mut self, changed: &[(EdgeId, f64)]) {
-        let mut starts: Vec<NodeId> = Vec::with_capacity(changed.len() * 2);
         for &(e, c) in changed {
-            let ed = &mut self.graph.edges[e as usize];
-            ed.cost = c;
-            starts.push(ed.a);
-            starts.push(ed.b);
+            self.graph.edges[e as usize].cost = c;
+        }
+        let mut starts: Vec<NodeId> = Vec::new();
+        for &(e, c) in changed {
+            let ed = self.graph.edges[e as usize];
+            let dirs = [(ed.a, ed.b, true), (ed.b, ed.a, ed.ba_alive)];
+            for (v, u, alive) in dirs {
+                let (nv, nu) = (&self.graph.nodes[v as usize], &self.graph.nodes[u as usize]);
+                if alive && !nu.orphan && nu.parent != v && nv.lmc > c + nu.lmc {
+                    starts.push(v);
+                }
+            }
         }
         starts.sort_unstable();
         starts.dedup();
@@ -207,7 +220,7 @@ impl Rrtx {
     ///
     /// Deviation from the thesis: descendants are also taken out of Q (as verifyOrphan does
     /// for the first orphans), so that no stale key of a node reset to ∞ stays queued.
-    pub(crate) fn propagate_descendants(&mut self) {
+    pub(crate) fn propagate_descendants(&mut self) -> usize {
         let mut i = 0;
         while i < self.orphans.len() {
             let v = self.orphans[i];
@@ -249,6 +262,7 @@ impl Rrtx {
         }
         // Children lists of orphans were detached one by one above (each orphan left its
         // parent), so they are empty now.
+        orphans.len()
     }
 }
 

@@ -21,6 +21,7 @@ impl Rrtx {
             let adj = self.graph.nodes[v as usize].outr[i];
             if r < self.graph.len(adj.edge) && adj.node != parent {
                 self.graph.nodes[v as usize].outr.swap_remove(i);
+                self.graph.edges[adj.edge as usize].ba_alive = false;
                 let in0 = &mut self.graph.nodes[adj.node as usize].in0;
                 if let Some(j) = in0.iter().position(|a| a.edge == adj.edge) {
                     in0.swap_remove(j);

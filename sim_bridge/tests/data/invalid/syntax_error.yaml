@@ -1,11 +1,11 @@
 name: bad
 description: an invalid scenario
 world:
-  bounds: [0.0, 0.0, 10.0, 5.0
+  bounds: [0.0, 0.0, 10.0, 5.0]
   obstacles:
     - [[4.0, 2.0], [5.0, 2.0], [5.0, 3.0], [4.0, 3.0]]
 wheelchair:
-  start: [0.5, 2.0, 0.0]
+  start: [0.5, 2.0, 0.0]]
   goal: [7.0, 2.0]
 pedestrians:
   model: constant_velocity

@@ -1,0 +1,128 @@
+"""ROS 2 Jazzy message types as Cyclone DDS IDL structs, for the interop peers.
+
+DDS type names follow ROS 2 (``<pkg>::msg::dds_::<Type>_``); Cyclone refuses to match a reader
+and writer whose type names differ. Do not add ``from __future__ import annotations`` here:
+the binding then cannot resolve the field types.
+
+The expected-value functions mirror ``folla_system_tests::data`` (tests/src/lib.rs) in float32
+arithmetic, so the comparisons are exact.
+"""
+import os
+
+import numpy as np
+from cyclonedds.idl import IdlStruct
+from cyclonedds.idl import types
+
+
+class Time(IdlStruct, typename="builtin_interfaces::msg::dds_::Time_"):
+    sec: types.int32
+    nanosec: types.uint32
+
+
+class Header(IdlStruct, typename="std_msgs::msg::dds_::Header_"):
+    stamp: Time
+    frame_id: str
+
+
+class Point(IdlStruct, typename="geometry_msgs::msg::dds_::Point_"):
+    x: types.float64
+    y: types.float64
+    z: types.float64
+
+
+class Vector3(IdlStruct, typename="geometry_msgs::msg::dds_::Vector3_"):
+    x: types.float64
+    y: types.float64
+    z: types.float64
+
+
+class Quaternion(IdlStruct, typename="geometry_msgs::msg::dds_::Quaternion_"):
+    x: types.float64
+    y: types.float64
+    z: types.float64
+    w: types.float64
+
+
+class Pose(IdlStruct, typename="geometry_msgs::msg::dds_::Pose_"):
+    position: Point
+    orientation: Quaternion
+
+
+class PoseStamped(IdlStruct, typename="geometry_msgs::msg::dds_::PoseStamped_"):
+    header: Header
+    pose: Pose
+
+
+class Transform(IdlStruct, typename="geometry_msgs::msg::dds_::Transform_"):
+    translation: Vector3
+    rotation: Quaternion
+
+
+class TransformStamped(IdlStruct, typename="geometry_msgs::msg::dds_::TransformStamped_"):
+    header: Header
+    child_frame_id: str
+    transform: Transform
+
+
+class TFMessage(IdlStruct, typename="tf2_msgs::msg::dds_::TFMessage_"):
+    transforms: types.sequence[TransformStamped]
+
+
+class LaserScan(IdlStruct, typename="sensor_msgs::msg::dds_::LaserScan_"):
+    header: Header
+    angle_min: types.float32
+    angle_max: types.float32
+    angle_increment: types.float32
+    time_increment: types.float32
+    scan_time: types.float32
+    range_min: types.float32
+    range_max: types.float32
+    ranges: types.sequence[types.float32]
+    intensities: types.sequence[types.float32]
+
+
+class PointField(IdlStruct, typename="sensor_msgs::msg::dds_::PointField_"):
+    name: str
+    offset: types.uint32
+    datatype: types.uint8
+    count: types.uint32
+
+
+class PointCloud2(IdlStruct, typename="sensor_msgs::msg::dds_::PointCloud2_"):
+    header: Header
+    height: types.uint32
+    width: types.uint32
+    fields: types.sequence[PointField]
+    is_bigendian: bool
+    point_step: types.uint32
+    row_step: types.uint32
+    data: types.sequence[types.uint8]
+    is_dense: bool
+
+
+def domain_id():
+    """ROS_DOMAIN_ID, 0 when unset, as the Rust nodes read it."""
+    v = os.environ.get("ROS_DOMAIN_ID", "").strip()
+    return int(v) if v else 0
+
+
+F = np.float32
+
+
+def scan_ranges(n):
+    i = np.arange(n)
+    return F(0.05) + (i % 100).astype(F) * F(0.09)
+
+
+def scan_intensities(n):
+    i = np.arange(n)
+    return ((i * 7) % 256).astype(F)
+
+
+def cloud_points(n):
+    i = np.arange(n)
+    x = i.astype(F) * F(0.01)
+    y = -(i.astype(F)) * F(0.02)
+    z = (i % 10).astype(F) * F(0.5)
+    inten = (i % 255).astype(F)
+    return np.stack([x, y, z, inten], axis=1)
