@@ -37,6 +37,7 @@
 
 pub mod builtin_interfaces;
 pub mod cdr;
+pub mod diagnostic_msgs;
 pub mod folla_msgs;
 pub mod geometry_msgs;
 pub mod laser_scan;

@@ -71,6 +71,9 @@ TYPES = [
     "visualization_msgs/msg/MarkerArray",
     "visualization_msgs/msg/UVCoordinate",
     "visualization_msgs/msg/MeshFile",
+    "diagnostic_msgs/msg/KeyValue",
+    "diagnostic_msgs/msg/DiagnosticStatus",
+    "diagnostic_msgs/msg/DiagnosticArray",
     "folla_msgs/msg/Obstacle",
     "folla_msgs/msg/ObstacleArray",
     "folla_msgs/srv/Replan_Request",
@@ -169,6 +172,11 @@ class Gen:
         return self._next("f32", F32_BITS)
 
     def integer(self, prim):
+        # ROS 2 `byte` is an octet (Rust u8): it shares uint8's values and counter; rosbags
+        # packs it as a signed char, so the same bit pattern is handed over as int8.
+        if prim == "byte":
+            v = self.integer("uint8")
+            return v - 256 if v > 127 else v
         if self.mode == "zero":
             return 0
         if self.mode == "random":
@@ -204,7 +212,7 @@ class Gen:
         return self._next("seq", SEQ_LENS)
 
 
-NUMPY = {"int8": np.int8, "uint8": np.uint8, "int16": np.int16, "uint16": np.uint16,
+NUMPY = {"int8": np.int8, "uint8": np.uint8, "byte": np.int8, "int16": np.int16, "uint16": np.uint16,
          "int32": np.int32, "uint32": np.uint32, "int64": np.int64, "uint64": np.uint64}
 
 

@@ -127,19 +127,23 @@ impl Lidar {
     ) -> (Vec<f64>, Vec<bool>) {
         let origin = sensor.position();
         let (sy, cy) = sensor.yaw.sin_cos();
-        let dir = |i: usize| {
-            let (c, s) = self.beam_dirs[i];
-            Vec2::new(cy * c - sy * s, sy * c + cy * s)
-        };
-        let mut ranges: Vec<f64> = (0..TIM561_BEAMS)
-            .map(|i| {
-                scene
-                    .cast(origin, dir(i), self.range_max)
-                    .unwrap_or(f64::INFINITY)
-            })
+        let dirs: Vec<Vec2> = self
+            .beam_dirs
+            .iter()
+            .map(|&(c, s)| Vec2::new(cy * c - sy * s, sy * c + cy * s))
             .collect();
-        let mut person = vec![false; TIM561_BEAMS];
+        let dir = |i: usize| dirs[i];
         let inc = tim561_angle_increment();
+        let mut ranges = vec![f64::INFINITY; TIM561_BEAMS];
+        scene.cast_fan(
+            origin,
+            sensor.yaw + TIM561_ANGLE_MIN,
+            inc,
+            &dirs,
+            self.range_max,
+            &mut ranges,
+        );
+        let mut person = vec![false; TIM561_BEAMS];
         for p in people {
             let q = p.position - origin;
             let dist = q.norm();

@@ -295,7 +295,10 @@ mod tests {
     #[test]
     fn scenario_overrides_apply_and_are_checked() {
         let mut o = std::collections::BTreeMap::new();
-        o.insert("heading_noise_sigma".to_string(), serde_yaml::Value::from(0.05));
+        o.insert(
+            "heading_noise_sigma".to_string(),
+            serde_yaml::Value::from(0.05),
+        );
         let p = SimParams::default().with_overrides(&o).unwrap();
         assert_eq!(p.heading_noise_sigma, 0.05);
         o.insert("no_such_param".to_string(), serde_yaml::Value::from(1));

@@ -27,19 +27,37 @@ fn each_invalid_scenario_exits_2_naming_file_line_field_reason() {
         ("missing_field.yaml", 8, "wheelchair.goal", "missing field"),
         ("wrong_type.yaml", 17, "duration", "invalid type"),
         ("start_in_wall.yaml", 8, "wheelchair.start", "free space"),
-        ("goal_outside_bounds.yaml", 9, "wheelchair.goal", "outside the bounds"),
-        ("negative_radius.yaml", 16, "pedestrians.list[1].radius", "> 0"),
+        (
+            "goal_outside_bounds.yaml",
+            9,
+            "wheelchair.goal",
+            "outside the bounds",
+        ),
+        (
+            "negative_radius.yaml",
+            16,
+            "pedestrians.list[1].radius",
+            "> 0",
+        ),
     ] {
         let (code, stderr) = run_on(file);
         assert_eq!(code, 2, "{file}: {stderr}");
-        assert!(stderr.contains(&format!(".yaml:{line}:")), "{file}: line: {stderr}");
-        assert!(stderr.contains(&format!("`{field}`")), "{file}: field: {stderr}");
+        assert!(
+            stderr.contains(&format!(".yaml:{line}:")),
+            "{file}: line: {stderr}"
+        );
+        assert!(
+            stderr.contains(&format!("`{field}`")),
+            "{file}: field: {stderr}"
+        );
         assert!(stderr.contains(reason), "{file}: reason: {stderr}");
     }
 }
 
 #[test]
 fn missing_scenario_argument_exits_2() {
-    let out = Command::new(env!("CARGO_BIN_EXE_folla_sim")).output().unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_folla_sim"))
+        .output()
+        .unwrap();
     assert_eq!(out.status.code(), Some(2));
 }

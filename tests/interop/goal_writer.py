@@ -1,9 +1,9 @@
 """Cyclone DDS peer: writes geometry_msgs/PoseStamped on rt/goal_pose every 0.2 s (reliable,
 volatile, keep last 1, like `ros2 topic pub`) until SIGINT/SIGTERM or 30 s.
 
-The goal: frame map, stamp 42 s + 500 ns, position (7, 2, 0), yaw 0.5 rad.
+The goal: frame map, stamp 42 s + 500 ns, position (7, 2, 0), orientation (0, 0, 0.6, 0.8)
+(yaw 2·atan2(0.6, 0.8); literal values so both sides compare exactly).
 """
-import math
 import signal
 import sys
 import time
@@ -39,7 +39,7 @@ goal = PoseStamped(
     header=Header(stamp=Time(sec=42, nanosec=500), frame_id="map"),
     pose=Pose(
         position=Point(x=7.0, y=2.0, z=0.0),
-        orientation=Quaternion(x=0.0, y=0.0, z=math.sin(0.25), w=math.cos(0.25)),
+        orientation=Quaternion(x=0.0, y=0.0, z=0.6, w=0.8),
     ),
 )
 print("READY", flush=True)

@@ -8,34 +8,40 @@ The expected-value functions mirror ``folla_system_tests::data`` (tests/src/lib.
 arithmetic, so the comparisons are exact.
 """
 import os
+from dataclasses import dataclass
 
 import numpy as np
 from cyclonedds.idl import IdlStruct
 from cyclonedds.idl import types
 
 
+@dataclass
 class Time(IdlStruct, typename="builtin_interfaces::msg::dds_::Time_"):
     sec: types.int32
     nanosec: types.uint32
 
 
+@dataclass
 class Header(IdlStruct, typename="std_msgs::msg::dds_::Header_"):
     stamp: Time
     frame_id: str
 
 
+@dataclass
 class Point(IdlStruct, typename="geometry_msgs::msg::dds_::Point_"):
     x: types.float64
     y: types.float64
     z: types.float64
 
 
+@dataclass
 class Vector3(IdlStruct, typename="geometry_msgs::msg::dds_::Vector3_"):
     x: types.float64
     y: types.float64
     z: types.float64
 
 
+@dataclass
 class Quaternion(IdlStruct, typename="geometry_msgs::msg::dds_::Quaternion_"):
     x: types.float64
     y: types.float64
@@ -43,31 +49,37 @@ class Quaternion(IdlStruct, typename="geometry_msgs::msg::dds_::Quaternion_"):
     w: types.float64
 
 
+@dataclass
 class Pose(IdlStruct, typename="geometry_msgs::msg::dds_::Pose_"):
     position: Point
     orientation: Quaternion
 
 
+@dataclass
 class PoseStamped(IdlStruct, typename="geometry_msgs::msg::dds_::PoseStamped_"):
     header: Header
     pose: Pose
 
 
+@dataclass
 class Transform(IdlStruct, typename="geometry_msgs::msg::dds_::Transform_"):
     translation: Vector3
     rotation: Quaternion
 
 
+@dataclass
 class TransformStamped(IdlStruct, typename="geometry_msgs::msg::dds_::TransformStamped_"):
     header: Header
     child_frame_id: str
     transform: Transform
 
 
+@dataclass
 class TFMessage(IdlStruct, typename="tf2_msgs::msg::dds_::TFMessage_"):
     transforms: types.sequence[TransformStamped]
 
 
+@dataclass
 class LaserScan(IdlStruct, typename="sensor_msgs::msg::dds_::LaserScan_"):
     header: Header
     angle_min: types.float32
@@ -81,6 +93,7 @@ class LaserScan(IdlStruct, typename="sensor_msgs::msg::dds_::LaserScan_"):
     intensities: types.sequence[types.float32]
 
 
+@dataclass
 class PointField(IdlStruct, typename="sensor_msgs::msg::dds_::PointField_"):
     name: str
     offset: types.uint32
@@ -88,6 +101,7 @@ class PointField(IdlStruct, typename="sensor_msgs::msg::dds_::PointField_"):
     count: types.uint32
 
 
+@dataclass
 class PointCloud2(IdlStruct, typename="sensor_msgs::msg::dds_::PointCloud2_"):
     header: Header
     height: types.uint32

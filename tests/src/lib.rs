@@ -134,7 +134,10 @@ impl RunOutput {
 
     /// Everything, for assertion messages.
     pub fn dump(&self) -> String {
-        let mut s = format!("timed_out={} shell_stderr={}\n", self.timed_out, self.shell_stderr);
+        let mut s = format!(
+            "timed_out={} shell_stderr={}\n",
+            self.timed_out, self.shell_stderr
+        );
         for p in &self.peers {
             let _ = writeln!(
                 s,
@@ -151,7 +154,9 @@ impl RunOutput {
 
 fn tail(s: &str, n: usize) -> &str {
     let start = s.len().saturating_sub(n);
-    let start = (start..s.len()).find(|i| s.is_char_boundary(*i)).unwrap_or(s.len());
+    let start = (start..s.len())
+        .find(|i| s.is_char_boundary(*i))
+        .unwrap_or(s.len());
     &s[start..]
 }
 

@@ -40,7 +40,13 @@ fn params_file_then_p_override_are_merged() {
         "probe:\n  ros__parameters:\n    a: 5\n    b: 3.5\n    group:\n      c: 0.25\n\
          /**:\n  ros__parameters:\n    a: 9\n    enabled: true\n    use_sim_time: true\n",
     );
-    let p = probe(&["--ros-args", "--params-file", f.to_str().unwrap(), "-p", "a:=3"]);
+    let p = probe(&[
+        "--ros-args",
+        "--params-file",
+        f.to_str().unwrap(),
+        "-p",
+        "a:=3",
+    ]);
     assert_eq!(p.code, Some(0), "{p:?}");
     let v = printed(&p);
     let got: TestParams = serde_json::from_value(v["params"].clone()).unwrap();
@@ -66,7 +72,12 @@ fn namespace_and_node_remaps_select_the_file_section() {
         "/robot/probe2:\n  ros__parameters:\n    a: 6\nprobe:\n  ros__parameters:\n    a: 2\n",
     );
     let p = probe(&[
-        "--ros-args", "-r", "__ns:=/robot", "-r", "__node:=probe2", "--params-file",
+        "--ros-args",
+        "-r",
+        "__ns:=/robot",
+        "-r",
+        "__node:=probe2",
+        "--params-file",
         f.to_str().unwrap(),
     ]);
     assert_eq!(p.code, Some(0), "{p:?}");
@@ -85,7 +96,10 @@ fn assert_refused(p: &PeerOutput, needles: &[&str]) {
 
 #[test]
 fn unknown_parameter_stops_the_node() {
-    let f = params_file("unknown", "probe:\n  ros__parameters:\n    a: 2\n    zzz: 1\n");
+    let f = params_file(
+        "unknown",
+        "probe:\n  ros__parameters:\n    a: 2\n    zzz: 1\n",
+    );
     let path = f.to_str().unwrap();
     let p = probe(&["--ros-args", "--params-file", path]);
     assert_refused(&p, &[path, "node `/probe`", "unknown parameter `zzz`"]);
@@ -98,22 +112,42 @@ fn wrong_type_stops_the_node() {
     let p = probe(&["--ros-args", "--params-file", path]);
     assert_refused(
         &p,
-        &[path, "node `/probe`", "parameter `a`", "wrong type: expected integer, got string"],
+        &[
+            path,
+            "node `/probe`",
+            "parameter `a`",
+            "wrong type: expected integer, got string",
+        ],
     );
 }
 
 #[test]
 fn out_of_range_value_stops_the_node() {
-    let f = params_file("range", "/**:\n  ros__parameters:\n    group:\n      c: 1.5\n");
+    let f = params_file(
+        "range",
+        "/**:\n  ros__parameters:\n    group:\n      c: 1.5\n",
+    );
     let path = f.to_str().unwrap();
     let p = probe(&["--ros-args", "--params-file", path]);
     assert_refused(
         &p,
-        &[path, "node `/probe`", "parameter `group.c`", "must be within [0, 1] (got 1.5)"],
+        &[
+            path,
+            "node `/probe`",
+            "parameter `group.c`",
+            "must be within [0, 1] (got 1.5)",
+        ],
     );
     // The same from the command line names the argument instead of a file.
     let p = probe(&["--ros-args", "-p", "b:=-1.0"]);
-    assert_refused(&p, &["command line `-p b:=-1.0`", "node `/probe`", "parameter `b`"]);
+    assert_refused(
+        &p,
+        &[
+            "command line `-p b:=-1.0`",
+            "node `/probe`",
+            "parameter `b`",
+        ],
+    );
 }
 
 #[test]

@@ -27,6 +27,7 @@ TYPES = [
     "geometry_msgs/msg/PoseStamped",
     "visualization_msgs/msg/MarkerArray",
     "rcl_interfaces/msg/Log",
+    "diagnostic_msgs/msg/DiagnosticArray",
     "folla_msgs/msg/Obstacle",
     "folla_msgs/msg/ObstacleArray",
 ]

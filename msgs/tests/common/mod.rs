@@ -112,6 +112,18 @@ macro_rules! for_each_message {
             ::folla_msgs::visualization_msgs::MeshFile
         );
         $m!(
+            "diagnostic_msgs/msg/KeyValue",
+            ::folla_msgs::diagnostic_msgs::KeyValue
+        );
+        $m!(
+            "diagnostic_msgs/msg/DiagnosticStatus",
+            ::folla_msgs::diagnostic_msgs::DiagnosticStatus
+        );
+        $m!(
+            "diagnostic_msgs/msg/DiagnosticArray",
+            ::folla_msgs::diagnostic_msgs::DiagnosticArray
+        );
+        $m!(
             "folla_msgs/msg/Obstacle",
             ::folla_msgs::folla_msgs::Obstacle
         );

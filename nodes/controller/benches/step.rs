@@ -13,7 +13,11 @@ fn trajectory() -> Trajectory {
         .map(|k| {
             let t = k as f64 * 0.2;
             let v = (0.25 * t).min(0.5);
-            let x = if t < 2.0 { 0.125 * t * t } else { 0.5 + 0.5 * (t - 2.0) };
+            let x = if t < 2.0 {
+                0.125 * t * t
+            } else {
+                0.5 + 0.5 * (t - 2.0)
+            };
             TrajectoryPoint::new(t, Vec2::new(0.75 + x, 4.0), Vec2::new(v, 0.0))
         })
         .collect();
@@ -35,11 +39,26 @@ fn crowd(n: usize) -> Vec<Obstacle> {
 }
 
 fn controller() -> Controller {
-    let mut c = Controller::new(ControllerParams::default()).unwrap();
+    controller_with(ControllerParams::default())
+}
+
+fn controller_with(params: ControllerParams) -> Controller {
+    let mut c = Controller::new(params).unwrap();
     let world = World::new([0.0, 0.0, 14.0, 8.0], vec![]).unwrap();
     c.set_world(&world, 0.05).unwrap();
     c.set_trajectory(trajectory());
     c
+}
+
+/// CPU time of this thread, s (immune to other processes competing for the cores).
+fn thread_cpu_time() -> f64 {
+    let mut ts = libc::timespec {
+        tv_sec: 0,
+        tv_nsec: 0,
+    };
+    // SAFETY: clock_gettime writes one timespec into the pointer we pass.
+    unsafe { libc::clock_gettime(libc::CLOCK_THREAD_CPUTIME_ID, &mut ts) };
+    ts.tv_sec as f64 + ts.tv_nsec as f64 * 1e-9
 }
 
 fn percentile(sorted: &[f64], p: f64) -> f64 {
@@ -48,24 +67,58 @@ fn percentile(sorted: &[f64], p: f64) -> f64 {
 }
 
 fn closed_loop_figures() {
-    println!("controller step, closed loop 30 s (150 steps), wall clock per step:");
+    println!("controller step, closed loop 30 s (150 steps):");
     for &n in &[0usize, 5, 10, 20] {
-        let mut c = controller();
+        closed_loop(n, ControllerParams::default());
+    }
+    // Sensitivity: the thesis's s_p = 1e9 against a better-conditioned 1e5.
+    println!("same crowd of 20 with s_p = 1e5:");
+    closed_loop(
+        20,
+        ControllerParams {
+            s_p: 1e5,
+            ..Default::default()
+        },
+    );
+}
+
+fn closed_loop(n: usize, params: ControllerParams) {
+    {
+        let mut c = controller_with(params.clone());
         let peds0 = crowd(n);
         let mut pose = Pose2::new(0.5, 4.0, 0.0);
         let mut tw = Twist2::new(0.0, 0.0);
         let mut ms = Vec::new();
+        let mut cpu = Vec::new();
+        let mut solve_cpu = Vec::new();
         let mut braking = 0;
+        let mut statuses = std::collections::BTreeMap::<String, usize>::new();
+        // A twin fed the same inputs records each QP, solved again alone for the solve share.
+        let mut twin = controller_with(params.clone());
+        twin.set_record_qp(true);
+        let mut solver = folla_controller::qp::QpSolver::new(100);
         for k in 0..150 {
             let t = k as f64 * 0.2;
             let peds: Vec<Obstacle> = peds0
                 .iter()
-                .map(|o| Obstacle { position: o.predict(t), ..*o })
+                .map(|o| Obstacle {
+                    position: o.predict(t),
+                    ..*o
+                })
                 .collect();
             let t0 = Instant::now();
+            let c0 = thread_cpu_time();
             let out = c.step(t, pose, tw, t, &peds);
+            cpu.push((thread_cpu_time() - c0) * 1e3);
             ms.push(t0.elapsed().as_secs_f64() * 1e3);
+            if let Some(rec) = twin.step(t, pose, tw, t, &peds).diagnostics.qp {
+                let c1 = thread_cpu_time();
+                let _ = solver.solve(&rec.qp);
+                solve_cpu.push((thread_cpu_time() - c1) * 1e3);
+            }
             braking += usize::from(out.status.is_braking());
+            let key = format!("{:?}", out.diagnostics.solver_status);
+            *statuses.entry(key).or_default() += 1;
             tw = out.cmd;
             for _ in 0..20 {
                 pose.x += tw.v * pose.yaw.cos() * 0.01;
@@ -74,12 +127,22 @@ fn closed_loop_figures() {
             }
         }
         ms.sort_by(f64::total_cmp);
+        cpu.sort_by(f64::total_cmp);
+        solve_cpu.sort_by(f64::total_cmp);
+        if solve_cpu.is_empty() {
+            solve_cpu.push(f64::NAN);
+        }
         println!(
-            "  {n:2} pedestrians: p50 {:.3} ms  p99 {:.3} ms  max {:.3} ms  (braking steps {braking})",
+            "  {n:2} pedestrians: CPU p50 {:.3} ms p99 {:.3} ms max {:.3} ms | of which QP solve p50 {:.3} ms p99 {:.3} ms | wall p50 {:.3} ms p99 {:.3} ms | braking steps {braking}",
+            percentile(&cpu, 0.5),
+            percentile(&cpu, 0.99),
+            cpu[cpu.len() - 1],
+            percentile(&solve_cpu, 0.5),
+            percentile(&solve_cpu, 0.99),
             percentile(&ms, 0.5),
             percentile(&ms, 0.99),
-            ms[ms.len() - 1]
         );
+        println!("      solver statuses: {statuses:?}");
     }
 }
 
@@ -89,7 +152,13 @@ fn bench_step(cr: &mut Criterion) {
     g.sample_size(30);
     g.measurement_time(std::time::Duration::from_secs(3));
     for &n in &[0usize, 5, 10, 20] {
-        let peds: Vec<Obstacle> = crowd(n).iter().map(|o| Obstacle { position: o.predict(6.0), ..*o }).collect();
+        let peds: Vec<Obstacle> = crowd(n)
+            .iter()
+            .map(|o| Obstacle {
+                position: o.predict(6.0),
+                ..*o
+            })
+            .collect();
         let mut c = controller();
         let pose = Pose2::new(2.0, 4.0, 0.0);
         let tw = Twist2::new(0.5, 0.0);

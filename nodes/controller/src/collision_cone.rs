@@ -13,7 +13,7 @@ fn cross(a: Vec2, b: Vec2) -> f64 {
 pub fn tangent_points(p: Vec2, center: Vec2, radius: f64) -> Option<(Vec2, Vec2)> {
     let d = p - center;
     let dist = d.norm();
-    if !(dist > radius) || radius < 0.0 {
+    if dist.is_nan() || dist <= radius || radius < 0.0 {
         return None;
     }
     // Angle at the centre between C→p and C→Q: cos γ = r / dist.
@@ -73,7 +73,7 @@ pub fn line_circle_intersections(
     radius: f64,
 ) -> Option<(Vec2, Vec2)> {
     let a = d.norm_squared();
-    if !(a > 0.0) {
+    if a.is_nan() || a <= 0.0 {
         return None;
     }
     let f = p - center;
@@ -120,7 +120,7 @@ impl HalfPlane {
 pub fn constraint_coefficients(p1: Vec2, p_ped: Vec2) -> Option<HalfPlane> {
     let n = p1 - p_ped;
     let len = n.norm();
-    if !(len > 1e-12) {
+    if len.is_nan() || len <= 1e-12 {
         return None;
     }
     let n = n / len;
@@ -204,9 +204,13 @@ mod tests {
     #[test]
     fn line_circle_hand_case_and_constraint() {
         // Line y = 0.5 from (0, 0.5) along +x hits the unit circle at (2,0) at x = 2 ± √0.75.
-        let hits =
-            line_circle_intersections(Vec2::new(0.0, 0.5), Vec2::new(1.0, 0.0), Vec2::new(2.0, 0.0), 1.0)
-                .unwrap();
+        let hits = line_circle_intersections(
+            Vec2::new(0.0, 0.5),
+            Vec2::new(1.0, 0.0),
+            Vec2::new(2.0, 0.0),
+            1.0,
+        )
+        .unwrap();
         let s = 0.75f64.sqrt();
         assert!(close(hits.0, Vec2::new(2.0 - s, 0.5)));
         assert!(close(hits.1, Vec2::new(2.0 + s, 0.5)));

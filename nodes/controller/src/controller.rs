@@ -121,6 +121,9 @@ pub struct Diagnostics {
     /// Clarabel's status of this tick's solve.
     pub solver_status: Option<SolverStatus>,
     pub solver_iterations: u32,
+    /// True when the solve was repeated with `s_p_retry` (and the retry's result is used when
+    /// it solved).
+    pub solver_retried: bool,
     /// True when the solve needed a new solver (a new QP shape) instead of a data update.
     pub solver_rebuilt: bool,
     /// Pedestrians with at least one active constraint row, and the number of such rows.
@@ -162,6 +165,21 @@ pub fn brake_command(twist: &Twist2, a_max: f64, tau: f64) -> Twist2 {
     Twist2::new(v, 0.0)
 }
 
+/// Scales (v, ω) down uniformly when a wheel would exceed ω̄_M = v_max / R (eq. 5.34–5.35).
+pub fn limit_wheel_speeds(cmd: Twist2, params: &ControllerParams) -> Twist2 {
+    let half = 0.5 * params.wheel_separation;
+    let wr = (cmd.v + half * cmd.omega) / params.wheel_radius;
+    let wl = (cmd.v - half * cmd.omega) / params.wheel_radius;
+    let peak = wr.abs().max(wl.abs());
+    let limit = params.wheel_speed_max();
+    if peak > limit {
+        let k = limit / peak;
+        Twist2::new(cmd.v * k, cmd.omega * k)
+    } else {
+        cmd
+    }
+}
+
 /// Shape buckets for the pedestrian slots, so a changing crowd reuses a few solvers.
 fn ped_bucket(n: usize, max: usize) -> usize {
     const B: [usize; 8] = [0, 1, 2, 4, 8, 16, 32, 64];
@@ -176,6 +194,8 @@ pub struct Controller {
     cost: CostModel,
     solver: QpSolver,
     qps: BTreeMap<QpLayout, QpData>,
+    retry_solver: QpSolver,
+    retry_qps: BTreeMap<QpLayout, QpData>,
     trajectory: Option<Trajectory>,
     walls: Option<WallMap>,
     prev_u: Option<Vec<Vec2>>,
@@ -193,8 +213,10 @@ impl Controller {
         Ok(Self {
             cost: CostModel::new(&params),
             solver: QpSolver::new(params.max_iterations),
+            retry_solver: QpSolver::new(params.max_iterations),
             params,
             qps: BTreeMap::new(),
+            retry_qps: BTreeMap::new(),
             trajectory: None,
             walls: None,
             prev_u: None,
@@ -275,7 +297,12 @@ impl Controller {
         }
     }
 
-    fn brake(&mut self, status: StepStatus, twist: &Twist2, diagnostics: Diagnostics) -> StepOutput {
+    fn brake(
+        &mut self,
+        status: StepStatus,
+        twist: &Twist2,
+        diagnostics: Diagnostics,
+    ) -> StepOutput {
         self.prev_u = None;
         StepOutput {
             cmd: brake_command(twist, self.params.a_max, self.params.tau),
@@ -304,7 +331,10 @@ impl Controller {
         }
         let age = t - odom_stamp;
         if age > params.odom_timeout {
-            warn!("odometry is {age:.3} s old (> {} s): braking", params.odom_timeout);
+            warn!(
+                "odometry is {age:.3} s old (> {} s): braking",
+                params.odom_timeout
+            );
             return self.brake(StepStatus::StaleOdometry { age }, &twist, diag);
         }
         let Some(traj) = self.trajectory.as_ref() else {
@@ -320,7 +350,9 @@ impl Controller {
         diag.p = Some(xi);
         let goal = traj.last().position;
         let u_ref = if params.track_reference_velocity {
-            DVector::from_fn(2 * n, |r, _| traj.sample(t + (r / 2) as f64 * params.tau).velocity[r % 2])
+            DVector::from_fn(2 * n, |r, _| {
+                traj.sample(t + (r / 2) as f64 * params.tau).velocity[r % 2]
+            })
         } else {
             DVector::zeros(2 * n)
         };
@@ -344,7 +376,10 @@ impl Controller {
             .last_replan_t
             .is_none_or(|lt| t - lt >= params.replan_cooldown);
         if tracking_error > params.epsilon_max && !self.replan_pending && cooled {
-            info!("tracking error {tracking_error:.2} m > {} m: replan", params.epsilon_max);
+            info!(
+                "tracking error {tracking_error:.2} m > {} m: replan",
+                params.epsilon_max
+            );
             self.replan_pending = true;
             self.last_replan_t = Some(t);
             replan_request = Some(ReplanRequest {
@@ -456,7 +491,7 @@ impl Controller {
         diag.predicted_c = pred.c.clone();
 
         let solved = self.solver.solve(qp);
-        let sol = match solved {
+        let mut sol = match solved {
             Ok(s) => s,
             Err(e) => {
                 warn!("QP solver error: {e}: braking");
@@ -464,6 +499,31 @@ impl Controller {
                 return self.finish_brake(MpcOutcome::Failed, &twist, diag, replan_request);
             }
         };
+        // Deviation from the thesis: with s_p = 1e9 the interior-point solver often stalls
+        // (InsufficientProgress, spurious PrimalInfeasible) once personal-space rows are
+        // present; such a solve is repeated once with the better-conditioned `s_p_retry`.
+        let mut qp: &QpData = qp;
+        let retry =
+            params.s_p_retry > 0.0 && layout.ped_slots > 0 && sol.status != SolverStatus::Solved;
+        if retry {
+            let rq = self.retry_qps.entry(layout).or_insert_with(|| {
+                let p = ControllerParams {
+                    s_p: params.s_p_retry,
+                    ..params.clone()
+                };
+                QpData::new(layout, cost.clarabel_p(&layout, &p))
+            });
+            rq.q.copy_from(&qp.q);
+            rq.a.copy_from(&qp.a);
+            rq.b.copy_from(&qp.b);
+            if let Ok(s2) = self.retry_solver.solve(rq) {
+                diag.solver_retried = true;
+                if matches!(s2.status, SolverStatus::Solved | SolverStatus::AlmostSolved) {
+                    sol = s2;
+                    qp = rq;
+                }
+            }
+        }
         diag.solver_status = Some(sol.status);
         diag.solver_iterations = sol.iterations;
         diag.solver_rebuilt = sol.rebuilt;
@@ -499,7 +559,8 @@ impl Controller {
             .map(|i| Vec2::new(sol.z[layout.u(i, 0)], sol.z[layout.u(i, 1)]))
             .collect();
         for (slot, pc) in ped_cs.iter().enumerate().take(layout.ped_slots) {
-            diag.slack_personal_space.push((pc.id, sol.z[layout.slack_p(slot)]));
+            diag.slack_personal_space
+                .push((pc.id, sol.z[layout.slack_p(slot)]));
         }
         diag.slack_acceleration = [sol.z[layout.slack_a(0)], sol.z[layout.slack_a(1)]];
         let relaxed = diag
@@ -508,7 +569,9 @@ impl Controller {
             .map(|s| s.1)
             .chain(diag.slack_acceleration)
             .any(|s| s > params.slack_active_threshold);
-        let cmd = unicycle_command(pose.yaw, eps, u[0]); // eq. 5.30
+        // eq. 5.30, then a guard against the solver's last digits (a reduced-accuracy solve is
+        // accepted within `solution_tolerance`): wheel speeds never exceed ω̄_M.
+        let cmd = limit_wheel_speeds(unicycle_command(pose.yaw, eps, u[0]), &params);
         if !cmd.is_finite() {
             diag.predicted_p = pred.p.clone();
             return self.finish_brake(MpcOutcome::Failed, &twist, diag, replan_request);

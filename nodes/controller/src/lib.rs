@@ -44,10 +44,12 @@ pub mod mpc;
 pub mod params;
 pub mod personal_space;
 pub mod qp;
+#[cfg(feature = "ros")]
+pub mod ros_convert;
 
 pub use controller::{
-    brake_command, ConstraintLine, Controller, Diagnostics, LineSource, MpcOutcome, QpRecord,
-    ReplanReason, ReplanRequest, StepOutput, StepStatus,
+    brake_command, limit_wheel_speeds, ConstraintLine, Controller, Diagnostics, LineSource,
+    MpcOutcome, QpRecord, ReplanReason, ReplanRequest, StepOutput, StepStatus,
 };
 pub use error::ControllerError;
 pub use params::ControllerParams;

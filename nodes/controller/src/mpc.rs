@@ -2,8 +2,8 @@
 //! 5.16, 5.23–5.26, 5.68–5.71), the prediction from the previous solution (eq. 5.58–5.61) and
 //! the assembly of all constraint rows into one [`QpData`].
 
-use crate::constraints::{pedestrian::PedestrianConstraints, velocity_variation, wheel_speed};
 use crate::constraints::PositionConstraint;
+use crate::constraints::{pedestrian::PedestrianConstraints, velocity_variation, wheel_speed};
 use crate::feedback_linearization::{point_c, unicycle_command};
 use crate::params::ControllerParams;
 use crate::qp::{QpData, QpLayout};
@@ -235,7 +235,16 @@ pub fn assemble(
         for (k, step) in ped.steps.iter().enumerate() {
             if let Some(pc) = step {
                 let row = l.ped_row(slot, k + 1);
-                fill_position_row(qp, cost, row, k + 1, pc, Some(l.slack_p(slot)), inputs, params.epsilon);
+                fill_position_row(
+                    qp,
+                    cost,
+                    row,
+                    k + 1,
+                    pc,
+                    Some(l.slack_p(slot)),
+                    inputs,
+                    params.epsilon,
+                );
             }
         }
     }
@@ -299,13 +308,28 @@ mod tests {
         let c = direct(&u0);
         let u1 = DVector::from_fn(2 * n, |i, _| (i as f64 * 0.37).sin() * 0.4);
         let quad = (u1.transpose() * &cost.H * &u1)[(0, 0)] + 2.0 * f.dot(&u1) + c;
-        assert!((quad - direct(&u1)).abs() < 1e-9, "{quad} vs {}", direct(&u1));
+        assert!(
+            (quad - direct(&u1)).abs() < 1e-9,
+            "{quad} vs {}",
+            direct(&u1)
+        );
     }
 
     #[test]
     fn shift_repeats_last() {
-        let v = vec![Vec2::new(1.0, 0.0), Vec2::new(2.0, 0.0), Vec2::new(3.0, 0.0)];
+        let v = vec![
+            Vec2::new(1.0, 0.0),
+            Vec2::new(2.0, 0.0),
+            Vec2::new(3.0, 0.0),
+        ];
         let s = shift_solution(&v);
-        assert_eq!(s, vec![Vec2::new(2.0, 0.0), Vec2::new(3.0, 0.0), Vec2::new(3.0, 0.0)]);
+        assert_eq!(
+            s,
+            vec![
+                Vec2::new(2.0, 0.0),
+                Vec2::new(3.0, 0.0),
+                Vec2::new(3.0, 0.0)
+            ]
+        );
     }
 }

@@ -36,6 +36,11 @@ pub struct ControllerParams {
     /// Weight s_p of each pedestrian's personal-space slack u_sl_p (eq. 5.69, 6.13). Range
     /// (0, 1e12].
     pub s_p: f64,
+    /// Deviation from the thesis: a solve that does not end `Solved` while pedestrian rows are
+    /// present is repeated once with this s_p (better conditioned than 1e9; the bench's crowd
+    /// of 20 brakes on 74 of 150 steps with 1e9 alone, on 1 with 1e5). 0 disables. Range
+    /// [0, 1e12].
+    pub s_p_retry: f64,
     /// Weight s_a of the two acceleration slacks Δv_sl (eq. 5.69, 6.13). Range (0, 1e12].
     pub s_a: f64,
     /// Extra acceleration ā_sl,max the slacks may add, m/s²; Δv_sl,max = ā_sl,max τ (eq.
@@ -45,6 +50,9 @@ pub struct ControllerParams {
     pub epsilon_max: f64,
     /// Least time between two replan requests, s. Range [0, 600].
     pub replan_cooldown: f64,
+    /// A `/replan` call unanswered after this long counts as failed (the last trajectory is
+    /// kept), s (node only). Range (0, 600].
+    pub replan_timeout: f64,
     /// Distance of P from the trajectory's last point at which the goal counts as reached, m.
     /// Range (0, 10].
     pub goal_tolerance: f64,
@@ -109,10 +117,12 @@ impl Default for ControllerParams {
             s: 9.67,
             track_reference_velocity: true,
             s_p: 1e9,
+            s_p_retry: 1e5,
             s_a: 1e3,
             a_sl_max: 0.3,
             epsilon_max: 1.0,
             replan_cooldown: 2.0,
+            replan_timeout: 5.0,
             goal_tolerance: 0.15,
             odom_timeout: 0.5,
             personal_space_gain: 3.0,
@@ -176,10 +186,12 @@ impl NodeParameters for ControllerParams {
         check_range("r", self.r, 1e-9, 1e6)?;
         check_range("s", self.s, 1e-9, 1e6)?;
         check_range("s_p", self.s_p, 1e-9, 1e12)?;
+        check_range("s_p_retry", self.s_p_retry, 0.0, 1e12)?;
         check_range("s_a", self.s_a, 1e-9, 1e12)?;
         check_range("a_sl_max", self.a_sl_max, 0.0, 5.0)?;
         check_range("epsilon_max", self.epsilon_max, 1e-6, 100.0)?;
         check_range("replan_cooldown", self.replan_cooldown, 0.0, 600.0)?;
+        check_range("replan_timeout", self.replan_timeout, 1e-6, 600.0)?;
         check_range("goal_tolerance", self.goal_tolerance, 1e-6, 10.0)?;
         check_range("odom_timeout", self.odom_timeout, 1e-6, 10.0)?;
         check_range("personal_space_gain", self.personal_space_gain, 0.0, 20.0)?;
@@ -206,7 +218,12 @@ impl NodeParameters for ControllerParams {
             1.0,
             100.0,
         )?;
-        check_range("slack_active_threshold", self.slack_active_threshold, 1e-12, 1.0)?;
+        check_range(
+            "slack_active_threshold",
+            self.slack_active_threshold,
+            1e-12,
+            1.0,
+        )?;
         check_range("solution_tolerance", self.solution_tolerance, 1e-12, 1.0)?;
         check_count("max_iterations", self.max_iterations as usize, 5, 1000)?;
         check_range("wheel_radius", self.wheel_radius, 1e-6, 2.0)?;

@@ -63,11 +63,14 @@ impl PersonalSpace {
             Some(f) => {
                 // Ellipse frame: x across the motion (σ_x), y along it (σ_y).
                 let lat = Vec2::new(f.y, -f.x);
-                let to_local = |v: Vec2| Vec2::new(v.dot(&lat) / self.sigma_x, v.dot(&f) / self.sigma_y);
+                let to_local =
+                    |v: Vec2| Vec2::new(v.dot(&lat) / self.sigma_x, v.dot(&f) / self.sigma_y);
                 let pl = to_local(p - self.center);
                 let dl = to_local(d);
                 line_circle_intersections(pl, dl, Vec2::zeros(), 1.0).map(|(a, b)| {
-                    let back = |q: Vec2| self.center + lat * (q.x * self.sigma_x) + f * (q.y * self.sigma_y);
+                    let back = |q: Vec2| {
+                        self.center + lat * (q.x * self.sigma_x) + f * (q.y * self.sigma_y)
+                    };
                     (back(a), back(b))
                 })
             }
@@ -77,7 +80,8 @@ impl PersonalSpace {
 
     /// Is `q` in front of the pedestrian (0 ≤ α ≤ π in eq. 4.18)?
     fn in_front(&self, q: Vec2) -> bool {
-        self.forward.is_some_and(|f| (q - self.center).dot(&f) >= 0.0)
+        self.forward
+            .is_some_and(|f| (q - self.center).dot(&f) >= 0.0)
     }
 
     /// *getIntersectionsPsf*: of the four candidate points, keep the ellipse hits in front and
@@ -121,27 +125,21 @@ impl PersonalSpace {
 /// (the hit on the enlarged virtual box), the distance between the hit P₂ on the pedestrian's
 /// own (reduced) virtual box and the hit P₃ on its personal space, both the ones nearer the
 /// robot at `p_r`. Zero when the personal space lies inside the body circle.
-pub fn safety_distance(
-    p1: Vec2,
-    ped_radius: f64,
-    space: &PersonalSpace,
-    p_r: Vec2,
-) -> f64 {
+pub fn safety_distance(p1: Vec2, ped_radius: f64, space: &PersonalSpace, p_r: Vec2) -> f64 {
     let d = p1 - space.center; // l₂ = lineParameters(P₁, P_ped)
-    if !(d.norm() > 1e-12) {
+    if d.norm().is_nan() || d.norm() <= 1e-12 {
         return 0.0;
     }
-    let Some(p2_pair) = line_circle_intersections(space.center, d, space.center, ped_radius)
-    else {
+    let Some(p2_pair) = line_circle_intersections(space.center, d, space.center, ped_radius) else {
         return 0.0;
     };
     let p2 = closest_point(p2_pair, p_r);
     let hits = space.intersections(space.center, d);
-    let Some(p3) = hits
-        .iter()
-        .copied()
-        .min_by(|a, b| (a - p_r).norm_squared().total_cmp(&(b - p_r).norm_squared()))
-    else {
+    let Some(p3) = hits.iter().copied().min_by(|a, b| {
+        (a - p_r)
+            .norm_squared()
+            .total_cmp(&(b - p_r).norm_squared())
+    }) else {
         return 0.0;
     };
     // Both points lie on the same ray from the centre: the margin only counts outward.
@@ -197,7 +195,14 @@ mod tests {
 
     #[test]
     fn standing_pedestrian_floor() {
-        let ps = PersonalSpace::new(Vec2::new(1.0, 1.0), Vec2::zeros(), Vec2::zeros(), 3.0, 1.5, 0.45);
+        let ps = PersonalSpace::new(
+            Vec2::new(1.0, 1.0),
+            Vec2::zeros(),
+            Vec2::zeros(),
+            3.0,
+            1.5,
+            0.45,
+        );
         assert_eq!(ps.forward, None);
         assert_eq!((ps.sigma_x, ps.sigma_y), (0.45, 0.45));
     }
@@ -225,6 +230,9 @@ mod tests {
         assert!((d - 0.3).abs() < 1e-9, "{d}");
         // Personal space inside the body: no margin.
         let tiny = PersonalSpace::new(Vec2::zeros(), Vec2::zeros(), Vec2::zeros(), 3.0, 1.5, 0.1);
-        assert_eq!(safety_distance(Vec2::new(0.75, 0.0), 0.3, &tiny, Vec2::new(3.0, 0.0)), 0.0);
+        assert_eq!(
+            safety_distance(Vec2::new(0.75, 0.0), 0.3, &tiny, Vec2::new(3.0, 0.0)),
+            0.0
+        );
     }
 }

@@ -146,16 +146,12 @@ impl QpLayout {
         for step in 1..=n {
             for j in 0..self.ped_slots {
                 let r = self.ped_row(j, step);
-                for c in 0..2 * step {
-                    m[r][c] = true;
-                }
+                m[r][..2 * step].fill(true);
                 m[r][self.slack_p(j)] = true;
             }
             for w in 0..self.wall_slots {
                 let r = self.wall_row(w, step);
-                for c in 0..2 * step {
-                    m[r][c] = true;
-                }
+                m[r][..2 * step].fill(true);
             }
         }
         m
@@ -272,10 +268,13 @@ pub struct QpSolution {
     pub rebuilt: bool,
 }
 
+/// A built solver with the A pattern and the P it was built with.
+type CachedSolver = (DefaultSolver<f64>, Vec<Vec<bool>>, DMatrix<f64>);
+
 /// Clarabel solvers, one per QP shape, built on first use and updated in place after.
 pub struct QpSolver {
     settings: DefaultSettings<f64>,
-    cache: BTreeMap<QpLayout, (DefaultSolver<f64>, Vec<Vec<bool>>, DMatrix<f64>)>,
+    cache: BTreeMap<QpLayout, CachedSolver>,
 }
 
 impl std::fmt::Debug for QpSolver {
@@ -335,9 +334,13 @@ impl QpSolver {
         };
         if !rebuilt {
             let a = qp.a_csc(pattern);
-            solver.update_q(&qp.q.as_slice().to_vec()).map_err(|e| e.to_string())?;
+            solver
+                .update_q(&qp.q.as_slice().to_vec())
+                .map_err(|e| e.to_string())?;
             solver.update_A(&a.nzval).map_err(|e| e.to_string())?;
-            solver.update_b(&qp.b.as_slice().to_vec()).map_err(|e| e.to_string())?;
+            solver
+                .update_b(&qp.b.as_slice().to_vec())
+                .map_err(|e| e.to_string())?;
         }
         solver.solve();
         let sol = &solver.solution;
@@ -369,7 +372,10 @@ mod tests {
         let r = l.ped_row(1, 4);
         assert_eq!(pat[r].iter().filter(|&&b| b).count(), 9);
         assert!(pat[r][l.slack_p(1)] && !pat[r][l.slack_p(0)]);
-        assert!(matches!(l.row_kinds()[l.wall_row(0, 2)], RowKind::Wall { slot: 0, step: 2 }));
+        assert!(matches!(
+            l.row_kinds()[l.wall_row(0, 2)],
+            RowKind::Wall { slot: 0, step: 2 }
+        ));
     }
 
     #[test]

@@ -49,22 +49,46 @@ fn non_increasing_trajectory_is_refused_and_the_old_one_kept() {
 fn stale_odometry_brakes_within_a_max() {
     let mut c = controller();
     let p = c.params().clone();
-    let out = c.step(5.0, Pose2::new(1.0, 0.0, 0.0), Twist2::new(0.5, 0.3), 5.0 - 0.6, &[]);
+    let out = c.step(
+        5.0,
+        Pose2::new(1.0, 0.0, 0.0),
+        Twist2::new(0.5, 0.3),
+        5.0 - 0.6,
+        &[],
+    );
     assert!(matches!(out.status, StepStatus::StaleOdometry { age } if (age - 0.6).abs() < 1e-9));
     assert!((out.cmd.v - (0.5 - p.a_max * p.tau)).abs() < 1e-12);
     assert_eq!(out.cmd.omega, 0.0);
     // Fresh odometry: the MPC runs again.
-    let out = c.step(5.0, Pose2::new(1.0, 0.0, 0.0), Twist2::new(0.5, 0.0), 4.9, &[]);
+    let out = c.step(
+        5.0,
+        Pose2::new(1.0, 0.0, 0.0),
+        Twist2::new(0.5, 0.0),
+        4.9,
+        &[],
+    );
     assert!(matches!(out.status, StepStatus::Mpc(_)));
 }
 
 #[test]
 fn non_finite_state_brakes_without_nan() {
     let mut c = controller();
-    let out = c.step(1.0, Pose2::new(f64::NAN, 0.0, 0.0), Twist2::new(0.4, 0.0), 1.0, &[]);
+    let out = c.step(
+        1.0,
+        Pose2::new(f64::NAN, 0.0, 0.0),
+        Twist2::new(0.4, 0.0),
+        1.0,
+        &[],
+    );
     assert_eq!(out.status, StepStatus::BadState);
     assert!(out.cmd.is_finite());
-    let out = c.step(1.0, Pose2::new(0.0, 0.0, 0.0), Twist2::new(f64::NAN, 0.0), 1.0, &[]);
+    let out = c.step(
+        1.0,
+        Pose2::new(0.0, 0.0, 0.0),
+        Twist2::new(f64::NAN, 0.0),
+        1.0,
+        &[],
+    );
     assert_eq!(out.status, StepStatus::BadState);
     assert_eq!(out.cmd, Twist2::new(0.0, 0.0));
 }
@@ -77,16 +101,37 @@ fn infeasible_problem_brakes_along_the_heading() {
     c.set_trajectory(straight(Vec2::new(0.25, 0.0), 8.0, 0.5));
     c.set_record_qp(true);
     let ped = Obstacle::new(9, Vec2::new(0.9, 0.0), Vec2::zeros(), 0.3);
-    let out = c.step(3.0, Pose2::new(0.0, 0.0, 0.0), Twist2::new(0.6, 0.0), 3.0, &[ped]);
-    assert_eq!(out.status, StepStatus::Mpc(MpcOutcome::Infeasible), "{:?}", out.diagnostics.solver_status);
-    assert!((out.cmd.v - 0.54).abs() < 1e-12 && out.cmd.omega == 0.0, "{:?}", out.cmd);
+    let out = c.step(
+        3.0,
+        Pose2::new(0.0, 0.0, 0.0),
+        Twist2::new(0.6, 0.0),
+        3.0,
+        &[ped],
+    );
+    assert_eq!(
+        out.status,
+        StepStatus::Mpc(MpcOutcome::Infeasible),
+        "{:?}",
+        out.diagnostics.solver_status
+    );
+    assert!(
+        (out.cmd.v - 0.54).abs() < 1e-12 && out.cmd.omega == 0.0,
+        "{:?}",
+        out.cmd
+    );
     assert!(out.status.is_braking());
     // The same pedestrian 2 m ahead: solvable, and the solution meets every row.
     let mut c = Controller::new(ControllerParams::default()).unwrap();
     c.set_trajectory(straight(Vec2::new(0.25, 0.0), 8.0, 0.5));
     c.set_record_qp(true);
     let ped = Obstacle::new(9, Vec2::new(2.0, 0.0), Vec2::zeros(), 0.3);
-    let out = c.step(3.0, Pose2::new(0.0, 0.0, 0.0), Twist2::new(0.6, 0.0), 3.0, &[ped]);
+    let out = c.step(
+        3.0,
+        Pose2::new(0.0, 0.0, 0.0),
+        Twist2::new(0.6, 0.0),
+        3.0,
+        &[ped],
+    );
     assert!(!out.status.is_braking(), "{:?}", out.status);
     assert!(out.diagnostics.active_pedestrian_rows > 0);
     let rec = out.diagnostics.qp.unwrap();
@@ -113,7 +158,10 @@ fn replan_once_until_answered_then_cooldown() {
     // The planner answers with a trajectory from where the wheelchair is.
     c.replan_finished(Ok(straight(Vec2::new(0.25, 1.5), 7.0, 0.5)));
     assert!(!c.replan_pending());
-    assert_eq!(c.trajectory().unwrap().first().position, Vec2::new(0.25, 1.5));
+    assert_eq!(
+        c.trajectory().unwrap().first().position,
+        Vec2::new(0.25, 1.5)
+    );
     // Failure answer then still-large error: only after the cooldown.
     c.set_trajectory(straight(Vec2::new(0.25, 0.0), 8.0, 0.5));
     assert!(c.step(0.4, off, tw, 0.4, &[]).replan_request.is_none());
@@ -163,7 +211,11 @@ fn qp_structure_is_reused_from_tick_to_tick() {
 
 #[test]
 fn params_yaml_file_loads() {
-    let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/params/mpc_controller.yaml")).unwrap();
+    let text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../params/mpc_controller.yaml"
+    ))
+    .unwrap();
     let v: serde_yaml::Value = serde_yaml::from_str(&text).unwrap();
     let inner = v["mpc_controller"]["ros__parameters"].clone();
     let p: ControllerParams = serde_yaml::from_value(inner).unwrap();

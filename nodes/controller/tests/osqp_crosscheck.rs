@@ -29,7 +29,15 @@ fn clarabel_agrees_with_osqp_on_closed_loop_instances() {
     let mut relaxed = 0;
     let mut with_peds = 0;
     let scenarios: Vec<(Vec<Obstacle>, bool)> = vec![
-        (vec![Obstacle::new(1, Vec2::new(4.0, -3.4), Vec2::new(0.0, 0.4), 0.3)], false),
+        (
+            vec![Obstacle::new(
+                1,
+                Vec2::new(4.0, -3.4),
+                Vec2::new(0.0, 0.4),
+                0.3,
+            )],
+            false,
+        ),
         (
             vec![
                 Obstacle::new(2, Vec2::new(9.0, 0.2), Vec2::new(-0.3, 0.0), 0.3),
@@ -48,7 +56,8 @@ fn clarabel_agrees_with_osqp_on_closed_loop_instances() {
         c.set_trajectory(straight(Vec2::new(0.75, 0.0), 9.0, 0.5));
         let log = run(&mut c, Pose2::new(0.5, 0.0, 0.0), peds, 30.0, 0.01);
         for (i, l) in log.iter().enumerate() {
-            let StepStatus::Mpc(outcome @ (MpcOutcome::Solved | MpcOutcome::Relaxed)) = l.out.status
+            let StepStatus::Mpc(outcome @ (MpcOutcome::Solved | MpcOutcome::Relaxed)) =
+                l.out.status
             else {
                 continue;
             };
@@ -67,10 +76,16 @@ fn clarabel_agrees_with_osqp_on_closed_loop_instances() {
     }
     println!("dumped {written} instances ({with_peds} with pedestrian rows, {relaxed} relaxed)");
     assert!(written >= 50, "only {written} instances");
-    assert!(with_peds >= 10, "only {with_peds} instances with pedestrian constraints");
+    assert!(
+        with_peds >= 10,
+        "only {with_peds} instances with pedestrian constraints"
+    );
     let script = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/osqp_crosscheck.py");
     let py = python();
-    assert!(py.exists(), "python venv not found at {py:?} (set FOLLA_PYTHON)");
+    assert!(
+        py.exists(),
+        "python venv not found at {py:?} (set FOLLA_PYTHON)"
+    );
     let out = std::process::Command::new(&py)
         .arg(&script)
         .arg(&dir)
@@ -79,6 +94,9 @@ fn clarabel_agrees_with_osqp_on_closed_loop_instances() {
         .unwrap();
     let stdout = String::from_utf8_lossy(&out.stdout);
     println!("{stdout}{}", String::from_utf8_lossy(&out.stderr));
-    assert!(out.status.success(), "OSQP disagrees with Clarabel:\n{stdout}");
-    assert!(stdout.contains(&format!("{written} instances")));
+    assert!(
+        out.status.success(),
+        "OSQP disagrees with Clarabel:\n{stdout}"
+    );
+    assert!(stdout.contains(&format!("{written} instances;")));
 }

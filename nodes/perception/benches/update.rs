@@ -18,7 +18,10 @@ fn scene() -> (World, Vec<(Vec2, Vec2)>) {
     let mut peds = Vec::new();
     for i in 0..5 {
         for j in 0..4 {
-            let p = Vec2::new(1.2 + 1.9 * i as f64, 1.3 + 2.45 * j as f64 + 0.3 * (i % 2) as f64);
+            let p = Vec2::new(
+                1.2 + 1.9 * i as f64,
+                1.3 + 2.45 * j as f64 + 0.3 * (i % 2) as f64,
+            );
             let v = Vec2::new(0.3 * ((i + j) % 3) as f64 - 0.3, 0.2 * (j % 2) as f64 - 0.1);
             peds.push((p, v));
         }
@@ -37,7 +40,10 @@ fn bench(c: &mut Criterion) {
 
     let cast = |t: f64, rng: &mut ChaCha8Rng| -> Vec<Vec<f32>> {
         let now: Vec<(Vec2, f64)> = peds.iter().map(|(p, v)| (p + v * t, 0.3)).collect();
-        poses.iter().map(|s| cast_ranges(s, &now, &walls, 0.02, rng)).collect()
+        poses
+            .iter()
+            .map(|s| cast_ranges(s, &now, &walls, 0.02, rng))
+            .collect()
     };
     // Warm up: tracks confirmed and moving.
     let mut t = 0.0;
@@ -59,6 +65,7 @@ fn bench(c: &mut Criterion) {
         .map(|(r, p)| scan_to_sweep(&raw(r), p).unwrap())
         .collect();
     let obs = perception.update(t, &sweeps).unwrap();
+    eprintln!("stats: {:?}", perception.stats());
     eprintln!(
         "scene: {} points, {} tracks, {} obstacles published ({} after an empty cycle)",
         sweeps.iter().map(|s| s.points.len()).sum::<usize>(),
@@ -68,6 +75,10 @@ fn bench(c: &mut Criterion) {
     );
 
     let mut stamp = t;
+    cpu_time_report("update (thread CPU time)", 5000, || {
+        stamp += 1e-6;
+        black_box(perception.update(stamp, black_box(&sweeps)).unwrap());
+    });
     c.bench_function("cycle: 2 scans to sweeps + update (20 pedestrians)", |b| {
         b.iter(|| {
             stamp += 1e-6;
@@ -96,6 +107,36 @@ fn bench(c: &mut Criterion) {
             black_box(no_map.update(stamp2, black_box(&sweeps)).unwrap())
         })
     });
+}
+
+/// This thread's CPU time, ns (Linux `/proc/thread-self/schedstat`, first field), so that the
+/// figure does not depend on how many other builds share the 2 cores.
+fn thread_cpu_ns() -> Option<u64> {
+    let s = std::fs::read_to_string("/proc/thread-self/schedstat").ok()?;
+    s.split_whitespace().next()?.parse().ok()
+}
+
+/// Runs `f` in batches of 100 and prints the per-call CPU time: mean, p50 and p99 of batches
+/// (schedstat is updated at scheduler ticks, so a batch must span several of them).
+fn cpu_time_report(name: &str, calls: usize, mut f: impl FnMut()) {
+    let mut per_call = Vec::new();
+    for _ in 0..calls / 100 {
+        let Some(a) = thread_cpu_ns() else { return };
+        for _ in 0..100 {
+            f();
+        }
+        let Some(b) = thread_cpu_ns() else { return };
+        per_call.push((b - a) as f64 / 100.0 / 1000.0);
+    }
+    per_call.sort_by(f64::total_cmp);
+    let q = |p: f64| per_call[((p * per_call.len() as f64) as usize).min(per_call.len() - 1)];
+    let mean = per_call.iter().sum::<f64>() / per_call.len() as f64;
+    eprintln!(
+        "{name}: mean {mean:.1} µs, p50 {:.1} µs, p99 {:.1} µs per call ({} batches of 100)",
+        q(0.5),
+        q(0.99),
+        per_call.len()
+    );
 }
 
 criterion_group! {

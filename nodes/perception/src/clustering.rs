@@ -156,8 +156,7 @@ impl Clusterer {
             self.cell_start[k + 1] += 1;
         }
         self.cell_open.clear();
-        self.cell_open
-            .extend(self.cell_start[1..].iter().copied());
+        self.cell_open.extend(self.cell_start[1..].iter().copied());
         for k in 0..cells {
             self.cell_start[k + 1] += self.cell_start[k];
         }
@@ -221,7 +220,11 @@ mod tests {
     #[test]
     fn separated_blobs_are_separate_clusters() {
         let mut rng = ChaCha8Rng::seed_from_u64(7);
-        let centres = [Vec2::new(0.0, 0.0), Vec2::new(2.0, 0.0), Vec2::new(0.0, -3.0)];
+        let centres = [
+            Vec2::new(0.0, 0.0),
+            Vec2::new(2.0, 0.0),
+            Vec2::new(0.0, -3.0),
+        ];
         let mut pts = Vec::new();
         for c in centres {
             pts.extend(blob(&mut rng, c, 0.3, 40));
@@ -276,7 +279,10 @@ mod tests {
             }
             if !clustered[i] {
                 // Noise: not core and no core neighbour.
-                assert!(!pts.iter().enumerate().any(|(j, q)| core[j] && (q - pts[i]).norm() <= eps));
+                assert!(!pts
+                    .iter()
+                    .enumerate()
+                    .any(|(j, q)| core[j] && (q - pts[i]).norm() <= eps));
             }
         }
         assert!(clusters.iter().any(|c| c.len() >= 50));

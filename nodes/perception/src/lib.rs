@@ -71,4 +71,4 @@ pub use perception::{CycleStats, Perception};
 pub use scan::{points_to_sweep, scan_to_sweep, RawScan, SkipCounts, Sweep};
 pub use static_filter::StaticMap;
 pub use tracker::{Detection, Track};
-pub use virtual_box::{min_enclosing_circle, virtual_box, Circle, VirtualBox};
+pub use virtual_box::{min_enclosing_circle, virtual_box, Circle, EnclosingCircle, VirtualBox};

@@ -32,8 +32,15 @@ pub struct PerceptionParams {
     /// Map value from which a cell counts as occupied (0..=100, nav_msgs/OccupancyGrid).
     /// Unknown cells (−1) are never occupied. Range [1, 100].
     pub occupied_threshold: i32,
-    /// Remove long straight runs of ordered scan points (walls), with or without a map.
+    /// In beam order, a point closer than this to the previous kept one is dropped (close
+    /// range beams are ~1 cm apart: they add cost, not information); the last point of a run
+    /// is always kept. 0 keeps every point. m, range [0, 0.2].
+    pub decimation_distance: f64,
+    /// Without a map, remove long straight runs of ordered scan points (walls).
     pub straight_segment_filter: bool,
+    /// Run that filter with a map too (walls the map does not know: moved furniture, doors).
+    /// Off by default: with the map it mostly nibbles at people (costs accuracy and time).
+    pub straight_segment_filter_with_map: bool,
     /// Consecutive scan points farther apart than this start a new run, m. Range (0, 5].
     pub segment_break_distance: f64,
     /// Split-and-merge tolerance: a run is split where a point is farther than this from the
@@ -95,7 +102,9 @@ impl Default for PerceptionParams {
             max_obstacle_radius: 1.2,
             static_margin: 0.15,
             occupied_threshold: 50,
+            decimation_distance: 0.03,
             straight_segment_filter: true,
+            straight_segment_filter_with_map: false,
             segment_break_distance: 0.25,
             segment_split_tolerance: 0.07,
             wall_min_length: 0.5,
@@ -125,7 +134,10 @@ impl NodeParameters for PerceptionParams {
                 "no input: scan_topics and cloud_topics are both empty",
             ));
         }
-        for (name, list) in [("scan_topics", &self.scan_topics), ("cloud_topics", &self.cloud_topics)] {
+        for (name, list) in [
+            ("scan_topics", &self.scan_topics),
+            ("cloud_topics", &self.cloud_topics),
+        ] {
             if list.iter().any(|t| t.trim().is_empty()) {
                 return Err(ParamError::new(name, "contains an empty topic name"));
             }
@@ -135,7 +147,12 @@ impl NodeParameters for PerceptionParams {
         }
         check_range("body_radius", self.body_radius, f64::MIN_POSITIVE, 2.0)?;
         check_range("box_point_tolerance", self.box_point_tolerance, 0.0, 0.5)?;
-        check_range("max_obstacle_radius", self.max_obstacle_radius, self.body_radius, 20.0)?;
+        check_range(
+            "max_obstacle_radius",
+            self.max_obstacle_radius,
+            self.body_radius,
+            20.0,
+        )?;
         check_range("static_margin", self.static_margin, 0.0, 5.0)?;
         if !(1..=100).contains(&self.occupied_threshold) {
             return Err(ParamError::new(
@@ -143,24 +160,80 @@ impl NodeParameters for PerceptionParams {
                 format!("must be within [1, 100] (got {})", self.occupied_threshold),
             ));
         }
-        check_range("segment_break_distance", self.segment_break_distance, f64::MIN_POSITIVE, 5.0)?;
-        check_range("segment_split_tolerance", self.segment_split_tolerance, f64::MIN_POSITIVE, 1.0)?;
-        check_range("wall_min_length", self.wall_min_length, f64::MIN_POSITIVE, 100.0)?;
+        check_range("decimation_distance", self.decimation_distance, 0.0, 0.2)?;
+        check_range(
+            "segment_break_distance",
+            self.segment_break_distance,
+            f64::MIN_POSITIVE,
+            5.0,
+        )?;
+        check_range(
+            "segment_split_tolerance",
+            self.segment_split_tolerance,
+            f64::MIN_POSITIVE,
+            1.0,
+        )?;
+        check_range(
+            "wall_min_length",
+            self.wall_min_length,
+            f64::MIN_POSITIVE,
+            100.0,
+        )?;
         check_count("wall_min_points", self.wall_min_points, 2, 10_000)?;
-        check_range("cluster_distance", self.cluster_distance, f64::MIN_POSITIVE, 5.0)?;
+        check_range(
+            "cluster_distance",
+            self.cluster_distance,
+            f64::MIN_POSITIVE,
+            5.0,
+        )?;
         check_count("cluster_min_points", self.cluster_min_points, 1, 1000)?;
-        check_range("process_noise", self.process_noise, f64::MIN_POSITIVE, 100.0)?;
-        check_range("measurement_noise", self.measurement_noise, f64::MIN_POSITIVE, 5.0)?;
-        check_range("initial_velocity_std", self.initial_velocity_std, f64::MIN_POSITIVE, 10.0)?;
+        check_range(
+            "process_noise",
+            self.process_noise,
+            f64::MIN_POSITIVE,
+            100.0,
+        )?;
+        check_range(
+            "measurement_noise",
+            self.measurement_noise,
+            f64::MIN_POSITIVE,
+            5.0,
+        )?;
+        check_range(
+            "initial_velocity_std",
+            self.initial_velocity_std,
+            f64::MIN_POSITIVE,
+            10.0,
+        )?;
         check_range("gate_chi2", self.gate_chi2, f64::MIN_POSITIVE, 1000.0)?;
         check_range("gate_distance", self.gate_distance, f64::MIN_POSITIVE, 10.0)?;
         check_count("birth_hits", self.birth_hits as usize, 1, 32)?;
-        check_count("birth_window", self.birth_window as usize, self.birth_hits as usize, 32)?;
+        check_count(
+            "birth_window",
+            self.birth_window as usize,
+            self.birth_hits as usize,
+            32,
+        )?;
         check_positive("track_timeout", self.track_timeout)?;
         check_range("track_timeout", self.track_timeout, 0.0, 60.0)?;
-        check_range("publish_coast_time", self.publish_coast_time, 0.0, self.track_timeout)?;
-        check_range("radius_filter_gain", self.radius_filter_gain, f64::MIN_POSITIVE, 1.0)?;
-        check_range("merged_cluster_factor", self.merged_cluster_factor, 1.0, 10.0)?;
+        check_range(
+            "publish_coast_time",
+            self.publish_coast_time,
+            0.0,
+            self.track_timeout,
+        )?;
+        check_range(
+            "radius_filter_gain",
+            self.radius_filter_gain,
+            f64::MIN_POSITIVE,
+            1.0,
+        )?;
+        check_range(
+            "merged_cluster_factor",
+            self.merged_cluster_factor,
+            1.0,
+            10.0,
+        )?;
         Ok(())
     }
 }

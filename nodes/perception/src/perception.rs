@@ -6,11 +6,10 @@ use crate::error::PerceptionError;
 use crate::params::PerceptionParams;
 use crate::scan::Sweep;
 use crate::static_filter::{
-    collinear_fragment_walls, straight_segment_mask, Fragment, SegmentFilter, StaticMap,
-    WallLine,
+    collinear_fragment_walls, straight_segment_mask, Fragment, SegmentFilter, StaticMap, WallLine,
 };
 use crate::tracker::{Detection, Track, Tracker, TrackerParams};
-use crate::virtual_box::{enlarge_to_body, min_enclosing_circle, VirtualBox};
+use crate::virtual_box::{enlarge_to_body, min_enclosing_circle_reordering, VirtualBox};
 use folla_types::{GridMap, NodeParameters, Obstacle, ParamError, Vec2};
 
 /// What one cycle did with its points (for logs and diagnostics).
@@ -22,6 +21,8 @@ pub struct CycleStats {
     pub non_finite_points: usize,
     /// Points removed as static structure by the map.
     pub map_static_points: usize,
+    /// Points dropped as redundant (closer than `decimation_distance` to their neighbour).
+    pub decimated_points: usize,
     /// Points removed as walls by the straight-segment filter.
     pub wall_points: usize,
     /// Points left for clustering.
@@ -169,16 +170,39 @@ impl Perception {
         for (k, sweep) in sweeps.iter().enumerate() {
             stats.input_points += sweep.points.len();
             self.sweep_kept.clear();
-            for &p in &sweep.points {
+            let (d2, brk2) = (
+                self.params.decimation_distance.powi(2),
+                self.params.cluster_distance.powi(2),
+            );
+            let n = sweep.points.len();
+            for (i, &p) in sweep.points.iter().enumerate() {
                 if !(p.x.is_finite() && p.y.is_finite()) {
                     stats.non_finite_points += 1;
                 } else if self.static_map.as_ref().is_some_and(|m| m.is_static(p)) {
                     stats.map_static_points += 1;
                 } else {
-                    self.sweep_kept.push(p);
+                    // Dense close-range beams: drop a point nearer than `decimation_distance`
+                    // to the last kept one, unless it ends a run (an arc's end fixes the box).
+                    let ends_run = i + 1 == n
+                        || !sweep.ordered
+                        || (sweep.points[i + 1] - p).norm_squared() > brk2;
+                    let near_last = self
+                        .sweep_kept
+                        .last()
+                        .is_some_and(|q| (p - q).norm_squared() < d2);
+                    if near_last && !ends_run {
+                        stats.decimated_points += 1;
+                    } else {
+                        self.sweep_kept.push(p);
+                    }
                 }
             }
-            if self.params.straight_segment_filter && sweep.ordered {
+            let segment_filter = if self.static_map.is_some() {
+                self.params.straight_segment_filter_with_map
+            } else {
+                self.params.straight_segment_filter
+            };
+            if segment_filter && sweep.ordered {
                 straight_segment_mask(
                     &self.sweep_kept,
                     &self.segment_filter,
@@ -236,7 +260,7 @@ impl Perception {
         // 3. Virtual boxes; a cluster holding two confirmed tracks is split between them.
         self.boxes.clear();
         let body = self.params.body_radius;
-        let tol = self.params.box_point_tolerance;
+        let box_tol = self.params.box_point_tolerance;
         let predicted: Vec<Vec2> = self
             .tracker
             .tracks()
@@ -247,7 +271,7 @@ impl Perception {
         for members in &clusters {
             self.part.clear();
             self.part.extend(members.iter().map(|&i| self.points[i]));
-            let Some(mec) = min_enclosing_circle(&self.part) else {
+            let Some(mec) = min_enclosing_circle_reordering(&mut self.part) else {
                 continue;
             };
             let inside: Vec<Vec2> = if mec.circle.radius > self.params.merged_cluster_factor * body
@@ -262,35 +286,38 @@ impl Perception {
             };
             if inside.len() >= 2 {
                 stats.split_clusters += 1;
-                for (k, centre) in inside.iter().enumerate() {
-                    let nearest = |p: &Vec2| {
-                        let mut best = 0;
-                        for (m, c) in inside.iter().enumerate() {
-                            if (p - c).norm_squared() < (p - inside[best]).norm_squared() {
-                                best = m;
-                            }
+                let nearest = |q: &Vec2| -> usize {
+                    let mut best = 0;
+                    for (m, c) in inside.iter().enumerate() {
+                        if (q - c).norm_squared() < (q - inside[best]).norm_squared() {
+                            best = m;
                         }
-                        best
-                    };
+                    }
+                    best
+                };
+                let owner: Vec<usize> = members.iter().map(|&i| nearest(&self.points[i])).collect();
+                for k in 0..inside.len() {
                     let sub: Vec<usize> = members
                         .iter()
-                        .copied()
-                        .filter(|&i| nearest(&self.points[i]) == k)
+                        .zip(&owner)
+                        .filter(|(_, &o)| o == k)
+                        .map(|(&i, _)| i)
                         .collect();
-                    let _ = centre;
                     if sub.len() < self.params.cluster_min_points {
                         continue;
                     }
                     self.part.clear();
                     self.part.extend(sub.iter().map(|&i| self.points[i]));
-                    if let Some(m) = min_enclosing_circle(&self.part) {
+                    if let Some(m) = min_enclosing_circle_reordering(&mut self.part) {
                         let view = self.viewpoint(&sub, sweeps);
-                        self.boxes.push(enlarge_to_body(&m, &self.part, view, body, tol));
+                        self.boxes
+                            .push(enlarge_to_body(&m, &self.part, view, body, box_tol));
                     }
                 }
             } else {
                 let view = self.viewpoint(members, sweeps);
-                self.boxes.push(enlarge_to_body(&mec, &self.part, view, body, tol));
+                self.boxes
+                    .push(enlarge_to_body(&mec, &self.part, view, body, box_tol));
             }
         }
         let max_r = self.params.max_obstacle_radius;

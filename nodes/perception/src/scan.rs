@@ -187,7 +187,11 @@ mod tests {
         let pose = Pose2::new(1.0, 2.0, FRAC_PI_2);
         let s = scan_to_sweep(&scan(&[1.0, 2.0, 3.0]), &pose).unwrap();
         // Beam −90° of a sensor facing +y points along +x, beam 0 along +y, +90° along −x.
-        let want = [Vec2::new(2.0, 2.0), Vec2::new(1.0, 4.0), Vec2::new(-2.0, 2.0)];
+        let want = [
+            Vec2::new(2.0, 2.0),
+            Vec2::new(1.0, 4.0),
+            Vec2::new(-2.0, 2.0),
+        ];
         assert_eq!(s.points.len(), 3);
         for (p, w) in s.points.iter().zip(want) {
             assert!((p - w).norm() < 1e-12, "{p:?} vs {w:?}");
@@ -221,7 +225,15 @@ mod tests {
 
     #[test]
     fn invalid_readings_are_skipped_and_counted() {
-        let r = [f32::NAN, f32::INFINITY, -1.0, 0.01, 10.0, f32::NEG_INFINITY, 2.0];
+        let r = [
+            f32::NAN,
+            f32::INFINITY,
+            -1.0,
+            0.01,
+            10.0,
+            f32::NEG_INFINITY,
+            2.0,
+        ];
         let raw = RawScan {
             angle_min: 0.0,
             angle_max: 0.6,
@@ -295,13 +307,20 @@ mod tests {
             angle_max: 0.3,
             ..scan(&[1.0])
         };
-        assert_eq!(scan_to_sweep(&one, &Pose2::default()).unwrap().points.len(), 1);
+        assert_eq!(
+            scan_to_sweep(&one, &Pose2::default()).unwrap().points.len(),
+            1
+        );
     }
 
     #[test]
     fn cloud_points_are_transformed_and_nan_skipped() {
         let pose = Pose2::new(1.0, 0.0, PI);
-        let pts = [Vec2::new(1.0, 0.0), Vec2::new(f64::NAN, 0.0), Vec2::new(0.0, 1.0)];
+        let pts = [
+            Vec2::new(1.0, 0.0),
+            Vec2::new(f64::NAN, 0.0),
+            Vec2::new(0.0, 1.0),
+        ];
         let s = points_to_sweep(&pts, &pose, false).unwrap();
         assert_eq!(s.points.len(), 2);
         assert_eq!(s.skipped.non_finite, 1);

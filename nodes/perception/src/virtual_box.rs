@@ -20,7 +20,8 @@ impl Circle {
 
     /// `p` inside or on the circle, with a 1e-9 m tolerance for rounding.
     pub fn contains(&self, p: Vec2) -> bool {
-        (p - self.center).norm() <= self.radius + CONTAINS_TOLERANCE
+        let r = self.radius + CONTAINS_TOLERANCE;
+        (p - self.center).norm_squared() <= r * r
     }
 }
 
@@ -50,8 +51,13 @@ pub enum Support {
 /// by SplitMix64 with a fixed seed, so the result is deterministic for given input.
 pub fn min_enclosing_circle(points: &[Vec2]) -> Option<EnclosingCircle> {
     let mut pts = points.to_vec();
-    shuffle(&mut pts);
-    min_enclosing_circle_in_order(&pts)
+    min_enclosing_circle_reordering(&mut pts)
+}
+
+/// [`min_enclosing_circle`] without the copy: shuffles `points` in place (same result).
+pub fn min_enclosing_circle_reordering(points: &mut [Vec2]) -> Option<EnclosingCircle> {
+    shuffle(points);
+    min_enclosing_circle_in_order(points)
 }
 
 /// Same as [`min_enclosing_circle`] without the shuffle: points are inserted in the given
@@ -103,7 +109,11 @@ fn circumcircle(a: Vec2, b: Vec2, c: Vec2) -> EnclosingCircle {
         let pairs = [(a, b), (a, c), (b, c)];
         let (p, q) = pairs
             .into_iter()
-            .max_by(|x, y| (x.0 - x.1).norm_squared().total_cmp(&(y.0 - y.1).norm_squared()))
+            .max_by(|x, y| {
+                (x.0 - x.1)
+                    .norm_squared()
+                    .total_cmp(&(y.0 - y.1).norm_squared())
+            })
             .unwrap_or((a, b));
         return diameter(p, q);
     }
@@ -161,7 +171,13 @@ pub fn virtual_box(
     tolerance: f64,
 ) -> Option<VirtualBox> {
     let mec = min_enclosing_circle(points)?;
-    Some(enlarge_to_body(&mec, points, viewpoint, body_radius, tolerance))
+    Some(enlarge_to_body(
+        &mec,
+        points,
+        viewpoint,
+        body_radius,
+        tolerance,
+    ))
 }
 
 /// The enlargement step of [`virtual_box`], for a known enclosing circle of `points`.
@@ -192,7 +208,7 @@ pub fn enlarge_to_body(
         dir = -dir;
     }
     let norm = dir.norm();
-    if !(norm > 1e-12) {
+    if norm.is_nan() || norm <= 1e-12 {
         // Viewpoint at the centre and a single point: no side to push to.
         return VirtualBox {
             circle: Circle::new(c.center, body_radius),
@@ -213,11 +229,67 @@ pub fn enlarge_to_body(
         t_max = t_max.min(along + room);
     }
     let push = t_max.clamp(0.0, want);
+    let pushed = c.center + n * push;
+    // Refine: the body circle that best fits the visible arc (robust to an arc end cut off by
+    // an occluder, where the chord is no longer the silhouette's). Kept only when it stays on
+    // the far side and near the pushed centre; the radius then grows, if needed, so that no
+    // point is farther than `tolerance` outside.
+    let center = fit_circle_fixed_radius(points, pushed, body_radius, FIT_ITERATIONS)
+        .filter(|f| (f - pushed).norm() <= 0.5 * body_radius && (f - c.center).dot(&n) >= 0.0)
+        .unwrap_or(pushed);
+    let reach = points
+        .iter()
+        .map(|p| (p - center).norm() - tolerance)
+        .fold(body_radius, f64::max);
     VirtualBox {
-        circle: Circle::new(c.center + n * push, body_radius),
+        circle: Circle::new(center, reach),
         enclosing: c,
-        push,
+        push: (center - c.center).norm(),
     }
+}
+
+/// Gauss–Newton iterations of [`fit_circle_fixed_radius`] in [`enlarge_to_body`].
+const FIT_ITERATIONS: usize = 2;
+
+/// Centre `c` of the circle of radius `r` closest to `points` in least squares,
+/// `min Σ (|p − c| − r)²`, by Gauss–Newton from `start`. `None` if the normal equations are
+/// singular (fewer than 2 distinct directions) or the result is not finite.
+pub fn fit_circle_fixed_radius(
+    points: &[Vec2],
+    start: Vec2,
+    r: f64,
+    iterations: usize,
+) -> Option<Vec2> {
+    let mut c = start;
+    for _ in 0..iterations {
+        // Residual e = |p − c| − r, Jacobian ∂e/∂c = −u with u = (p − c)/|p − c|.
+        let (mut a11, mut a12, mut a22, mut b1, mut b2) = (0.0, 0.0, 0.0, 0.0, 0.0);
+        for p in points {
+            let d = p - c;
+            let len = d.norm();
+            if len < 1e-9 {
+                continue;
+            }
+            let u = d / len;
+            let e = len - r;
+            a11 += u.x * u.x;
+            a12 += u.x * u.y;
+            a22 += u.y * u.y;
+            // −Jᵀe = u e
+            b1 += u.x * e;
+            b2 += u.y * e;
+        }
+        let det = a11 * a22 - a12 * a12;
+        if det.is_nan() || det.abs() <= 1e-12 {
+            return None;
+        }
+        let step = Vec2::new((a22 * b1 - a12 * b2) / det, (a11 * b2 - a12 * b1) / det);
+        c += step;
+        if step.norm() < 1e-6 {
+            break;
+        }
+    }
+    (c.x.is_finite() && c.y.is_finite()).then_some(c)
 }
 
 #[cfg(test)]
@@ -233,7 +305,11 @@ mod tests {
             return 0.0;
         }
         let mut best = f64::INFINITY;
-        let all = |c: &Circle| points.iter().all(|&p| (p - c.center).norm() <= c.radius + 1e-7);
+        let all = |c: &Circle| {
+            points
+                .iter()
+                .all(|&p| (p - c.center).norm() <= c.radius + 1e-7)
+        };
         for i in 0..n {
             for j in i + 1..n {
                 let c = diameter(points[i], points[j]).circle;
@@ -290,7 +366,10 @@ mod tests {
             pts.push(pts[3]);
             pts.push(pts[7]);
             let mec = min_enclosing_circle(&pts).unwrap();
-            assert!((mec.circle.radius - brute_force(&pts)).abs() < 1e-7, "trial {trial}");
+            assert!(
+                (mec.circle.radius - brute_force(&pts)).abs() < 1e-7,
+                "trial {trial}"
+            );
         }
     }
 
@@ -312,10 +391,16 @@ mod tests {
         assert!((m.circle.radius - 1.0 / 3f64.sqrt()).abs() < 1e-12);
         assert!(matches!(m.support, Support::Three(..)));
         // Obtuse triangle: the longest side is the diameter.
-        let obtuse = [Vec2::new(0.0, 0.0), Vec2::new(4.0, 0.0), Vec2::new(2.0, 0.5)];
+        let obtuse = [
+            Vec2::new(0.0, 0.0),
+            Vec2::new(4.0, 0.0),
+            Vec2::new(2.0, 0.5),
+        ];
         let m = min_enclosing_circle(&obtuse).unwrap();
         assert!((m.circle.radius - 2.0).abs() < 1e-12);
-        let line: Vec<Vec2> = (0..10).map(|i| Vec2::new(i as f64, 2.0 * i as f64)).collect();
+        let line: Vec<Vec2> = (0..10)
+            .map(|i| Vec2::new(i as f64, 2.0 * i as f64))
+            .collect();
         let m = min_enclosing_circle(&line).unwrap();
         assert!((m.circle.radius - 0.5 * (81.0f64 + 324.0).sqrt()).abs() < 1e-9);
         assert!(min_enclosing_circle(&[]).is_none());
@@ -334,7 +419,11 @@ mod tests {
         let vb = virtual_box(&pts, Vec2::zeros(), 0.3, 0.0).unwrap();
         assert!(vb.enclosing.radius < 0.3);
         assert!((vb.circle.radius - 0.3).abs() < 1e-12);
-        assert!((vb.circle.center - c).norm() < 1e-6, "{:?}", vb.circle.center);
+        assert!(
+            (vb.circle.center - c).norm() < 1e-6,
+            "{:?}",
+            vb.circle.center
+        );
         assert!(pts.iter().all(|&p| vb.circle.contains(p)));
         // A big cluster keeps its own circle.
         let big: Vec<Vec2> = (0..8)
@@ -349,7 +438,31 @@ mod tests {
     }
 
     #[test]
-    fn the_push_never_leaves_a_point_outside() {
+    fn the_fit_finds_a_body_whose_arc_end_is_hidden() {
+        // Only the left 60 % of the front arc is visible (an occluder hides the rest): the
+        // chord is not the silhouette any more, the fit still finds the centre.
+        let c = Vec2::new(3.0, 0.0);
+        let pts: Vec<Vec2> = (-8..=3)
+            .map(|k| {
+                let a = std::f64::consts::PI + k as f64 * 0.15;
+                c + 0.3 * Vec2::new(a.cos(), a.sin())
+            })
+            .collect();
+        let vb = virtual_box(&pts, Vec2::zeros(), 0.3, 0.02).unwrap();
+        assert!(
+            (vb.circle.center - c).norm() < 1e-4,
+            "{:?}",
+            vb.circle.center
+        );
+        assert!((vb.circle.radius - 0.3).abs() < 1e-6);
+        let start = Vec2::new(2.9, 0.1);
+        let fit = fit_circle_fixed_radius(&pts, start, 0.3, 10).unwrap();
+        assert!((fit - c).norm() < 1e-6);
+        assert!(fit_circle_fixed_radius(&[c], start, 0.3, 10).is_none());
+    }
+
+    #[test]
+    fn the_box_never_leaves_a_point_outside() {
         // A small, strongly curved object (0.2 m) cannot lie on a 0.3 m body's surface: its
         // bulge towards the viewer stops the push early.
         let c = Vec2::new(2.0, 0.0);
@@ -361,13 +474,15 @@ mod tests {
             .collect();
         let vb = virtual_box(&pts, Vec2::zeros(), 0.3, 0.0).unwrap();
         assert!(pts.iter().all(|&p| vb.circle.contains(p)));
-        let want = (0.09 - vb.enclosing.radius.powi(2)).sqrt();
-        assert!(vb.push > 0.0 && vb.push < want - 0.01, "push {} want {want}", vb.push);
-        // A straight cluster does lie inside the body circle through its ends.
-        let flat: Vec<Vec2> = (0..11).map(|i| Vec2::new(2.0, -0.25 + 0.05 * i as f64)).collect();
+        assert!(vb.circle.radius >= 0.3 && vb.circle.center.x > 2.0 - 0.2);
+        // A straight cluster: inside, radius at least the body's, centre behind it.
+        let flat: Vec<Vec2> = (0..11)
+            .map(|i| Vec2::new(2.0, -0.25 + 0.05 * i as f64))
+            .collect();
         let vb = virtual_box(&flat, Vec2::zeros(), 0.3, 0.0).unwrap();
         assert!(flat.iter().all(|&p| vb.circle.contains(p)));
-        assert!((vb.push - (0.09f64 - 0.0625).sqrt()).abs() < 1e-9);
+        assert!(vb.circle.radius >= 0.3 && vb.circle.center.x > 2.0);
+        assert!(vb.circle.center.y.abs() < 1e-6);
         // A single point: the body is behind it as seen from the viewpoint.
         let vb = virtual_box(&[Vec2::new(0.0, 2.0)], Vec2::zeros(), 0.3, 0.0).unwrap();
         assert!((vb.circle.center - Vec2::new(0.0, 2.3)).norm() < 1e-12);

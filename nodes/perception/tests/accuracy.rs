@@ -64,7 +64,11 @@ fn run(seed: u64, with_map: bool, with_pillar: bool) -> Figures {
         Vec2::new(7.0, 3.0),
         Vec2::new(6.0, 3.0),
     ]);
-    let obstacles = if with_pillar { vec![pillar.clone()] } else { vec![] };
+    let obstacles = if with_pillar {
+        vec![pillar.clone()]
+    } else {
+        vec![]
+    };
     let world = World::new([0.0, 0.0, 10.0, 10.0], obstacles).unwrap();
     let walls = world.segments();
     let mut perception = Perception::new(PerceptionParams::default()).unwrap();
@@ -134,15 +138,26 @@ fn check(with_map: bool, with_pillar: bool, walls_clean: bool) -> usize {
             f.pos_p95, f.vel_p95, f.samples, f.misses, f.ghosts, f.ghosts_off_pillar
         );
         assert!(f.samples > 100, "seed {seed}: too few samples");
-        assert!(f.pos_p95 <= 0.10, "seed {seed}: position p95 {} m", f.pos_p95);
-        assert!(f.vel_p95 <= 0.10, "seed {seed}: velocity p95 {} m/s", f.vel_p95);
+        assert!(
+            f.pos_p95 <= 0.10,
+            "seed {seed}: position p95 {} m",
+            f.pos_p95
+        );
+        assert!(
+            f.vel_p95 <= 0.10,
+            "seed {seed}: velocity p95 {} m/s",
+            f.vel_p95
+        );
         assert!(
             (f.misses as f64) <= 0.02 * (f.samples + f.misses) as f64,
             "seed {seed}: {} misses",
             f.misses
         );
         if walls_clean {
-            assert_eq!(f.ghosts_off_pillar, 0, "seed {seed}: ghost tracks on the walls");
+            assert_eq!(
+                f.ghosts_off_pillar, 0,
+                "seed {seed}: ghost tracks on the walls"
+            );
         }
         all += f.ghosts;
     }

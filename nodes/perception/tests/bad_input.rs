@@ -5,15 +5,20 @@ mod common;
 
 use common::{cast_ranges, raw, sweeps, SCAN_RATE};
 use folla_perception::{
-    points_to_sweep, scan_to_sweep, Perception, PerceptionError, PerceptionParams, ScanError,
-    Sweep,
+    points_to_sweep, scan_to_sweep, Perception, PerceptionError, PerceptionParams, ScanError, Sweep,
 };
 use folla_types::{Pose2, Vec2};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 fn person_scan(rng: &mut ChaCha8Rng) -> Vec<f32> {
-    cast_ranges(&Pose2::default(), &[(Vec2::new(2.0, 0.5), 0.3)], &[], 0.02, rng)
+    cast_ranges(
+        &Pose2::default(),
+        &[(Vec2::new(2.0, 0.5), 0.3)],
+        &[],
+        0.02,
+        rng,
+    )
 }
 
 #[test]
@@ -34,7 +39,10 @@ fn nan_inf_and_negative_ranges_are_skipped_and_the_person_still_found() {
         }
         let sweep = scan_to_sweep(&raw(&ranges), &Pose2::default()).unwrap();
         assert!(sweep.skipped.non_finite > 0 && sweep.skipped.negative > 0);
-        assert!(sweep.points.iter().all(|q| q.x.is_finite() && q.y.is_finite()));
+        assert!(sweep
+            .points
+            .iter()
+            .all(|q| q.x.is_finite() && q.y.is_finite()));
         obs = p.update(k as f64 / SCAN_RATE, &[sweep]).unwrap();
     }
     assert_eq!(obs.len(), 1);
@@ -101,7 +109,10 @@ fn garbage_scans_never_panic() {
         let pose = Pose2::new(pick(&mut rng), pick(&mut rng), pick(&mut rng));
         if let Ok(sweep) = scan_to_sweep(&scan, &pose) {
             // Whatever came through is finite and usable.
-            assert!(sweep.points.iter().all(|q| q.x.is_finite() && q.y.is_finite()));
+            assert!(sweep
+                .points
+                .iter()
+                .all(|q| q.x.is_finite() && q.y.is_finite()));
             let obs = p.update(k as f64 * 0.01, &[sweep]).unwrap();
             assert!(obs.iter().all(|o| o.validate().is_ok()));
         }
@@ -130,7 +141,9 @@ fn non_finite_points_in_a_sweep_are_dropped() {
     };
     let mut p = Perception::new(PerceptionParams::default()).unwrap();
     for k in 0..5 {
-        let obs = p.update(k as f64, &[bad.clone(), Sweep::default()]).unwrap();
+        let obs = p
+            .update(k as f64, &[bad.clone(), Sweep::default()])
+            .unwrap();
         assert!(obs.iter().all(|o| o.validate().is_ok()));
     }
     assert_eq!(p.stats().non_finite_points, 2);
@@ -144,8 +157,11 @@ fn bad_stamps_are_refused_and_the_core_keeps_working() {
     let base = Pose2::default();
     let person = [(Vec2::new(2.0, 1.0), 0.3)];
     for k in 0..5 {
-        p.update(1.0 + k as f64 / SCAN_RATE, &sweeps(&base, &person, &[], 0.02, &mut rng))
-            .unwrap();
+        p.update(
+            1.0 + k as f64 / SCAN_RATE,
+            &sweeps(&base, &person, &[], 0.02, &mut rng),
+        )
+        .unwrap();
     }
     let s = sweeps(&base, &person, &[], 0.02, &mut rng);
     assert!(matches!(
@@ -165,7 +181,10 @@ fn bad_stamps_are_refused_and_the_core_keeps_working() {
     let mut obs = Vec::new();
     for k in 0..4 {
         obs = p
-            .update(k as f64 / SCAN_RATE, &sweeps(&base, &person, &[], 0.02, &mut rng))
+            .update(
+                k as f64 / SCAN_RATE,
+                &sweeps(&base, &person, &[], 0.02, &mut rng),
+            )
             .unwrap();
     }
     assert_eq!(obs.len(), 1);

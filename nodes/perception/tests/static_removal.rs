@@ -27,7 +27,11 @@ fn empty_run(perception: &mut Perception, world: &World, peds: &[Ped]) -> (usize
     let (mut most_tracks, mut most_obs) = (0, 0);
     for k in 0..(4.0 * SCAN_RATE) as usize {
         let t = k as f64 / SCAN_RATE;
-        let base = Pose2::new(0.6 + 0.4 * t, 2.0 + 0.3 * (0.7 * t).sin(), 0.2 * (0.5 * t).sin());
+        let base = Pose2::new(
+            0.6 + 0.4 * t,
+            2.0 + 0.3 * (0.7 * t).sin(),
+            0.2 * (0.5 * t).sin(),
+        );
         let truth: Vec<(Vec2, f64)> = peds.iter().map(|p| (p.at(t), p.radius)).collect();
         let s = sweeps(&base, &truth, &walls, 0.02, &mut rng);
         let obs = perception.update(t, &s).unwrap();
@@ -50,10 +54,10 @@ fn with_the_map_walls_and_pillar_leave_nothing() {
 }
 
 #[test]
-fn with_the_map_alone_walls_leave_nothing() {
+fn with_the_map_and_the_segment_filter_walls_leave_nothing() {
     let world = hallway_with_pillar();
     let params = PerceptionParams {
-        straight_segment_filter: false,
+        straight_segment_filter_with_map: true,
         ..PerceptionParams::default()
     };
     let mut p = Perception::new(params).unwrap();
@@ -102,12 +106,26 @@ fn a_person_walking_along_a_wall_is_still_tracked() {
         let mut seen = 0;
         for k in 0..(4.0 * SCAN_RATE) as usize {
             let t = k as f64 / SCAN_RATE;
-            let s = sweeps(&Pose2::new(1.0, 2.0, 0.0), &[(ped.at(t), 0.3)], &walls, 0.02, &mut rng);
+            let s = sweeps(
+                &Pose2::new(1.0, 2.0, 0.0),
+                &[(ped.at(t), 0.3)],
+                &walls,
+                0.02,
+                &mut rng,
+            );
             let obs = p.update(t, &s).unwrap();
-            assert!(obs.len() <= 1, "map {with_map}: ghosts at t = {t:.2}: {obs:?}");
+            assert!(
+                obs.len() <= 1,
+                "map {with_map}: ghosts at t = {t:.2}: {obs:?}"
+            );
             if t >= 1.0 {
-                let o = obs.first().unwrap_or_else(|| panic!("map {with_map}: lost at {t:.2}"));
-                assert!((o.position - ped.at(t)).norm() < 0.12, "map {with_map}: {o:?}");
+                let o = obs
+                    .first()
+                    .unwrap_or_else(|| panic!("map {with_map}: lost at {t:.2}"));
+                assert!(
+                    (o.position - ped.at(t)).norm() < 0.12,
+                    "map {with_map}: {o:?}"
+                );
                 seen += 1;
             }
         }

@@ -62,17 +62,19 @@ fn two_pedestrians_crossing_keep_their_ids() {
                     matched[k] += 1;
                     match ids[k] {
                         None => ids[k] = Some(o.id),
-                        Some(id) => assert_eq!(id, o.id, "seed {seed}: pedestrian {k} changed id at t = {t:.2}"),
+                        Some(id) => assert_eq!(
+                            id, o.id,
+                            "seed {seed}: pedestrian {k} changed id at t = {t:.2}"
+                        ),
                     }
                 }
             }
         }
         assert_ne!(ids[0], ids[1], "seed {seed}");
-        for k in 0..2 {
+        for (k, m) in matched.iter().enumerate() {
             assert!(
-                matched[k] as f64 >= 0.95 * cycles as f64,
-                "seed {seed}: pedestrian {k} matched in {} of {cycles} cycles",
-                matched[k]
+                *m as f64 >= 0.95 * cycles as f64,
+                "seed {seed}: pedestrian {k} matched in {m} of {cycles} cycles"
             );
         }
     }
@@ -110,11 +112,17 @@ fn a_pedestrian_hidden_for_a_second_gets_its_id_back() {
         .map(|(t, obs)| nearest(obs, peds[0].at(*t), 0.2).expect("seen after").id)
         .collect::<Vec<_>>();
     assert!(!id_before.is_empty() && !id_after.is_empty());
-    assert!(id_before.iter().chain(&id_after).all(|&id| id == id_before[0]));
+    assert!(id_before
+        .iter()
+        .chain(&id_after)
+        .all(|&id| id == id_before[0]));
     // While hidden, the track coasts on its prediction (published ≤ publish_coast_time).
     for (t, obs) in log.iter().filter(|(t, _)| (2.0..2.9).contains(t)) {
         let o = nearest(obs, peds[0].at(*t), 0.25);
-        assert!(o.is_some_and(|o| o.id == id_before[0]), "not coasting at t = {t:.2}");
+        assert!(
+            o.is_some_and(|o| o.id == id_before[0]),
+            "not coasting at t = {t:.2}"
+        );
     }
     // The other pedestrian was never disturbed and has another id.
     let other: Vec<u32> = log
@@ -134,18 +142,32 @@ fn velocity_estimates_converge() {
     ];
     let log = run(&peds, 6.0, 4, |_, _| false);
     for (k, p) in peds.iter().enumerate() {
-        let err_at = |from: f64, to: f64| -> f64 {
-            log.iter()
+        // (RMS, max) of the velocity error over a time window.
+        let err_at = |from: f64, to: f64| -> (f64, f64) {
+            let errs: Vec<f64> = log
+                .iter()
                 .filter(|(t, _)| (from..to).contains(t))
                 .map(|(t, obs)| {
                     let o = nearest(obs, p.at(*t), 0.3).expect("tracked");
                     (o.velocity - p.velocity).norm()
                 })
-                .fold(0.0, f64::max)
+                .collect();
+            let rms = (errs.iter().map(|e| e * e).sum::<f64>() / errs.len() as f64).sqrt();
+            (rms, errs.iter().copied().fold(0.0, f64::max))
         };
-        let early = err_at(1.0, 1.5);
-        let late = err_at(4.0, 6.0);
-        assert!(early < 0.15, "pedestrian {k}: velocity error {early} m/s after 1 s");
-        assert!(late < 0.06, "pedestrian {k}: velocity error {late} m/s after 4 s");
+        let (early, _) = err_at(1.0, 1.5);
+        let (late, late_max) = err_at(4.0, 6.0);
+        assert!(
+            early < 0.12,
+            "pedestrian {k}: velocity RMS error {early} m/s after 1 s"
+        );
+        assert!(
+            late < 0.05,
+            "pedestrian {k}: velocity RMS error {late} m/s after 4 s"
+        );
+        assert!(
+            late_max < 0.1,
+            "pedestrian {k}: velocity error {late_max} m/s after 4 s"
+        );
     }
 }

@@ -13,9 +13,16 @@ use std::time::{Duration, Instant};
 fn room_planner(seed: u64) -> Planner {
     let world = World::new([0.0, 0.0, 10.0, 10.0], vec![]).expect("room");
     let grid = GridMap::from_world(&world, 0.05).expect("grid");
+    // FOLLA_GAMMA=… overrides γ, to see how the neighbourhood size drives the costs.
+    let defaults = PlannerParams::default();
+    let gamma = std::env::var("FOLLA_GAMMA")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(defaults.gamma);
     let params = PlannerParams {
         seed,
-        ..Default::default()
+        gamma,
+        ..defaults
     };
     let mut p = Planner::from_grid(params, &grid).expect("planner");
     p.set_goal(Vec2::new(9.0, 5.0)).expect("goal");
@@ -26,6 +33,17 @@ fn grow_to(p: &mut Planner, nodes: usize) {
     while p.stats().map_or(0, |s| s.nodes) < nodes {
         p.grow(100);
     }
+}
+
+/// CPU time of the calling thread (robust to the other processes sharing the machine).
+fn thread_cpu() -> Duration {
+    let mut ts = libc::timespec {
+        tv_sec: 0,
+        tv_nsec: 0,
+    };
+    // SAFETY: clock_gettime writes into the timespec we own.
+    unsafe { libc::clock_gettime(libc::CLOCK_THREAD_CPUTIME_ID, &mut ts) };
+    Duration::new(ts.tv_sec as u64, ts.tv_nsec as u32)
 }
 
 fn percentiles(mut v: Vec<Duration>) -> (f64, f64, f64) {
@@ -56,6 +74,8 @@ fn latency_report() {
     let dt = 1.0 / 15.0;
     let mut robot = Vec2::new(0.5, 5.0);
     let (mut upd, mut replan) = (Vec::new(), Vec::new());
+    let (mut upd_cpu, mut replan_cpu) = (Vec::new(), Vec::new());
+    let work0 = p.stats().expect("stats").work;
     let (mut examined, mut changed, mut orphans) = (0usize, 0usize, 0usize);
     let steps = 300;
     for k in 0..steps {
@@ -68,16 +88,18 @@ fn latency_report() {
                 o.velocity.y = -o.velocity.y;
             }
         }
-        let t0 = Instant::now();
+        let (t0, c0) = (Instant::now(), thread_cpu());
         let rep = p.update_obstacles(&peds).expect("update");
         upd.push(t0.elapsed());
+        upd_cpu.push(thread_cpu() - c0);
         examined += rep.edges_examined;
         changed += rep.increased + rep.decreased;
         orphans += rep.orphaned_total;
         let t = k as f64 * dt;
-        let t0 = Instant::now();
+        let (t0, c0) = (Instant::now(), thread_cpu());
         let out = p.plan(t, robot, 0.3).expect("plan");
         replan.push(t0.elapsed());
+        replan_cpu.push(thread_cpu() - c0);
         if let PlanOutcome::Found(path) = out {
             robot = path.trajectory.sample(t + dt).position;
         }
@@ -85,6 +107,9 @@ fn latency_report() {
     let stats = p.stats().expect("stats");
     let (u50, u99, umax) = percentiles(upd);
     let (r50, r99, rmax) = percentiles(replan);
+    let (uc50, uc99, ucmax) = percentiles(upd_cpu);
+    let (rc50, rc99, rcmax) = percentiles(replan_cpu);
+    let work = stats.work;
     println!(
         "graph: {} nodes, {} edges, ball radius {:.3} m",
         stats.nodes, stats.edges, stats.ball_radius
@@ -95,7 +120,14 @@ fn latency_report() {
         changed / steps,
         orphans / steps
     );
+    println!("  thread CPU time: p50 {uc50:.2} ms, p99 {uc99:.2} ms, max {ucmax:.2} ms");
     println!("replan after each update: p50 {r50:.3} ms, p99 {r99:.3} ms, max {rmax:.3} ms");
+    println!("  thread CPU time: p50 {rc50:.3} ms, p99 {rc99:.3} ms, max {rcmax:.3} ms");
+    println!(
+        "work per update+replan: {} queue pops, {} neighbour scans",
+        (work.pops - work0.pops) / steps as u64,
+        (work.scans - work0.scans) / steps as u64
+    );
 }
 
 fn benches(c: &mut Criterion) {

@@ -9,6 +9,19 @@
 //! The library is pure and deterministic for a seed: no DDS, no wall clock; growth budgets
 //! are iteration counts. The `folla_planner` binary (feature `ros`) wraps it.
 //!
+//! What a node calls, all on [`Planner`]:
+//! - [`Planner::from_occupancy`] (raw `/map` fields; a malformed map is a
+//!   [`PlannerError::Map`]), [`Planner::from_grid`], or headless [`Planner::from_world`];
+//! - [`Planner::set_goal_in_frame`] / [`Planner::set_goal`] for `/goal_pose` (re-roots the
+//!   tree; a refused goal is a [`GoalRefused`] and the old goal stays);
+//! - [`Planner::update_obstacles`] for each `/obstacles` message (incremental);
+//! - [`Planner::grow_cycle`] (or [`Planner::grow`]) between messages, the node stopping on its
+//!   own deadline between calls;
+//! - [`Planner::plan`] for `/replan` and `/plan`: a [`PlanOutcome`] whose `Found` carries the
+//!   [`folla_types::Trajectory`] (one stamped pose every τ) and [`PlanOutcome::message`] the
+//!   service's `message`;
+//! - [`Planner::markers`] for `~/markers`.
+//!
 //! ```
 //! use folla_planner::{Planner, PlannerParams, PlanOutcome};
 //! use folla_types::{Vec2, World};
@@ -36,5 +49,5 @@ pub mod tvp;
 pub use error::{GoalRefused, PlannerError};
 pub use params::PlannerParams;
 pub use planner::{Markers, NoPathReason, PlanOutcome, PlannedPath, Planner};
-pub use rrtx::{GrowReport, ObstacleUpdateReport, Rrtx, RrtxStats};
+pub use rrtx::{GrowReport, ObstacleUpdateReport, Rrtx, RrtxStats, Work};
 pub use tvp::{time_law, Profile, TimedPath, TvpError, TvpLimits};

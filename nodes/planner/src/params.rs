@@ -16,7 +16,12 @@ pub struct PlannerParams {
     pub gamma: f64,
     /// δ: the largest ball radius and the saturation distance of a new sample, m. Range (0, 10].
     pub delta: f64,
-    /// ε: consistency tolerance of eq. 3.6 (`g − lmc > ε` means inconsistent), m. Range [0, 1].
+    /// ε of eq. 3.6: consistency tolerance (`g − lmc > ε` means inconsistent), m.
+    /// Range [0, 1]. (Named apart from `epsilon`, which is the controller's ε.)
+    pub consistency_epsilon: f64,
+    /// ε of the controller (section 4.1): the trajectory is planned for point P, ε ahead of
+    /// the wheel axle along the heading (P = C + ε (cos θ, sin θ)), because P is the point the
+    /// MPC tracks. Must equal `/mpc_controller`'s `epsilon`, m. Range [0, 2].
     pub epsilon: f64,
     /// Pedestrian prediction window of section 3.1.3 (constant velocity), s. Range [0, 30].
     pub prediction_horizon: f64,
@@ -33,6 +38,25 @@ pub struct PlannerParams {
     /// Graph-growth budget per planner cycle (RRTx main-loop iterations), count.
     /// Range [1, 1 000 000].
     pub iterations_per_cycle: u32,
+    /// Iterations grown right after a new goal, before the first plan is published, count.
+    /// 3000 iterations of a 10 × 10 m room (≈ 2 500 nodes once obstacle samples are refused)
+    /// give a path within a few % of the final one in ≈ 50 ms. Range [0, 1 000 000].
+    pub initial_iterations: u32,
+    /// Most graph nodes background growth ([`crate::Planner::grow_cycle`],
+    /// [`crate::Planner::grow_initial`]) adds; beyond it the graph stops growing (explicit
+    /// [`crate::Planner::grow`] calls are not capped). Why a cap: an obstacle update touches
+    /// every edge near a pedestrian's predicted area, and edge count grows with nodes
+    /// (≈ 64 ms CPU per 10-pedestrian update at 10 000 nodes, γ = 15), while the room "fills
+    /// up": 3 000 nodes in a 10 × 10 m room is a node every ≈ 0.18 m, finer than the
+    /// wheelchair's 0.45 m radius, so paths hardly improve past it. Count, range [2, 1 000 000].
+    pub max_nodes: u32,
+    /// Period of the node's background cycle (grow, then refresh `~/markers` every few
+    /// cycles), s. The library never reads a clock; only the node uses it. Range [0.01, 1].
+    pub cycle_period: f64,
+    /// Wall-clock cap of one cycle's growth, s: growth runs in chunks and stops at this
+    /// deadline even if `iterations_per_cycle` is not spent, so `/replan`, goals and obstacle
+    /// updates never wait longer than one chunk plus this. Range [0.001, 1].
+    pub cycle_time_cap: f64,
     /// Radius of the circle enclosing the wheelchair: static obstacles are inflated by it and
     /// each pedestrian's virtual box is enlarged by it, m. Range [0, 2].
     pub wheelchair_radius: f64,
@@ -53,13 +77,18 @@ impl Default for PlannerParams {
             global_frame: "map".to_string(),
             gamma: 15.0,
             delta: 1.0,
-            epsilon: 0.01,
+            consistency_epsilon: 0.01,
+            epsilon: 0.25,
             prediction_horizon: 3.0,
             d_pr_min: 0.1,
             cruise_speed: 0.5,
             acceleration: 0.25,
             tau: 0.2,
             iterations_per_cycle: 500,
+            initial_iterations: 3000,
+            max_nodes: 3000,
+            cycle_period: 0.1,
+            cycle_time_cap: 0.03,
             wheelchair_radius: 0.45,
             occupied_threshold: 50,
             unknown_is_occupied: true,
@@ -79,7 +108,8 @@ impl NodeParameters for PlannerParams {
         }
         check_range("gamma", self.gamma, f64::MIN_POSITIVE, 100.0)?;
         check_range("delta", self.delta, f64::MIN_POSITIVE, 10.0)?;
-        check_range("epsilon", self.epsilon, 0.0, 1.0)?;
+        check_range("consistency_epsilon", self.consistency_epsilon, 0.0, 1.0)?;
+        check_range("epsilon", self.epsilon, 0.0, 2.0)?;
         check_range("prediction_horizon", self.prediction_horizon, 0.0, 30.0)?;
         check_range("d_pr_min", self.d_pr_min, f64::MIN_POSITIVE, 10.0)?;
         check_range("cruise_speed", self.cruise_speed, f64::MIN_POSITIVE, 2.0)?;
@@ -95,6 +125,23 @@ impl NodeParameters for PlannerParams {
                     "must be within [1, 1000000] (got {})",
                     self.iterations_per_cycle
                 ),
+            ));
+        }
+        check_range("cycle_period", self.cycle_period, 0.01, 1.0)?;
+        check_range("cycle_time_cap", self.cycle_time_cap, 0.001, 1.0)?;
+        if self.initial_iterations > 1_000_000 {
+            return Err(ParamError::new(
+                "initial_iterations",
+                format!(
+                    "must be within [0, 1000000] (got {})",
+                    self.initial_iterations
+                ),
+            ));
+        }
+        if !(2..=1_000_000).contains(&self.max_nodes) {
+            return Err(ParamError::new(
+                "max_nodes",
+                format!("must be within [2, 1000000] (got {})", self.max_nodes),
             ));
         }
         if !(0..=100).contains(&self.occupied_threshold) {

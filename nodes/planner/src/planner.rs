@@ -290,9 +290,47 @@ impl Planner {
         }
     }
 
-    /// Grows by the per-cycle budget `iterations_per_cycle`.
+    /// Background growth: the per-cycle budget `iterations_per_cycle`, stopping once the
+    /// graph has `max_nodes` nodes (see [`PlannerParams::max_nodes`]).
     pub fn grow_cycle(&mut self) -> GrowReport {
-        self.grow(self.params.iterations_per_cycle)
+        self.grow_capped(self.params.iterations_per_cycle)
+    }
+
+    /// The budget grown after a new goal, before the first plan: `initial_iterations`,
+    /// capped at `max_nodes` nodes. The node and the headless runner both call this.
+    pub fn grow_initial(&mut self) -> GrowReport {
+        self.grow_capped(self.params.initial_iterations)
+    }
+
+    /// Whether background growth has reached `max_nodes`.
+    pub fn is_full(&self) -> bool {
+        self.rrtx
+            .as_ref()
+            .is_some_and(|r| r.stats().nodes >= self.params.max_nodes as usize)
+    }
+
+    /// Up to `iterations` iterations, stopping at `max_nodes` nodes (an iteration adds at
+    /// most one node, so the cap is exact). The node calls this in small chunks between
+    /// messages to honour its wall-clock cap per cycle.
+    pub fn grow_capped(&mut self, iterations: u32) -> GrowReport {
+        let mut total = GrowReport::default();
+        let mut left = iterations;
+        let cap = self.params.max_nodes as usize;
+        while left > 0 {
+            let nodes = self.stats().map_or(cap, |s| s.nodes);
+            if nodes >= cap {
+                break;
+            }
+            let n = left.min(u32::try_from(cap - nodes).unwrap_or(u32::MAX));
+            let r = self.grow(n);
+            total.iterations += r.iterations;
+            total.added += r.added;
+            total.in_obstacle += r.in_obstacle;
+            total.no_parent += r.no_parent;
+            total.duplicate += r.duplicate;
+            left -= n;
+        }
+        total
     }
 
     /// Replan: joins the wheelchair's actual position to the tree (v_bot), repairs the tree

@@ -47,7 +47,7 @@ fn op() -> impl Strategy<Value = Op> {
 fn planner(seed: u64, epsilon: f64) -> Planner {
     let params = PlannerParams {
         seed,
-        epsilon,
+        consistency_epsilon: epsilon,
         wheelchair_radius: 0.2,
         prediction_horizon: 2.0,
         ..Default::default()
@@ -140,7 +140,11 @@ fn run(seed: u64, epsilon: f64, ops: &[Op]) -> Result<(), TestCaseError> {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 40, ..ProptestConfig::default() })]
+    // 40 cases by default; PROPTEST_CASES=N for a longer soak.
+    #![proptest_config(ProptestConfig {
+        cases: std::env::var("PROPTEST_CASES").ok().and_then(|s| s.parse().ok()).unwrap_or(40),
+        ..ProptestConfig::default()
+    })]
 
     #[test]
     fn invariants_hold_under_pedestrian_changes(

@@ -12,7 +12,13 @@
 //! - [`Shutdown`]: SIGINT/SIGTERM → one cancellation signal.
 //! - [`NodeRuntime`] / [`run_node`]: the fixed start-up order, so each `main.rs` stays thin.
 //!
+//! Feature `dds` (default) brings in ros2-client and everything that talks to DDS (runtime,
+//! QoS, logging to `/rosout`, parameter services, signals). Without it (`default-features =
+//! false`) the crate is the pure part only: args, names, parameter merge, tf buffer, clock
+//! state, throttle — what the headless runner needs.
+//!
 //! ```no_run
+//! # #[cfg(feature = "dds")] {
 //! use folla_msgs::sensor_msgs::LaserScan;
 //! use folla_ros::{qos, run_node};
 //! # #[derive(Clone, Default, serde::Serialize, serde::Deserialize)]
@@ -47,33 +53,45 @@
 //!         Ok(())
 //!     })
 //! }
+//! # }
 //! ```
 
 pub mod args;
 pub mod clock;
+#[cfg(feature = "dds")]
 pub mod logging;
 pub mod names;
+#[cfg(feature = "dds")]
 pub mod param_server;
 pub mod params;
+#[cfg(feature = "dds")]
 pub mod qos;
+#[cfg(feature = "dds")]
 mod runtime;
+#[cfg(feature = "dds")]
 pub mod shutdown;
 pub mod tf;
+mod throttle;
 
 pub use args::{parse_args, ParsedArgs, RosArgs};
 pub use clock::Clock;
-pub use logging::{init_logging, Throttle};
+#[cfg(feature = "dds")]
+pub use logging::init_logging;
 pub use names::NameResolver;
 pub use params::{
     load_parameters, merge_parameters, LoadedParams, Origin, ParamDoc, ParamLoadError,
     ParamOverride,
 };
+#[cfg(feature = "dds")]
 pub use runtime::{
     context_from_env, domain_id_from_env, parse_domain_id, run_node, NodeRuntime, NodeSetup,
     RosError, ServiceClient, ServiceServer, Wire,
 };
+#[cfg(feature = "dds")]
 pub use shutdown::Shutdown;
 pub use tf::{LookupTime, TfBuffer, TfError};
+pub use throttle::Throttle;
 
 /// Re-exported so node binaries name the same ros2-client as this crate.
+#[cfg(feature = "dds")]
 pub use ros2_client;

@@ -1,5 +1,5 @@
-//! Logging: `tracing` to stderr with a `RUST_LOG`-style filter, forwarded to `/rosout`, and a
-//! throttle for warnings about bad input.
+//! Logging: `tracing` to stderr with a `RUST_LOG`-style filter, forwarded to `/rosout`
+//! (throttled warnings: [`crate::Throttle`]).
 //!
 //! [`init_logging`] installs the subscriber once per process (later calls are no-ops). Events
 //! go to stderr and, once [`attach_rosout`] has been given the node's logging handle, to
@@ -7,10 +7,8 @@
 //! ros2-client and RustDDS themselves are not forwarded (that would loop).
 
 use std::{
-    collections::BTreeMap,
     fmt::Write as _,
     sync::{Mutex, OnceLock},
-    time::{Duration, Instant},
 };
 
 use ros2_client::{log::LogLevel, rosout::RosoutRaw, NodeLoggingHandle};
@@ -44,7 +42,9 @@ pub fn init_logging(fallback: Option<&str>) {
         .with_writer(std::io::stderr)
         .with_target(true)
         // ros2-client echoes every rosout record as a tracing event; we printed it already.
-        .with_filter(filter_fn(|m| !m.target().starts_with("ros2_client::rosout")));
+        .with_filter(filter_fn(|m| {
+            !m.target().starts_with("ros2_client::rosout")
+        }));
     let _ = Registry::default()
         .with(filter)
         .with(stderr)
@@ -125,99 +125,18 @@ impl<S: Subscriber> Layer<S> for RosoutLayer {
     }
 }
 
-/// Rate-limits repeated messages per key: at most one per `period`, counting the rest.
-///
-/// ```
-/// use folla_ros::Throttle;
-/// use std::time::Duration;
-/// let t = Throttle::new(Duration::from_secs(5));
-/// if let Some(suppressed) = t.check("bad_scan") {
-///     tracing::warn!("scan with NaN ranges dropped ({suppressed} similar suppressed)");
-/// }
-/// ```
-#[derive(Debug)]
-pub struct Throttle {
-    period: Duration,
-    state: Mutex<BTreeMap<String, (Instant, u64)>>,
-}
-
-impl Throttle {
-    /// A throttle letting one message per key through every `period`.
-    pub fn new(period: Duration) -> Self {
-        Self {
-            period,
-            state: Mutex::new(BTreeMap::new()),
-        }
-    }
-
-    /// `Some(n)` if a message for `key` may be logged now (`n` were suppressed since the last
-    /// one), `None` if it must be suppressed.
-    pub fn check(&self, key: &str) -> Option<u64> {
-        self.check_at(key, Instant::now())
-    }
-
-    /// [`Self::check`] at a given instant (for tests).
-    pub fn check_at(&self, key: &str, now: Instant) -> Option<u64> {
-        let Ok(mut s) = self.state.lock() else {
-            return Some(0);
-        };
-        match s.get_mut(key) {
-            Some((last, suppressed)) if now.saturating_duration_since(*last) < self.period => {
-                *suppressed += 1;
-                None
-            }
-            Some((last, suppressed)) => {
-                let n = *suppressed;
-                *last = now;
-                *suppressed = 0;
-                Some(n)
-            }
-            None => {
-                s.insert(key.to_string(), (now, 0));
-                Some(0)
-            }
-        }
-    }
-}
-
-/// `warn_throttled!(throttle, "key", "format {}", args…)`: a `tracing::warn!` through a
-/// [`Throttle`], noting how many were suppressed.
-#[macro_export]
-macro_rules! warn_throttled {
-    ($throttle:expr, $key:expr, $($arg:tt)+) => {
-        if let Some(suppressed) = $throttle.check($key) {
-            if suppressed > 0 {
-                tracing::warn!("{} ({} similar suppressed)", format!($($arg)+), suppressed);
-            } else {
-                tracing::warn!($($arg)+);
-            }
-        }
-    };
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn throttle_lets_one_through_per_period_and_counts() {
-        let t = Throttle::new(Duration::from_secs(1));
-        let t0 = Instant::now();
-        assert_eq!(t.check_at("a", t0), Some(0));
-        assert_eq!(t.check_at("a", t0 + Duration::from_millis(100)), None);
-        assert_eq!(t.check_at("a", t0 + Duration::from_millis(200)), None);
-        // Other keys are independent.
-        assert_eq!(t.check_at("b", t0 + Duration::from_millis(200)), Some(0));
-        assert_eq!(t.check_at("a", t0 + Duration::from_millis(1100)), Some(2));
-        assert_eq!(t.check_at("a", t0 + Duration::from_millis(1200)), None);
-    }
+    use crate::Throttle;
+    use std::time::Duration;
 
     #[test]
     fn macro_compiles_and_logs() {
         init_logging(None);
         let t = Throttle::new(Duration::from_secs(60));
         for i in 0..3 {
-            warn_throttled!(t, "k", "bad message {i}");
+            crate::warn_throttled!(t, "k", "bad message {i}");
         }
         assert_eq!(t.check("k"), None);
     }

@@ -205,14 +205,20 @@ mod tests {
     #[test]
     fn expansion_of_absolute_relative_and_private_names() {
         assert_eq!(expand_name("/scan", "/robot", "perc").unwrap(), "/scan");
-        assert_eq!(expand_name("scan", "/robot", "perc").unwrap(), "/robot/scan");
+        assert_eq!(
+            expand_name("scan", "/robot", "perc").unwrap(),
+            "/robot/scan"
+        );
         assert_eq!(expand_name("scan", "/", "perc").unwrap(), "/scan");
         assert_eq!(expand_name("a/b", "/", "perc").unwrap(), "/a/b");
         assert_eq!(
             expand_name("~/markers", "/robot", "perc").unwrap(),
             "/robot/perc/markers"
         );
-        assert_eq!(expand_name("~/markers", "/", "perc").unwrap(), "/perc/markers");
+        assert_eq!(
+            expand_name("~/markers", "/", "perc").unwrap(),
+            "/perc/markers"
+        );
         assert_eq!(expand_name("~", "/", "perc").unwrap(), "/perc");
     }
 

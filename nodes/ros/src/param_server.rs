@@ -33,13 +33,20 @@ pub fn to_parameter_value(v: &Value) -> Option<ParameterValue> {
                 ParameterValue::DoubleArray(s.iter().filter_map(Value::as_f64).collect())
             } else if s.iter().all(Value::is_string) {
                 ParameterValue::StringArray(
-                    s.iter().filter_map(|e| e.as_str().map(str::to_string)).collect(),
+                    s.iter()
+                        .filter_map(|e| e.as_str().map(str::to_string))
+                        .collect(),
                 )
             } else {
                 // Arrays of structs have no ROS parameter type: show them as YAML strings.
                 ParameterValue::StringArray(
                     s.iter()
-                        .map(|e| serde_yaml::to_string(e).unwrap_or_default().trim().to_string())
+                        .map(|e| {
+                            serde_yaml::to_string(e)
+                                .unwrap_or_default()
+                                .trim()
+                                .to_string()
+                        })
                         .collect(),
                 )
             }
@@ -50,7 +57,10 @@ pub fn to_parameter_value(v: &Value) -> Option<ParameterValue> {
 }
 
 /// The struct's parameters as (dotted name, ROS value), sorted by name, with `use_sim_time`.
-pub fn ros_parameters<P: Serialize>(params: &P, use_sim_time: bool) -> Vec<(String, ParameterValue)> {
+pub fn ros_parameters<P: Serialize>(
+    params: &P,
+    use_sim_time: bool,
+) -> Vec<(String, ParameterValue)> {
     let flat = serde_yaml::to_value(params)
         .map(|v| flatten_value(&v))
         .unwrap_or_default();
@@ -72,15 +82,15 @@ pub fn read_only_options(values: Vec<(String, ParameterValue)>) -> NodeOptions {
     for (name, v) in values {
         opts = opts.declare_parameter(&name, v);
     }
-    opts.parameter_validator(Box::new(move |name: &str, value: &ParameterValue| {
-        match initial.get(name) {
+    opts.parameter_validator(Box::new(
+        move |name: &str, value: &ParameterValue| match initial.get(name) {
             Some(v) if v == value => Ok(()),
             _ => Err(format!(
                 "folla parameters are read-only at run time; restart the node with \
                  `--ros-args -p {name}:=VALUE`"
             )),
-        }
-    }))
+        },
+    ))
 }
 
 #[cfg(test)]

@@ -86,7 +86,7 @@ pub enum ParamLoadError {
         name: String,
     },
     /// A value of the wrong type.
-    #[error("{origin}: node `{node}`: parameter `{name}`: wrong type: expected {expected}, got {found}")]
+    #[error("{origin}: node `{node}`: parameter `{name}`: wrong type: {detail}")]
     WrongType {
         /// Where it was set.
         origin: Origin,
@@ -94,10 +94,8 @@ pub enum ParamLoadError {
         node: String,
         /// Parameter name.
         name: String,
-        /// The type the node wants.
-        expected: String,
-        /// What was given.
-        found: String,
+        /// `expected <type>, got <type> <value>`.
+        detail: String,
     },
     /// A well-typed value that `validate()` refused (out of range, inconsistent).
     #[error("{origin}: node `{node}`: parameter `{name}`: {reason}")]
@@ -202,7 +200,9 @@ pub fn cli_overrides(args: &[ParamArg], fqn: &str, base: &str) -> Vec<ParamOverr
     args.iter()
         .filter(|a| match &a.node {
             None => true,
-            Some(n) => n == base || n == fqn || n.trim_start_matches('/') == fqn.trim_start_matches('/'),
+            Some(n) => {
+                n == base || n == fqn || n.trim_start_matches('/') == fqn.trim_start_matches('/')
+            }
         })
         .map(|a| ParamOverride::from_cli(&a.name, &a.value))
         .collect()
@@ -314,7 +314,11 @@ fn sections(
         let path = if prefix.is_empty() {
             key.trim_end_matches('/').to_string()
         } else {
-            format!("{}/{}", prefix, key.trim_start_matches('/').trim_end_matches('/'))
+            format!(
+                "{}/{}",
+                prefix,
+                key.trim_start_matches('/').trim_end_matches('/')
+            )
         };
         match v {
             Value::Mapping(m) => sections(&path, m, origin, out)?,
@@ -322,8 +326,8 @@ fn sections(
                 return Err(ParamLoadError::Layout {
                     origin: origin.clone(),
                     reason: format!(
-                        "`{path}` is not in the ROS 2 layout `node_name: {{ros__parameters: {{...}}}}`"
-                    ),
+                    "`{path}` is not in the ROS 2 layout `node_name: {{ros__parameters: {{...}}}}`"
+                ),
                 })
             }
         }
@@ -381,7 +385,14 @@ fn kind(v: &Value) -> String {
 /// Checks `given` against the type of `default`; returns the value to store (an integer
 /// given for a double becomes a double).
 fn coerce(default: &Value, given: &Value) -> Result<Value, String> {
-    let mismatch = || format!("expected {}, got {} `{}`", kind(default), kind(given), show(given));
+    let mismatch = || {
+        format!(
+            "expected {}, got {} `{}`",
+            kind(default),
+            kind(given),
+            show(given)
+        )
+    };
     match (default, given) {
         (Value::Null, g) => Ok(g.clone()),
         (Value::Bool(_), Value::Bool(_)) => Ok(given.clone()),
@@ -447,15 +458,18 @@ pub fn merge_parameters<P: NodeParameters>(
     docs: &[ParamDoc],
     overrides: &[ParamOverride],
 ) -> Result<LoadedParams<P>, ParamLoadError> {
-    let defaults_value = serde_yaml::to_value(P::default()).map_err(|e| ParamLoadError::Layout {
-        origin: Origin::Default,
-        reason: format!("the params struct does not serialise: {e}"),
-    })?;
+    let defaults_value =
+        serde_yaml::to_value(P::default()).map_err(|e| ParamLoadError::Layout {
+            origin: Origin::Default,
+            reason: format!("the params struct does not serialise: {e}"),
+        })?;
     let defaults = flatten_value(&defaults_value);
     let struct_has_sim_time = defaults.contains_key(USE_SIM_TIME);
     let mut flat = defaults.clone();
-    let mut origins: BTreeMap<String, Origin> =
-        defaults.keys().map(|k| (k.clone(), Origin::Default)).collect();
+    let mut origins: BTreeMap<String, Origin> = defaults
+        .keys()
+        .map(|k| (k.clone(), Origin::Default))
+        .collect();
     let mut use_sim_time = false;
 
     let mut entries: Vec<(String, Value, Origin)> = Vec::new();
@@ -478,8 +492,7 @@ pub fn merge_parameters<P: NodeParameters>(
                         origin,
                         node: fqn.into(),
                         name,
-                        expected: "bool".into(),
-                        found: format!("{} `{}`", kind(&other), show(&other)),
+                        detail: format!("expected bool, got {} `{}`", kind(&other), show(&other)),
                     })
                 }
             }
@@ -492,19 +505,11 @@ pub fn merge_parameters<P: NodeParameters>(
                 name,
             });
         };
-        let stored = coerce(default, &value).map_err(|reason| {
-            let (expected, found) = reason
-                .strip_prefix("expected ")
-                .and_then(|r| r.split_once(", got "))
-                .map(|(e, f)| (e.to_string(), f.to_string()))
-                .unwrap_or((kind(default), kind(&value)));
-            ParamLoadError::WrongType {
-                origin: origin.clone(),
-                node: fqn.into(),
-                name: name.clone(),
-                expected,
-                found,
-            }
+        let stored = coerce(default, &value).map_err(|detail| ParamLoadError::WrongType {
+            origin: origin.clone(),
+            node: fqn.into(),
+            name: name.clone(),
+            detail,
         })?;
         flat.insert(name.clone(), stored);
         origins.insert(name, origin);
@@ -554,8 +559,7 @@ fn blame_serde_error<P: NodeParameters>(
                 origin: origins.get(name).cloned().unwrap_or(Origin::Default),
                 node: fqn.into(),
                 name: name.clone(),
-                expected: "a value the node accepts".into(),
-                found: format!("`{}` ({e1})", show(v)),
+                detail: format!("`{}` is not accepted: {e1}", show(v)),
             };
         }
     }
@@ -592,7 +596,10 @@ mod tests {
     }
     impl Default for Inner {
         fn default() -> Self {
-            Self { c: 0.5, flag: false }
+            Self {
+                c: 0.5,
+                flag: false,
+            }
         }
     }
 
@@ -647,12 +654,10 @@ mod tests {
 
     #[test]
     fn order_is_defaults_wildcard_exact_then_overrides() {
-        let d = doc(
-            "perception:\n  ros__parameters:\n    a: 5\n    b: 3\n\
+        let d = doc("perception:\n  ros__parameters:\n    a: 5\n    b: 3\n\
              /**:\n  ros__parameters:\n    a: 4\n    b: 7.5\n    name: wild\n\
-             other:\n  ros__parameters:\n    a: 99\n",
-        );
-        let p = merge(&[d.clone()], &[]).unwrap();
+             other:\n  ros__parameters:\n    a: 99\n");
+        let p = merge(std::slice::from_ref(&d), &[]).unwrap();
         assert_eq!((p.a, p.b, p.name.as_str()), (5, 3.0, "wild"));
         let p = merge(&[d], &[ParamOverride::from_cli("a", "3")]).unwrap();
         assert_eq!(p.a, 3);
@@ -671,9 +676,18 @@ mod tests {
 
     #[test]
     fn nested_dicts_flatten_and_namespaced_keys_match() {
-        let d = doc("/robot/perception:\n  ros__parameters:\n    inner:\n      c: 0.25\n      flag: true\n");
-        let l = merge_parameters::<TestParams>("/robot/perception", &[d.clone()], &[]).unwrap();
-        assert_eq!(l.params.inner, Inner { c: 0.25, flag: true });
+        let d = doc(
+            "/robot/perception:\n  ros__parameters:\n    inner:\n      c: 0.25\n      flag: true\n",
+        );
+        let l = merge_parameters::<TestParams>("/robot/perception", std::slice::from_ref(&d), &[])
+            .unwrap();
+        assert_eq!(
+            l.params.inner,
+            Inner {
+                c: 0.25,
+                flag: true
+            }
+        );
         // Same layout nested by namespace.
         let d2 = doc("robot:\n  perception:\n    ros__parameters:\n      inner.c: 0.75\n");
         let l = merge_parameters::<TestParams>("/robot/perception", &[d2], &[]).unwrap();
@@ -727,16 +741,27 @@ mod tests {
         let e = merge(&[d], &[]).unwrap_err();
         let msg = e.to_string();
         assert!(matches!(e, ParamLoadError::Unknown { .. }));
-        assert!(msg.contains("f.yaml") && msg.contains("/perception") && msg.contains("nope"), "{msg}");
+        assert!(
+            msg.contains("f.yaml") && msg.contains("/perception") && msg.contains("nope"),
+            "{msg}"
+        );
         assert!(msg.contains("unknown parameter"), "{msg}");
     }
 
     #[test]
     fn wrong_types_are_refused() {
-        for (name, text) in [("a", "2.5"), ("b", "fast"), ("name", "3"), ("inner.flag", "1"), ("list", "[a]")] {
+        for (name, text) in [
+            ("a", "2.5"),
+            ("b", "fast"),
+            ("name", "3"),
+            ("inner.flag", "1"),
+            ("list", "[a]"),
+        ] {
             let e = merge(&[], &[ParamOverride::from_cli(name, text)]).unwrap_err();
             match &e {
-                ParamLoadError::WrongType { name: n, origin, .. } => {
+                ParamLoadError::WrongType {
+                    name: n, origin, ..
+                } => {
                     assert_eq!(n, name);
                     assert!(matches!(origin, Origin::CommandLine(_)));
                 }
@@ -748,7 +773,10 @@ mod tests {
         let e = merge(&[], &[ParamOverride::from_cli("inner", "3")]).unwrap_err();
         assert!(matches!(e, ParamLoadError::Unknown { .. }));
         // An integer where a double is wanted is accepted (documented deviation).
-        assert_eq!(merge(&[], &[ParamOverride::from_cli("b", "3")]).unwrap().b, 3.0);
+        assert_eq!(
+            merge(&[], &[ParamOverride::from_cli("b", "3")]).unwrap().b,
+            3.0
+        );
     }
 
     #[test]
@@ -764,7 +792,12 @@ mod tests {
         let d = doc("perception:\n  ros__parameters:\n    b: 11.0\n");
         let e = merge(&[d], &[]).unwrap_err();
         match &e {
-            ParamLoadError::Invalid { origin, name, reason, node } => {
+            ParamLoadError::Invalid {
+                origin,
+                name,
+                reason,
+                node,
+            } => {
                 assert_eq!(origin, &Origin::File("f.yaml".into()));
                 assert_eq!(name, "b");
                 assert_eq!(node, "/perception");
@@ -773,7 +806,10 @@ mod tests {
             other => panic!("{other}"),
         }
         let e = merge(&[], &[ParamOverride::from_cli("inner.c", "2.0")]).unwrap_err();
-        assert!(e.to_string().contains("command line `-p inner.c:=2.0`"), "{e}");
+        assert!(
+            e.to_string().contains("command line `-p inner.c:=2.0`"),
+            "{e}"
+        );
     }
 
     #[test]
@@ -807,9 +843,21 @@ mod tests {
     #[test]
     fn node_targeted_cli_overrides() {
         let args = vec![
-            ParamArg { node: None, name: "a".into(), value: "1".into() },
-            ParamArg { node: Some("perception".into()), name: "b".into(), value: "1".into() },
-            ParamArg { node: Some("planner".into()), name: "c".into(), value: "1".into() },
+            ParamArg {
+                node: None,
+                name: "a".into(),
+                value: "1".into(),
+            },
+            ParamArg {
+                node: Some("perception".into()),
+                name: "b".into(),
+                value: "1".into(),
+            },
+            ParamArg {
+                node: Some("planner".into()),
+                name: "c".into(),
+                value: "1".into(),
+            },
         ];
         let o = cli_overrides(&args, "/perception", "perception");
         let names: Vec<_> = o.iter().map(|o| o.name.as_str()).collect();

@@ -149,7 +149,14 @@ mod tests {
 
     #[test]
     fn every_publisher_is_reliable_so_best_effort_readers_match() {
-        for q in [sensor_publisher(), odom(), tf(), tf_static(), latched(), command()] {
+        for q in [
+            sensor_publisher(),
+            odom(),
+            tf(),
+            tf_static(),
+            latched(),
+            command(),
+        ] {
             assert!(matches!(q.reliability, Reliability::Reliable { .. }));
         }
     }

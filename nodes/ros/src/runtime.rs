@@ -39,9 +39,9 @@ pub enum RosError {
     /// Bad node, topic or service name.
     #[error(transparent)]
     Name(#[from] NameError),
-    /// Bad parameters.
+    /// Bad parameters (boxed: the error carries several names).
     #[error(transparent)]
-    Params(#[from] ParamLoadError),
+    Params(Box<ParamLoadError>),
     /// `ROS_DOMAIN_ID` is not a domain id.
     #[error("ROS_DOMAIN_ID=`{0}` is not a valid domain id (an integer 0..=232)")]
     DomainId(String),
@@ -61,9 +61,17 @@ impl RosError {
     /// parameters, domain id), 1 otherwise.
     pub fn exit_code(&self) -> u8 {
         match self {
-            RosError::Args(_) | RosError::Name(_) | RosError::Params(_) | RosError::DomainId(_) => 2,
+            RosError::Args(_) | RosError::Name(_) | RosError::Params(_) | RosError::DomainId(_) => {
+                2
+            }
             _ => 1,
         }
+    }
+}
+
+impl From<ParamLoadError> for RosError {
+    fn from(e: ParamLoadError) -> Self {
+        RosError::Params(Box::new(e))
     }
 }
 
@@ -163,15 +171,17 @@ impl<P: NodeParameters> NodeRuntime<P> {
     /// inside a tokio runtime.
     pub fn start(setup: NodeSetup<P>) -> Result<Self, RosError> {
         let context = context_from_env()?;
-        let node_name = NodeName::new(setup.names.namespace(), setup.names.node_name())
-            .map_err(|e| RosError::Name(NameError {
-                name: setup.names.fully_qualified_node_name(),
-                reason: if matches!(e, ros2_client::names::NameError::Empty) {
-                    "empty"
-                } else {
-                    "refused by ros2-client"
-                },
-            }))?;
+        let node_name =
+            NodeName::new(setup.names.namespace(), setup.names.node_name()).map_err(|e| {
+                RosError::Name(NameError {
+                    name: setup.names.fully_qualified_node_name(),
+                    reason: if matches!(e, ros2_client::names::NameError::Empty) {
+                        "empty"
+                    } else {
+                        "refused by ros2-client"
+                    },
+                })
+            })?;
         let values = param_server::ros_parameters(&setup.params.params, setup.params.use_sim_time);
         let mut node = context
             .new_node(node_name, param_server::read_only_options(values))
@@ -305,7 +315,9 @@ impl<P> NodeRuntime<P> {
         qos: QosProfile,
     ) -> Result<Subscription<M>, RosError> {
         let topic = self.topic::<M>(name, &qos)?;
-        self.node.create_subscription(&topic, Some(qos)).map_err(dds)
+        self.node
+            .create_subscription(&topic, Some(qos))
+            .map_err(dds)
     }
 
     fn service_name(&self, name: &str) -> Result<Name, RosError> {
@@ -316,7 +328,10 @@ impl<P> NodeRuntime<P> {
 
     /// A server of service `S` on `name` (Enhanced service mapping, the one ros2-client and
     /// rmw_fastrtps use).
-    pub fn service_server<S: RosService>(&mut self, name: &str) -> Result<ServiceServer<S>, RosError>
+    pub fn service_server<S: RosService>(
+        &mut self,
+        name: &str,
+    ) -> Result<ServiceServer<S>, RosError>
     where
         S::Request: Clone + 'static,
         S::Response: 'static,
@@ -339,7 +354,10 @@ impl<P> NodeRuntime<P> {
     }
 
     /// A client of service `S` on `name` (Enhanced service mapping).
-    pub fn service_client<S: RosService>(&mut self, name: &str) -> Result<ServiceClient<S>, RosError>
+    pub fn service_client<S: RosService>(
+        &mut self,
+        name: &str,
+    ) -> Result<ServiceClient<S>, RosError>
     where
         S::Request: Clone + 'static,
         S::Response: 'static,
@@ -368,7 +386,10 @@ impl<P> NodeRuntime<P> {
             return Ok(b.clone());
         }
         let buffer = Arc::new(Mutex::new(TfBuffer::default()));
-        for (topic, is_static, q) in [("/tf", false, qos::tf()), ("/tf_static", true, qos::tf_static())] {
+        for (topic, is_static, q) in [
+            ("/tf", false, qos::tf()),
+            ("/tf_static", true, qos::tf_static()),
+        ] {
             let sub = self.subscription::<TFMessage>(topic, q)?;
             let b = buffer.clone();
             let stop = self.shutdown.clone();
@@ -534,13 +555,17 @@ where
                 return ExitCode::from(e.exit_code());
             }
         };
-        match body(node).await {
+        let code = match body(node).await {
             Ok(()) => ExitCode::SUCCESS,
             Err(e) => {
                 tracing::error!("{fqn}: {e}");
                 ExitCode::from(1)
             }
-        }
+        };
+        // The node is gone: let the spinner and the /clock and tf tasks see it and drop
+        // their readers while the DDS participant still runs, so it leaves cleanly.
+        tokio::time::sleep(std::time::Duration::from_millis(100)).await;
+        code
     });
     // Give DDS a moment to send the participant's dispose before the process ends.
     rt.shutdown_timeout(std::time::Duration::from_millis(200));

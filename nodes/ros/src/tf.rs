@@ -244,7 +244,10 @@ impl TfBuffer {
         }
         if let Some(&(newest, _)) = edge.history.back() {
             while edge.history.len() > 1
-                && edge.history.front().is_some_and(|(t, _)| newest - *t > self.cache_nanos)
+                && edge
+                    .history
+                    .front()
+                    .is_some_and(|(t, _)| newest - *t > self.cache_nanos)
             {
                 edge.history.pop_front();
             }
@@ -418,20 +421,39 @@ mod tests {
     /// map -> odom (static identity), odom -> base_link (moving), base_link -> laser (static).
     fn robot() -> TfBuffer {
         let mut b = TfBuffer::new(10.0, 0.1);
-        b.insert("map", "odom", 0, planar(0.0, 0.0, 0.0), true).unwrap();
-        b.insert("odom", "base_link", S, planar(1.0, 0.0, 0.0), false).unwrap();
-        b.insert("odom", "base_link", 2 * S, planar(2.0, 2.0, FRAC_PI_2), false).unwrap();
-        b.insert("base_link", "laser_front", 0, planar(0.45, 0.30, FRAC_PI_2 / 2.0), true)
+        b.insert("map", "odom", 0, planar(0.0, 0.0, 0.0), true)
             .unwrap();
+        b.insert("odom", "base_link", S, planar(1.0, 0.0, 0.0), false)
+            .unwrap();
+        b.insert(
+            "odom",
+            "base_link",
+            2 * S,
+            planar(2.0, 2.0, FRAC_PI_2),
+            false,
+        )
+        .unwrap();
+        b.insert(
+            "base_link",
+            "laser_front",
+            0,
+            planar(0.45, 0.30, FRAC_PI_2 / 2.0),
+            true,
+        )
+        .unwrap();
         b
     }
 
     #[test]
     fn interpolates_translation_linearly_and_yaw_by_slerp() {
         let b = robot();
-        let p = b.lookup_pose2("odom", "base_link", LookupTime::At(S + S / 2)).unwrap();
+        let p = b
+            .lookup_pose2("odom", "base_link", LookupTime::At(S + S / 2))
+            .unwrap();
         close(p, 1.5, 1.0, FRAC_PI_2 / 2.0);
-        let p = b.lookup_pose2("odom", "base_link", LookupTime::At(S)).unwrap();
+        let p = b
+            .lookup_pose2("odom", "base_link", LookupTime::At(S))
+            .unwrap();
         close(p, 1.0, 0.0, 0.0);
     }
 
@@ -440,11 +462,17 @@ mod tests {
         let b = robot();
         // Laser origin in map at t = 2: base at (2, 2) facing +y; laser offset (0.45, 0.30)
         // rotated by 90° is (−0.30, 0.45).
-        let p = b.lookup_pose2("map", "laser_front", LookupTime::At(2 * S)).unwrap();
+        let p = b
+            .lookup_pose2("map", "laser_front", LookupTime::At(2 * S))
+            .unwrap();
         close(p, 2.0 - 0.30, 2.0 + 0.45, FRAC_PI_2 + FRAC_PI_2 / 2.0);
         // The inverse lookup maps it back.
-        let fwd = b.lookup("map", "laser_front", LookupTime::At(2 * S)).unwrap();
-        let inv = b.lookup("laser_front", "map", LookupTime::At(2 * S)).unwrap();
+        let fwd = b
+            .lookup("map", "laser_front", LookupTime::At(2 * S))
+            .unwrap();
+        let inv = b
+            .lookup("laser_front", "map", LookupTime::At(2 * S))
+            .unwrap();
         let id = fwd * inv;
         assert!(id.translation.vector.norm() < 1e-9 && id.rotation.angle() < 1e-9);
         // A point 1 m ahead of the laser, in map.
@@ -452,13 +480,18 @@ mod tests {
         let a = FRAC_PI_2 + FRAC_PI_2 / 2.0;
         assert!((pt.x - (1.70 + a.cos())).abs() < 1e-9 && (pt.y - (2.45 + a.sin())).abs() < 1e-9);
         // Same frame is the identity.
-        assert_eq!(b.lookup("odom", "/odom", LookupTime::Latest).unwrap(), Transform3::identity());
+        assert_eq!(
+            b.lookup("odom", "/odom", LookupTime::Latest).unwrap(),
+            Transform3::identity()
+        );
     }
 
     #[test]
     fn latest_is_the_newest_common_time() {
         let b = robot();
-        let p = b.lookup_pose2("map", "base_link", LookupTime::Latest).unwrap();
+        let p = b
+            .lookup_pose2("map", "base_link", LookupTime::Latest)
+            .unwrap();
         close(p, 2.0, 2.0, FRAC_PI_2);
     }
 
@@ -469,18 +502,24 @@ mod tests {
             b.lookup("map", "nowhere", LookupTime::Latest).unwrap_err(),
             TfError::UnknownFrame("nowhere".into())
         );
-        b.insert("world", "other", 0, planar(0.0, 0.0, 0.0), true).unwrap();
+        b.insert("world", "other", 0, planar(0.0, 0.0, 0.0), true)
+            .unwrap();
         assert!(matches!(
             b.lookup("map", "other", LookupTime::Latest).unwrap_err(),
             TfError::NoPath { .. }
         ));
         assert!(matches!(
-            b.lookup("map", "base_link", LookupTime::At(S / 2)).unwrap_err(),
+            b.lookup("map", "base_link", LookupTime::At(S / 2))
+                .unwrap_err(),
             TfError::TooOld { .. }
         ));
         // Within the tolerance the newest sample is held; beyond it is an error.
-        assert!(b.lookup("map", "base_link", LookupTime::At(2 * S + S / 20)).is_ok());
-        let e = b.lookup("map", "base_link", LookupTime::At(3 * S)).unwrap_err();
+        assert!(b
+            .lookup("map", "base_link", LookupTime::At(2 * S + S / 20))
+            .is_ok());
+        let e = b
+            .lookup("map", "base_link", LookupTime::At(3 * S))
+            .unwrap_err();
         match e {
             TfError::InFuture { ahead, .. } => assert!((ahead - 1.0).abs() < 1e-9),
             other => panic!("{other}"),
@@ -494,11 +533,18 @@ mod tests {
         let mut b = robot();
         assert!(b.insert("a", "a", 0, planar(0.0, 0.0, 0.0), false).is_err());
         // base_link -> map would close a loop.
-        assert!(b.insert("laser_front", "map", 0, planar(0.0, 0.0, 0.0), false).is_err());
+        assert!(b
+            .insert("laser_front", "map", 0, planar(0.0, 0.0, 0.0), false)
+            .is_err());
         let mut m = TransformStamped::default();
         m.header.frame_id = "odom".into();
         m.child_frame_id = "x".into();
-        m.transform.rotation = folla_msgs::geometry_msgs::Quaternion { x: 0.0, y: 0.0, z: 0.0, w: 0.0 };
+        m.transform.rotation = folla_msgs::geometry_msgs::Quaternion {
+            x: 0.0,
+            y: 0.0,
+            z: 0.0,
+            w: 0.0,
+        };
         assert_eq!(b.insert_msgs(&[m.clone()], false).len(), 1);
         m.transform.rotation = folla_msgs::geometry_msgs::Quaternion::IDENTITY;
         m.transform.translation.x = f64::NAN;
@@ -509,15 +555,20 @@ mod tests {
     #[test]
     fn old_samples_are_pruned_and_out_of_order_inserts_sorted() {
         let mut b = TfBuffer::new(1.0, 0.0);
-        b.insert("odom", "base", 3 * S, planar(3.0, 0.0, 0.0), false).unwrap();
-        b.insert("odom", "base", S, planar(1.0, 0.0, 0.0), false).unwrap();
-        b.insert("odom", "base", 2 * S + S / 2, planar(2.5, 0.0, 0.0), false).unwrap();
+        b.insert("odom", "base", 3 * S, planar(3.0, 0.0, 0.0), false)
+            .unwrap();
+        b.insert("odom", "base", S, planar(1.0, 0.0, 0.0), false)
+            .unwrap();
+        b.insert("odom", "base", 2 * S + S / 2, planar(2.5, 0.0, 0.0), false)
+            .unwrap();
         // The sample at 1 s is more than 1 s older than the newest: pruned.
         assert!(matches!(
             b.lookup("odom", "base", LookupTime::At(2 * S)).unwrap_err(),
             TfError::TooOld { .. }
         ));
-        let p = b.lookup_pose2("odom", "base", LookupTime::at_secs(2.75)).unwrap();
+        let p = b
+            .lookup_pose2("odom", "base", LookupTime::at_secs(2.75))
+            .unwrap();
         close(p, 2.75, 0.0, 0.0);
     }
 
@@ -532,8 +583,13 @@ mod tests {
         m.transform.rotation = quaternion::from_yaw(0.3);
         let mut b = TfBuffer::default();
         assert!(b.insert_msgs(&[m], false).is_empty());
-        let p = b.lookup_pose2("odom", "base_link", LookupTime::at_secs(5.0)).unwrap();
+        let p = b
+            .lookup_pose2("odom", "base_link", LookupTime::at_secs(5.0))
+            .unwrap();
         close(p, 1.0, 0.0, 0.3);
-        assert_eq!(b.frames(), vec!["base_link".to_string(), "odom".to_string()]);
+        assert_eq!(
+            b.frames(),
+            vec!["base_link".to_string(), "odom".to_string()]
+        );
     }
 }

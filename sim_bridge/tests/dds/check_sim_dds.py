@@ -195,6 +195,19 @@ def ray_to_walls(x, y, a, bounds=(0.0, 0.0, 10.0, 10.0)):
 
 def main():
     exe = sys.argv[1]
+    proc = None
+    try:
+        return run(exe, lambda p: procs.append(p))
+    finally:
+        for p in procs:
+            if p.poll() is None:
+                p.kill()
+
+
+procs = []
+
+
+def run(exe, keep):
     work = tempfile.mkdtemp(prefix="folla_sim_dds_")
     scenario = os.path.join(work, "dds_check.yaml")
     with open(scenario, "w") as f:
@@ -202,9 +215,10 @@ def main():
     report = os.path.join(work, "report.json")
     log = open(os.path.join(work, "sim.log"), "w+")
     proc = subprocess.Popen([exe, scenario, "--report", report], stdout=log, stderr=subprocess.STDOUT)
+    keep(proc)
 
     dp = DomainParticipant(0)
-    reliable = Policy.Reliability.Reliable(duration=1_000_000_000)
+    reliable = Policy.Reliability.Reliable(max_blocking_time=1_000_000_000)
     volatile_q = Qos(reliable, Policy.Durability.Volatile, Policy.History.KeepLast(100))
     latched_q = Qos(reliable, Policy.Durability.TransientLocal, Policy.History.KeepLast(1))
     odom_r = DataReader(dp, Topic(dp, "rt/odom", Odometry), qos=volatile_q)

@@ -25,11 +25,22 @@ fn main() -> std::process::ExitCode {
             Err(_) => bail!("no Replan answer within 20 s"),
         };
         ensure!(resp.success, "success is false");
-        ensure!(resp.message == "replanned: tracking_error 1.25", "message {:?}", resp.message);
-        ensure!(resp.trajectory.poses.len() == 5, "{} poses", resp.trajectory.poses.len());
+        ensure!(
+            resp.message == "replanned: tracking_error 1.25",
+            "message {:?}",
+            resp.message
+        );
+        ensure!(
+            resp.trajectory.poses.len() == 5,
+            "{} poses",
+            resp.trajectory.poses.len()
+        );
         for (k, p) in resp.trajectory.poses.iter().enumerate() {
             ensure!(p.header.stamp.sec == k as i32, "stamp of pose {k}");
-            ensure!((p.pose.position.x - (k as f64 + 1.25)).abs() < 1e-12, "x of pose {k}");
+            ensure!(
+                (p.pose.position.x - (k as f64 + 1.25)).abs() < 1e-12,
+                "x of pose {k}"
+            );
         }
         println!(
             "REPLAN {}",

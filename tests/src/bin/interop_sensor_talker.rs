@@ -34,7 +34,13 @@ pub fn static_transforms() -> TFMessage {
         transforms: vec![
             tf("map", "odom", 0.0, 0.0, 0.0),
             tf("base_link", "laser_front", 0.45, 0.30, 45f64.to_radians()),
-            tf("base_link", "laser_rear", -0.45, -0.30, (-135f64).to_radians()),
+            tf(
+                "base_link",
+                "laser_rear",
+                -0.45,
+                -0.30,
+                (-135f64).to_radians(),
+            ),
         ],
     }
 }

@@ -8,46 +8,75 @@ use anyhow::{anyhow, bail, Context as _};
 use folla_ros::ros2_client::{
     parameters::raw::{Parameter, ParameterValue as RawValue},
     rcl_interfaces::{
-        GetParametersRequest, GetParametersResponse, ListParametersRequest,
-        ListParametersResponse, SetParametersRequest, SetParametersResponse,
+        GetParametersRequest, GetParametersResponse, ListParametersRequest, ListParametersResponse,
+        SetParametersRequest, SetParametersResponse,
     },
-    Name, ServiceMapping, ServiceTypeName, ParameterValue,
+    Name, ParameterValue, ServiceMapping, ServiceTypeName,
 };
 use folla_ros::{qos, run_node};
 use folla_system_tests::TestParams;
 
 fn main() -> std::process::ExitCode {
     run_node::<TestParams, _, _, anyhow::Error>("param_client", |mut rt| async move {
-        let target = rt.user_args().first().cloned().context("TARGET node missing")?;
+        let target = rt
+            .user_args()
+            .first()
+            .cloned()
+            .context("TARGET node missing")?;
         let name = |s: &str| Name::new(&target, s).map_err(|e| anyhow!("{e}"));
-        let (lq, gq, sq) = (name("list_parameters")?, name("get_parameters")?, name("set_parameters")?);
+        let (lq, gq, sq) = (
+            name("list_parameters")?,
+            name("get_parameters")?,
+            name("set_parameters")?,
+        );
         let node = rt.node_mut();
         let list = node
             .create_client::<ListParametersRequest, ListParametersResponse>(
-                ServiceMapping::Enhanced, &lq,
-                &ServiceTypeName::new("rcl_interfaces", "ListParameters"), qos::service(), qos::service())
+                ServiceMapping::Enhanced,
+                &lq,
+                &ServiceTypeName::new("rcl_interfaces", "ListParameters"),
+                qos::service(),
+                qos::service(),
+            )
             .map_err(|e| anyhow!("{e}"))?;
         let get = node
             .create_client::<GetParametersRequest, GetParametersResponse>(
-                ServiceMapping::Enhanced, &gq,
-                &ServiceTypeName::new("rcl_interfaces", "GetParameters"), qos::service(), qos::service())
+                ServiceMapping::Enhanced,
+                &gq,
+                &ServiceTypeName::new("rcl_interfaces", "GetParameters"),
+                qos::service(),
+                qos::service(),
+            )
             .map_err(|e| anyhow!("{e}"))?;
         let set = node
             .create_client::<SetParametersRequest, SetParametersResponse>(
-                ServiceMapping::Enhanced, &sq,
-                &ServiceTypeName::new("rcl_interfaces", "SetParameters"), qos::service(), qos::service())
+                ServiceMapping::Enhanced,
+                &sq,
+                &ServiceTypeName::new("rcl_interfaces", "SetParameters"),
+                qos::service(),
+                qos::service(),
+            )
             .map_err(|e| anyhow!("{e}"))?;
         let work = async {
             list.wait_for_service(rt.node()).await;
             let l = list
-                .async_call_service(ListParametersRequest { prefixes: vec![], depth: 0 })
+                .async_call_service(ListParametersRequest {
+                    prefixes: vec![],
+                    depth: 0,
+                })
                 .await
                 .map_err(|e| anyhow!("list: {e}"))?;
             println!("LIST {}", serde_json::json!(l.result.names));
             get.wait_for_service(rt.node()).await;
-            let names = vec!["a".to_string(), "group.c".to_string(), "use_sim_time".to_string()];
+            let names = vec![
+                "a".to_string(),
+                "group.c".to_string(),
+                "use_sim_time".to_string(),
+            ];
             let g = get
-                .async_call_service(GetParametersRequest { names: names.clone() })
+                .async_call_service(GetParametersRequest {
+                    names: names.clone(),
+                })
                 .await
                 .map_err(|e| anyhow!("get: {e}"))?;
             let vals: Vec<String> = g

@@ -5,8 +5,7 @@
 
 use super::PositionConstraint;
 use crate::collision_cone::{
-    collision_cone_test, constraint_coefficients, velocity_obstacle_constraint, ConeTest,
-    HalfPlane,
+    collision_cone_test, constraint_coefficients, velocity_obstacle_constraint, ConeTest, HalfPlane,
 };
 use crate::mpc::Prediction;
 use crate::params::ControllerParams;
@@ -47,7 +46,7 @@ impl PedestrianConstraints {
 fn radial_plane(c: Vec2, center: Vec2, r_c: f64) -> Option<HalfPlane> {
     let d = c - center;
     let len = d.norm();
-    if !(len > 1e-9) {
+    if len.is_nan() || len <= 1e-9 {
         return None;
     }
     constraint_coefficients(center + d * (r_c / len), center)
@@ -73,24 +72,26 @@ pub fn pedestrian_constraints(
         let v_rel = pred.v_c[i] - ped.velocity; // eq. 5.2, 5.4
         let test = collision_cone_test(c_i, v_rel, ped_i, r_c); // findTangents, eq. 5.7
         let (step, source) = match test {
-            ConeTest::Colliding { .. } => match velocity_obstacle_constraint(c_i, v_rel, ped_i, r_c) {
-                Some((plane, p1)) => {
-                    let ps = PersonalSpace::new(
-                        ped_i,
-                        ped.velocity,
-                        v_rel,
-                        params.personal_space_gain,
-                        params.personal_space_front_ratio,
-                        params.personal_space_floor,
-                    );
-                    let delta_l = safety_distance(p1, ped.radius, &ps, c_i); // Algorithm 1
-                    personal_space.get_or_insert(ps);
-                    let pc = PositionConstraint { plane, delta_l };
-                    memory = Some((pc, ped_i));
-                    (Some(pc), StepSource::Cone)
+            ConeTest::Colliding { .. } => {
+                match velocity_obstacle_constraint(c_i, v_rel, ped_i, r_c) {
+                    Some((plane, p1)) => {
+                        let ps = PersonalSpace::new(
+                            ped_i,
+                            ped.velocity,
+                            v_rel,
+                            params.personal_space_gain,
+                            params.personal_space_front_ratio,
+                            params.personal_space_floor,
+                        );
+                        let delta_l = safety_distance(p1, ped.radius, &ps, c_i); // Algorithm 1
+                        personal_space.get_or_insert(ps);
+                        let pc = PositionConstraint { plane, delta_l };
+                        memory = Some((pc, ped_i));
+                        (Some(pc), StepSource::Cone)
+                    }
+                    None => (None, StepSource::None),
                 }
-                None => (None, StepSource::None),
-            },
+            }
             ConeTest::Inside => match memory {
                 Some((pc, at)) => {
                     // Deviation from the thesis: the remembered line moves with the
@@ -103,7 +104,10 @@ pub fn pedestrian_constraints(
                 }
                 None => match radial_plane(c_i, ped_i, r_c) {
                     Some(plane) => {
-                        let pc = PositionConstraint { plane, delta_l: 0.0 };
+                        let pc = PositionConstraint {
+                            plane,
+                            delta_l: 0.0,
+                        };
                         memory = Some((pc, ped_i));
                         (Some(pc), StepSource::Proximity)
                     }
@@ -114,7 +118,10 @@ pub fn pedestrian_constraints(
                 let near = (c_i - ped_i).norm() < r_c + params.proximity_margin;
                 match (near, radial_plane(c_i, ped_i, r_c)) {
                     (true, Some(plane)) => {
-                        let pc = PositionConstraint { plane, delta_l: 0.0 };
+                        let pc = PositionConstraint {
+                            plane,
+                            delta_l: 0.0,
+                        };
                         memory = Some((pc, ped_i));
                         (Some(pc), StepSource::Proximity)
                     }

@@ -36,7 +36,11 @@ impl WallMap {
         let rows = (size.y / bucket).ceil().max(1.0) as usize;
         let mut buckets = vec![Vec::new(); cols * rows];
         let occ = |c: i64, r: i64| {
-            c < 0 || r < 0 || c >= w as i64 || r >= h as i64 || map.value(c as u32, r as u32) >= threshold
+            c < 0
+                || r < 0
+                || c >= w as i64
+                || r >= h as i64
+                || map.value(c as u32, r as u32) >= threshold
         };
         for r in 0..h {
             for c in 0..w {
@@ -44,7 +48,8 @@ impl WallMap {
                     continue;
                 }
                 let (ci, ri) = (c as i64, r as i64);
-                let boundary = !occ(ci + 1, ri) || !occ(ci - 1, ri) || !occ(ci, ri + 1) || !occ(ci, ri - 1);
+                let boundary =
+                    !occ(ci + 1, ri) || !occ(ci - 1, ri) || !occ(ci, ri + 1) || !occ(ci, ri - 1);
                 if boundary {
                     let p = map.cell_center(c, r);
                     let bc = (((p.x - map.origin().x) / bucket) as usize).min(cols - 1);
@@ -124,7 +129,7 @@ pub fn wall_constraints(
     for &o in scratch.iter() {
         let d = c_i - o;
         let dist = d.norm();
-        if !(dist > 1e-9) {
+        if dist.is_nan() || dist <= 1e-9 {
             continue;
         }
         let ang = (-d).y.atan2((-d).x) + std::f64::consts::PI; // direction C → o, in [0, 2π]

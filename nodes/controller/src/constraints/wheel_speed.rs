@@ -24,7 +24,12 @@ pub fn fill(qp: &mut QpData, params: &ControllerParams, headings: &[f64]) {
     let n = l.horizon;
     let w_max = params.wheel_speed_max();
     for (i, &theta) in headings.iter().enumerate().take(n) {
-        let a = wheel_matrix(theta, params.wheel_radius, params.wheel_separation, params.epsilon);
+        let a = wheel_matrix(
+            theta,
+            params.wheel_radius,
+            params.wheel_separation,
+            params.epsilon,
+        );
         for (wheel, row) in a.iter().enumerate() {
             for (sign, base) in [(1.0, 0), (-1.0, 2 * n)] {
                 let r = base + 2 * i + wheel;

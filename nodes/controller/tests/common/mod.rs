@@ -56,7 +56,13 @@ pub fn trajectory_along(
 
 /// Straight line from `start` along +x.
 pub fn straight(start: Vec2, len: f64, v: f64) -> Trajectory {
-    trajectory_along(move |s| (start + Vec2::new(s, 0.0), Vec2::new(1.0, 0.0)), len, v, 0.25, 0.2)
+    trajectory_along(
+        move |s| (start + Vec2::new(s, 0.0), Vec2::new(1.0, 0.0)),
+        len,
+        v,
+        0.25,
+        0.2,
+    )
 }
 
 /// A left-turning arc of radius `r` starting at `start` heading +x.
@@ -188,6 +194,8 @@ pub fn qp_json(rec: &folla_controller::QpRecord) -> serde_json::Value {
     }
     serde_json::json!({
         "n": n,
+        "n_u": 2 * qp.layout.horizon,
+        "ped_slots": qp.layout.ped_slots,
         "m": qp.b.len(),
         "P": {"rows": pr, "cols": pc, "vals": pv},
         "q": qp.q.as_slice(),

@@ -9,6 +9,7 @@ use folla_types::{GridMap, Vec2};
 pub struct StaticMap {
     origin: Vec2,
     resolution: f64,
+    inv_resolution: f64,
     width: usize,
     height: usize,
     margin: f64,
@@ -29,7 +30,13 @@ impl StaticMap {
         let mut f: Vec<f64> = map
             .data()
             .iter()
-            .map(|&v| if v >= occupied_threshold { 0.0 } else { f64::INFINITY })
+            .map(|&v| {
+                if v >= occupied_threshold {
+                    0.0
+                } else {
+                    f64::INFINITY
+                }
+            })
             .collect();
         // Columns, then rows (the 2-D squared EDT separates).
         let n = w.max(h);
@@ -52,6 +59,7 @@ impl StaticMap {
         Self {
             origin: map.origin(),
             resolution: res,
+            inv_resolution: 1.0 / res,
             width: w,
             height: h,
             margin,
@@ -81,7 +89,7 @@ impl StaticMap {
     }
 
     fn index_of(&self, p: Vec2) -> Option<usize> {
-        let q = (p - self.origin) / self.resolution;
+        let q = (p - self.origin) * self.inv_resolution;
         if !(q.x >= 0.0 && q.y >= 0.0) {
             return None;
         }
@@ -92,8 +100,7 @@ impl StaticMap {
     /// Distance from `p` (outside the grid) to the grid's rectangle, m.
     fn outside_distance(&self, p: Vec2) -> f64 {
         let lo = self.origin;
-        let hi = self.origin
-            + Vec2::new(self.width as f64, self.height as f64) * self.resolution;
+        let hi = self.origin + Vec2::new(self.width as f64, self.height as f64) * self.resolution;
         let dx = (lo.x - p.x).max(p.x - hi.x).max(0.0);
         let dy = (lo.y - p.y).max(p.y - hi.y).max(0.0);
         let d = dx.hypot(dy);
@@ -208,7 +215,10 @@ mod tests {
                 let c = map.cell_center(col, row);
                 let want = brute_dist2(&map, 50, col, row).sqrt() * 0.1;
                 let got = sm.distance(c).unwrap();
-                assert!((got - want).abs() < 1e-6, "cell ({col},{row}): {got} vs {want}");
+                assert!(
+                    (got - want).abs() < 1e-6,
+                    "cell ({col},{row}): {got} vs {want}"
+                );
                 assert_eq!(sm.is_static(c), want <= 0.25 + 1e-9);
             }
         }

@@ -11,5 +11,5 @@ mod straight_segments;
 pub use map_mask::StaticMap;
 pub use straight_segments::{
     collinear_fragment_walls, straight_segment_mask, Fragment, SegmentFilter, WallLine,
-    FRAGMENT_MIN_LENGTH, FRAGMENT_MIN_POINTS,
+    FRAGMENT_MAX_GAP, FRAGMENT_MIN_LENGTH, FRAGMENT_MIN_POINTS,
 };

@@ -49,10 +49,12 @@ impl WallLine {
         }
         let angle = 0.5 * (2.0 * sxy).atan2(sxx - syy);
         let dir = Vec2::new(angle.cos(), angle.sin());
-        let (lo, hi) = points.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| {
-            let s = (p - c).dot(&dir);
-            (lo.min(s), hi.max(s))
-        });
+        let (lo, hi) = points
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| {
+                let s = (p - c).dot(&dir);
+                (lo.min(s), hi.max(s))
+            });
         Some(Self {
             point: c,
             normal: Vec2::new(-dir.y, dir.x),
@@ -86,30 +88,56 @@ pub const FRAGMENT_MIN_LENGTH: f64 = 0.1;
 /// Largest angle between two collinear fragments, rad (sin of it).
 const FRAGMENT_MAX_SIN: f64 = 0.14;
 
-/// For every fragment, whether it lies on a wall: the collinear fragments (directions within
-/// 8°, each centroid within `tolerance` of the other's line) together span at least
-/// `min_length` (a person's arc breaks into pieces at clearly different angles, so a single
-/// person never qualifies).
-pub fn collinear_fragment_walls(fragments: &[Fragment], tolerance: f64, min_length: f64) -> Vec<bool> {
+/// Largest gap along a wall line between two fragments that are joined, m (a shadow on the
+/// wall; people standing in a row further apart than this are not joined into a "wall").
+pub const FRAGMENT_MAX_GAP: f64 = 1.0;
+
+/// For every fragment, whether it lies on a wall: the chain of collinear fragments through it
+/// (directions within 8°, each centroid within `tolerance` of the other's line, gaps along
+/// the line at most [`FRAGMENT_MAX_GAP`]) spans at least `min_length`. A person's arc breaks
+/// into pieces at clearly different angles, so a single person never qualifies.
+pub fn collinear_fragment_walls(
+    fragments: &[Fragment],
+    tolerance: f64,
+    min_length: f64,
+) -> Vec<bool> {
+    let mut intervals: Vec<(f64, f64)> = Vec::new();
     fragments
         .iter()
         .map(|f| {
             let dir = Vec2::new(f.line.normal.y, -f.line.normal.x);
-            let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+            intervals.clear();
             for g in fragments {
-                let collinear = f.line.normal.dot(&Vec2::new(g.line.normal.y, -g.line.normal.x)).abs()
-                    <= FRAGMENT_MAX_SIN
+                let g_dir = Vec2::new(g.line.normal.y, -g.line.normal.x);
+                let collinear = f.line.normal.dot(&g_dir).abs() <= FRAGMENT_MAX_SIN
                     && f.line.distance(g.line.point) <= tolerance
                     && g.line.distance(f.line.point) <= tolerance;
                 if collinear {
-                    for e in [g.ends.0, g.ends.1] {
-                        let s = (e - f.line.point).dot(&dir);
-                        lo = lo.min(s);
-                        hi = hi.max(s);
-                    }
+                    let (a, b) = (
+                        (g.ends.0 - f.line.point).dot(&dir),
+                        (g.ends.1 - f.line.point).dot(&dir),
+                    );
+                    intervals.push((a.min(b), a.max(b)));
                 }
             }
-            hi - lo >= min_length
+            intervals.sort_by(|x, y| x.0.total_cmp(&y.0));
+            // Merge into chains; keep the one holding f (which contains 0, its centroid).
+            let (mut lo, mut hi) = (f64::NAN, f64::NAN);
+            let mut best = 0.0;
+            for &(a, b) in intervals.iter() {
+                if lo.is_nan() || a > hi + FRAGMENT_MAX_GAP {
+                    if lo <= 0.0 && 0.0 <= hi {
+                        best = hi - lo;
+                    }
+                    (lo, hi) = (a, b);
+                } else {
+                    hi = hi.max(b);
+                }
+            }
+            if lo <= 0.0 && 0.0 <= hi {
+                best = hi - lo;
+            }
+            best >= min_length
         })
         .collect()
 }
@@ -234,17 +262,35 @@ mod tests {
     fn mask(points: &[Vec2]) -> Vec<bool> {
         let (mut wall, mut lines, mut frags, mut stack) =
             (Vec::new(), Vec::new(), Vec::new(), Vec::new());
-        straight_segment_mask(points, &filter(), &mut wall, &mut lines, &mut frags, 0, &mut stack);
+        straight_segment_mask(
+            points,
+            &filter(),
+            &mut wall,
+            &mut lines,
+            &mut frags,
+            0,
+            &mut stack,
+        );
         assert_eq!(lines.is_empty(), !wall.iter().any(|&w| w));
         wall
     }
 
     #[test]
     fn fitted_lines_are_the_walls() {
-        let pts: Vec<Vec2> = (0..=40).map(|i| Vec2::new(1.0 + 0.05 * i as f64, 2.0 + 0.1 * i as f64)).collect();
+        let pts: Vec<Vec2> = (0..=40)
+            .map(|i| Vec2::new(1.0 + 0.05 * i as f64, 2.0 + 0.1 * i as f64))
+            .collect();
         let (mut wall, mut lines, mut frags, mut stack) =
             (Vec::new(), Vec::new(), Vec::new(), Vec::new());
-        straight_segment_mask(&pts, &filter(), &mut wall, &mut lines, &mut frags, 0, &mut stack);
+        straight_segment_mask(
+            &pts,
+            &filter(),
+            &mut wall,
+            &mut lines,
+            &mut frags,
+            0,
+            &mut stack,
+        );
         assert_eq!(lines.len(), 1);
         assert!(frags.is_empty());
         let l = lines[0];
@@ -258,7 +304,9 @@ mod tests {
     fn a_wall_is_removed_a_person_arc_is_kept() {
         // A wall along y = 2 from x = −2 to 2, 5 cm apart, then a person's front arc
         // (radius 0.3 m centred at (3, 1)) seen from the origin.
-        let mut pts: Vec<Vec2> = (0..=80).map(|i| Vec2::new(-2.0 + 0.05 * i as f64, 2.0)).collect();
+        let mut pts: Vec<Vec2> = (0..=80)
+            .map(|i| Vec2::new(-2.0 + 0.05 * i as f64, 2.0))
+            .collect();
         let n_wall = pts.len();
         let c = Vec2::new(3.0, 1.0);
         let towards = -c.normalize();
@@ -289,23 +337,61 @@ mod tests {
         }));
         let (mut wall, mut lines, mut frags, mut stack) =
             (Vec::new(), Vec::new(), Vec::new(), Vec::new());
-        straight_segment_mask(&pts, &filter(), &mut wall, &mut lines, &mut frags, 100, &mut stack);
+        straight_segment_mask(
+            &pts,
+            &filter(),
+            &mut wall,
+            &mut lines,
+            &mut frags,
+            100,
+            &mut stack,
+        );
         assert!(lines.is_empty() && !wall.iter().any(|&w| w));
         let on_wall = collinear_fragment_walls(&frags, 0.07, 0.5);
         let mut marked = vec![false; pts.len()];
         for (f, w) in frags.iter().zip(&on_wall) {
             assert!(f.first >= 100);
             if *w {
-                marked[f.first - 100..=f.last - 100].iter_mut().for_each(|m| *m = true);
+                marked[f.first - 100..=f.last - 100]
+                    .iter_mut()
+                    .for_each(|m| *m = true);
             }
         }
         assert!(marked[..n_wall].iter().all(|&m| m), "wall bits kept");
-        assert!(marked[n_wall..].iter().all(|&m| !m), "person pieces removed");
+        assert!(
+            marked[n_wall..].iter().all(|&m| !m),
+            "person pieces removed"
+        );
+    }
+
+    #[test]
+    fn collinear_bits_far_apart_are_not_joined() {
+        // Three 0.3 m bits on one line, 1.5 m apart (people in a row, say): no wall.
+        let frag = |x0: f64| {
+            let pts: Vec<Vec2> = (0..=6)
+                .map(|i| Vec2::new(x0 + 0.05 * i as f64, 3.0))
+                .collect();
+            Fragment {
+                line: WallLine::fit(&pts).unwrap(),
+                ends: (pts[0], pts[6]),
+                first: 0,
+                last: 6,
+            }
+        };
+        let far = [frag(0.0), frag(1.8), frag(3.6)];
+        assert_eq!(collinear_fragment_walls(&far, 0.07, 0.5), vec![false; 3]);
+        let near = [frag(0.0), frag(0.8), frag(3.6)];
+        assert_eq!(
+            collinear_fragment_walls(&near, 0.07, 0.5),
+            vec![true, true, false]
+        );
     }
 
     #[test]
     fn an_l_shaped_corner_is_two_walls() {
-        let mut pts: Vec<Vec2> = (0..=20).map(|i| Vec2::new(1.0, -1.0 + 0.05 * i as f64)).collect();
+        let mut pts: Vec<Vec2> = (0..=20)
+            .map(|i| Vec2::new(1.0, -1.0 + 0.05 * i as f64))
+            .collect();
         pts.extend((1..=20).map(|i| Vec2::new(1.0 - 0.05 * i as f64, 0.0)));
         assert!(mask(&pts).iter().all(|&w| w));
     }

@@ -115,8 +115,9 @@ mod tests {
         if cost.len() <= cols {
             rec(cost, 0, &mut vec![false; cols])
         } else {
-            let t: Vec<Vec<f64>> =
-                (0..cols).map(|c| cost.iter().map(|row| row[c]).collect()).collect();
+            let t: Vec<Vec<f64>> = (0..cols)
+                .map(|c| cost.iter().map(|row| row[c]).collect())
+                .collect();
             rec(&t, 0, &mut vec![false; cost.len()])
         }
     }

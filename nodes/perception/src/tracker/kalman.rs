@@ -94,7 +94,8 @@ impl ConstantVelocityKf {
         let k = pht * s_inv;
         self.x += k * inn.residual;
         let mut i_kh = Matrix4::identity();
-        i_kh.fixed_view_mut::<4, 2>(0, 0).copy_from(&(Matrix4::identity().fixed_view::<4, 2>(0, 0) - k));
+        i_kh.fixed_view_mut::<4, 2>(0, 0)
+            .copy_from(&(Matrix4::identity().fixed_view::<4, 2>(0, 0) - k));
         let krk = k * k.transpose() * r;
         self.p = i_kh * self.p * i_kh.transpose() + krk;
         true

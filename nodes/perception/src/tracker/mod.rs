@@ -268,7 +268,7 @@ impl Tracker {
 fn pair_cost(kf: &ConstantVelocityKf, d: &Detection, r: f64, p: &TrackerParams) -> f64 {
     let inn = kf.innovation(d.center, r);
     let m2 = inn.mahalanobis2();
-    if !(m2 <= p.gate_chi2) || inn.residual.norm() > p.gate_distance {
+    if m2.is_nan() || m2 > p.gate_chi2 || inn.residual.norm() > p.gate_distance {
         return FORBIDDEN;
     }
     let det = inn.covariance.determinant();
@@ -328,7 +328,8 @@ mod tests {
     fn coasting_then_death() {
         let mut tr = Tracker::new(params());
         for k in 0..5 {
-            tr.step(0.1 * k as f64, &[det(1.0 + 0.05 * k as f64, 0.0)]).unwrap();
+            tr.step(0.1 * k as f64, &[det(1.0 + 0.05 * k as f64, 0.0)])
+                .unwrap();
         }
         assert_eq!(tr.obstacles().len(), 1);
         // Unseen: published while the last update is ≤ 1 s old, alive until 2 s.

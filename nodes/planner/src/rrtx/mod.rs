@@ -2,7 +2,7 @@
 //! samples rooted at the goal whose shortest-path tree is repaired in place when obstacles
 //! (here: pedestrians) move.
 //!
-//! Files follow the procedures: [`extend`](self) (nearest, saturate, extend, findParent),
+//! Files follow the procedures: `extend` (randomNode, nearest, saturate, extend, findParent),
 //! `rewire` (rewireNeighbours, cullNeighbours, reduceInconsistency, updateLMC,
 //! verifyQueue), `obstacles` (the pedestrian model of 3.1.3, updateObstacles with
 //! addNewObstacle / removeObstacle, propagateDescendants, verifyOrphan), `robot`
@@ -68,6 +68,17 @@ pub struct RrtxStats {
     pub edges: usize,
     pub queue: usize,
     pub ball_radius: f64,
+    /// Work done so far (a machine-independent cost measure).
+    pub work: Work,
+}
+
+/// Cumulative work counters.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct Work {
+    /// Nodes popped from Q by reduceInconsistency.
+    pub pops: u64,
+    /// Neighbour entries scanned by rewireNeighbours and updateLMC.
+    pub scans: u64,
 }
 
 /// The RRTx state: graph, tree, queue, indexes, pedestrians, sampler.
@@ -88,6 +99,7 @@ pub struct Rrtx {
     /// Current pedestrians, sorted by id.
     pub(crate) peds: Vec<PedestrianShape>,
     pub(crate) rng: ChaCha8Rng,
+    pub(crate) work: Work,
     scratch: Vec<NodeId>,
 }
 
@@ -117,6 +129,7 @@ impl Rrtx {
             orphans: Vec::new(),
             peds,
             rng,
+            work: Work::default(),
             scratch: Vec::new(),
         };
         s.goal = s.graph.add_node(goal);
@@ -163,6 +176,7 @@ impl Rrtx {
             edges: self.graph.edges.len(),
             queue: self.queue.len(),
             ball_radius: self.r,
+            work: self.work,
         }
     }
 
@@ -286,7 +300,7 @@ impl Rrtx {
     ///   below v_bot's (or only unreachable nodes).
     pub fn check_invariants(&self) -> Result<(), String> {
         let nodes = &self.graph.nodes;
-        let eps = self.cfg.epsilon;
+        let eps = self.cfg.consistency_epsilon;
         for (i, n) in nodes.iter().enumerate() {
             let v = i as NodeId;
             if n.orphan {

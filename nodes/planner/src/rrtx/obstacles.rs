@@ -214,12 +214,21 @@ impl Rrtx {
         }
     }
 
-    /// propagateDescendants (figure 3.10): the orphans' descendants become orphans; their
-    /// non-orphan out-neighbours and parents get g = ∞ and are queued (so they will offer
-    /// themselves as new parents); then every orphan leaves the tree with g = lmc = ∞.
+    /// propagateDescendants (figure 3.10): the orphans' descendants become orphans, and
+    /// every orphan leaves the tree with g = lmc = ∞; the cascade that follows reconnects
+    /// them.
     ///
-    /// Deviation from the thesis: descendants are also taken out of Q (as verifyOrphan does
-    /// for the first orphans), so that no stale key of a node reset to ∞ stays queued.
+    /// Deviation from the thesis (same result, a fraction of the work): figure 3.10 sets
+    /// g = ∞ on every non-orphan out-neighbour (and parent) of every orphan and queues them,
+    /// so that each of them, popped, rewires its whole in-neighbourhood and thereby offers
+    /// itself to the orphans. Here each orphan instead pulls its best non-orphan
+    /// out-neighbour itself (updateLMC) and is queued with that lmc; popped, it rewires its
+    /// in-neighbours, which carries the repair to the orphans that have no non-orphan
+    /// neighbour. The non-orphans' costs are unchanged by the obstacle, so their own
+    /// rewiring could only have improved orphans, which the pull does directly. With a
+    /// crowd orphaning thousands of nodes per update this avoids queueing the ~60
+    /// neighbours of each. Descendants are also taken out of Q, as verifyOrphan does for
+    /// the first orphans, so that no stale key stays queued.
     pub(crate) fn propagate_descendants(&mut self) -> usize {
         let mut i = 0;
         while i < self.orphans.len() {
@@ -236,32 +245,24 @@ impl Rrtx {
             i += 1;
         }
         let orphans = std::mem::take(&mut self.orphans);
-        let mut touched: Vec<NodeId> = Vec::new();
-        for &v in &orphans {
-            let n = &self.graph.nodes[v as usize];
-            let parent = n.parent;
-            touched.extend(n.out_neighbours().map(|a| a.node));
-            if parent != super::NONE {
-                touched.push(parent);
-            }
-        }
-        touched.sort_unstable();
-        touched.dedup();
-        for u in touched {
-            if !self.graph.nodes[u as usize].orphan {
-                self.graph.nodes[u as usize].g = f64::INFINITY;
-                self.verify_queue(u);
-            }
-        }
         for &v in &orphans {
             self.graph.detach_from_parent(v);
             let n = &mut self.graph.nodes[v as usize];
-            n.orphan = false;
             n.g = f64::INFINITY;
             n.lmc = f64::INFINITY;
         }
-        // Children lists of orphans were detached one by one above (each orphan left its
-        // parent), so they are empty now.
+        // Every child of an orphan is an orphan and has left, so the child sets are empty.
+        for &v in &orphans {
+            self.update_lmc(v);
+        }
+        for &v in &orphans {
+            self.graph.nodes[v as usize].orphan = false;
+        }
+        for &v in &orphans {
+            if self.graph.nodes[v as usize].lmc.is_finite() {
+                self.verify_queue(v);
+            }
+        }
         orphans.len()
     }
 }

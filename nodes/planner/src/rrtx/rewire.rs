@@ -38,7 +38,7 @@ impl Rrtx {
     pub(crate) fn rewire_neighbours(&mut self, v: NodeId) {
         let n = &self.graph.nodes[v as usize];
         // `g − lmc` is NaN when both are ∞: not inconsistent.
-        let inconsistent = n.g - n.lmc > self.cfg.epsilon;
+        let inconsistent = n.g - n.lmc > self.cfg.consistency_epsilon;
         if !inconsistent {
             return;
         }
@@ -46,6 +46,7 @@ impl Rrtx {
         let n = &self.graph.nodes[v as usize];
         let (lmc_v, parent_v) = (n.lmc, n.parent);
         let count = n.in0.len() + n.inr.len();
+        self.work.scans += count as u64;
         for k in 0..count {
             let n = &self.graph.nodes[v as usize];
             let adj = if k < n.in0.len() {
@@ -63,7 +64,7 @@ impl Rrtx {
                 nu.lmc = through;
                 self.graph.make_parent_of(v, u, adj.edge);
                 let nu = &self.graph.nodes[u as usize];
-                if nu.g - nu.lmc > self.cfg.epsilon {
+                if nu.g - nu.lmc > self.cfg.consistency_epsilon {
                     self.verify_queue(u);
                 }
             }
@@ -83,6 +84,7 @@ impl Rrtx {
         let n = &self.graph.nodes[v as usize];
         let mut best = None;
         let mut lmc = n.lmc;
+        let scanned = (n.out0.len() + n.outr.len()) as u64;
         for adj in n.out_neighbours() {
             let u = &self.graph.nodes[adj.node as usize];
             if u.orphan || u.parent == v {
@@ -94,6 +96,7 @@ impl Rrtx {
                 best = Some(*adj);
             }
         }
+        self.work.scans += scanned;
         if let Some(adj) = best {
             self.graph.nodes[v as usize].lmc = lmc;
             self.graph.make_parent_of(adj.node, v, adj.edge);
@@ -107,19 +110,24 @@ impl Rrtx {
     /// - the loop stops when the top key is infinite: every node left can only be reached
     ///   through an unreachable one, so popping it changes nothing (this is the case when
     ///   v_bot is cut off from the goal, `g(v_bot) = ∞`);
-    /// - when v_bot has `lmc ≠ g` but is not queued (a node made inconsistent by less than ε
-    ///   is not queued by rewireNeighbours), it is queued first, since otherwise nothing in Q
-    ///   could ever end the loop.
+    /// - whenever v_bot has `lmc ≠ g` but is not queued (rewireNeighbours does not queue a
+    ///   node made inconsistent by less than ε, and that can happen to v_bot during the
+    ///   cascade itself), it is queued, since otherwise nothing in Q could end the loop, or
+    ///   the loop would end on an empty Q with v_bot inconsistent (found by the property
+    ///   test, regression case seed 355 in `tests/invariants.proptest-regressions`).
     ///
     /// Without a v_bot (no replan asked yet) Q is drained.
     pub(crate) fn reduce_inconsistency(&mut self) {
-        if let Some(b) = self.v_bot {
-            let nb = &self.graph.nodes[b as usize];
-            if nb.lmc != nb.g && !self.queue.contains(b) && nb.lmc.is_finite() {
-                self.verify_queue(b);
+        loop {
+            if let Some(b) = self.v_bot {
+                let nb = &self.graph.nodes[b as usize];
+                if nb.lmc != nb.g && !self.queue.contains(b) && nb.lmc.is_finite() {
+                    self.verify_queue(b);
+                }
             }
-        }
-        while let Some((top, _)) = self.queue.peek() {
+            let Some((top, _)) = self.queue.peek() else {
+                break;
+            };
             if top.0.is_infinite() {
                 break;
             }
@@ -137,8 +145,9 @@ impl Rrtx {
                 break;
             }
             let Some(v) = self.queue.pop() else { break };
+            self.work.pops += 1;
             let n = &self.graph.nodes[v as usize];
-            if n.g - n.lmc > self.cfg.epsilon {
+            if n.g - n.lmc > self.cfg.consistency_epsilon {
                 self.update_lmc(v);
                 self.rewire_neighbours(v);
             }

@@ -265,7 +265,11 @@ async fn run(mut rt: NodeRuntime<SimParams>, mut sim: Simulation, cli: &Cli) -> 
     Ok(())
 }
 
-fn publish<M: serde::Serialize + std::fmt::Debug>(p: &ros2_client::Publisher<M>, msg: M, topic: &str) {
+fn publish<M: serde::Serialize + std::fmt::Debug>(
+    p: &ros2_client::Publisher<M>,
+    msg: M,
+    topic: &str,
+) {
     if let Err(e) = p.publish(msg) {
         tracing::warn!("{topic}: publish failed: {e:?}");
     }

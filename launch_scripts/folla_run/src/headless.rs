@@ -1,0 +1,205 @@
+//! The headless run: the simulator and the three navigation cores stepped in lockstep in one
+//! process, with the same inputs the nodes get over DDS (scans moved into `map` through a tf
+//! buffer at their stamps, the rendered `/map`, `/obstacles` at the scan rate, one controller
+//! step every τ, `/replan` answered by the planner). Deterministic for a seed: no wall clock
+//! reaches any decision; wall time is only measured for the timing percentiles.
+
+use crate::log::{Limits, PlanEvent, RunLog, StepRecord};
+use crate::node_params::RunParams;
+use anyhow::{anyhow, Context as _};
+use folla_controller::{Controller, StepOutput};
+use folla_perception::{scan_to_sweep, Perception, RawScan, Sweep};
+use folla_planner::{tvp, PlanOutcome, Planner};
+use folla_ros::tf::{LookupTime, TfBuffer, Transform3};
+use folla_sim::{scenario::Scenario, SimOutput, Simulation};
+use folla_types::{Obstacle, Pose2, Trajectory, Vec2};
+use nalgebra::Vector3;
+use std::time::Instant;
+
+/// Which layers run: the full system, or one of the two baselines of `evaluate`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Variant {
+    /// RRTx plan + MPC with pedestrian constraints (the thesis).
+    Full,
+    /// No RRTx: the MPC tracks a straight line to the goal under the same time law.
+    MpcStraightLine,
+    /// RRTx plan, MPC without pedestrian constraints (it sees no obstacles).
+    RrtxNoPedestrianConstraints,
+}
+
+impl Variant {
+    pub fn name(self) -> &'static str {
+        match self {
+            Variant::Full => "full",
+            Variant::MpcStraightLine => "mpc_straight_line",
+            Variant::RrtxNoPedestrianConstraints => "rrtx_no_pedestrian_constraints",
+        }
+    }
+}
+
+/// Iterations grown after the goal is set, before the first plan. The node grows the same
+/// budget before answering its first goal (see `folla_planner`'s binary).
+pub const INITIAL_ITERATIONS: u32 = 3000;
+
+/// The nanosecond stamp of a sim time.
+fn nanos(t: f64) -> i64 {
+    (t * 1e9).round() as i64
+}
+
+fn transform(p: &Pose2) -> Transform3 {
+    Transform3::new(Vector3::new(p.x, p.y, 0.0), Vector3::new(0.0, 0.0, p.yaw))
+}
+
+/// Runs one scenario to its end (goal reached or duration elapsed) and returns its log.
+pub fn run(scenario: &Scenario, params: &RunParams, variant: Variant) -> anyhow::Result<RunLog> {
+    let mut sim = Simulation::with_seed(scenario, params.sim.clone(), scenario.seed)
+        .context("simulator")?;
+    let map = sim.map().clone();
+    let mut perception = Perception::new(params.perception.clone()).context("perception")?;
+    perception.set_map(&map);
+    let mut planner = Planner::from_grid(params.planner.clone(), &map).context("planner")?;
+    let mut controller = Controller::new(params.controller.clone()).context("controller")?;
+    controller.set_map(&map);
+
+    let tau = params.controller.tau;
+    let mut tf = TfBuffer::new(10.0, 0.05);
+    for st in sim.static_transforms() {
+        tf.insert(st.parent, &st.child, 0, transform(&st.pose), true)
+            .map_err(|e| anyhow!("static transform: {e}"))?;
+    }
+
+    let c = &params.controller;
+    let limits = Limits {
+        epsilon_max: c.epsilon_max,
+        v_max: c.v_max,
+        wheel_speed_max: c.v_max / c.wheel_radius,
+        robot_radius: c.wheelchair_radius,
+    };
+    let mut log = RunLog::new(scenario, variant, limits);
+    let goal = scenario.goal;
+    planner.set_goal(goal).context("goal refused by the planner")?;
+    planner.grow(INITIAL_ITERATIONS);
+
+    let mut odom: Option<folla_sim::OdometrySample> = None;
+    let mut obstacles: Vec<Obstacle> = Vec::new();
+    let mut k: u64 = 0;
+    loop {
+        let t = k as f64 * tau;
+        let mut ended = false;
+        let mut sweeps: Vec<(f64, Sweep)> = Vec::new();
+        for out in sim.advance_to(t) {
+            match out {
+                SimOutput::Odometry(o) => {
+                    tf.insert("odom", "base_link", nanos(o.stamp), transform(&o.pose), false)
+                        .map_err(|e| anyhow!("odometry transform: {e}"))?;
+                    odom = Some(o);
+                }
+                SimOutput::Scan(scan) => {
+                    if let Some(sweep) = sweep_of(&tf, &scan, &params.perception.global_frame) {
+                        sweeps.push((scan.stamp, sweep));
+                    }
+                }
+                SimOutput::Pedestrians { .. } => {}
+                SimOutput::Ended { .. } => ended = true,
+            }
+        }
+        // The two lidars scan in sync: scans sharing a stamp make one perception cycle.
+        for group in sweeps.chunk_by(|a, b| a.0 == b.0) {
+            let cycle: Vec<Sweep> = group.iter().map(|(_, s)| s.clone()).collect();
+            obstacles = perception.update(group[0].0, &cycle).context("perception update")?;
+            planner.update_obstacles(&obstacles).context("planner obstacles")?;
+            planner.grow_cycle();
+        }
+        if ended {
+            break;
+        }
+        let Some(o) = odom else {
+            k += 1;
+            continue;
+        };
+        if controller.trajectory().is_none() && !controller.replan_pending() {
+            let traj = plan(&mut planner, variant, t, &o, params, goal, &mut log, "initial")?;
+            if let Some(traj) = traj {
+                controller.set_trajectory(traj);
+            }
+        }
+        let seen: &[Obstacle] = match variant {
+            Variant::RrtxNoPedestrianConstraints => &[],
+            _ => &obstacles,
+        };
+        let started = Instant::now();
+        let out: StepOutput = controller.step(t, o.pose, o.twist, o.stamp, seen);
+        log.controller_step_ms.push(started.elapsed().as_secs_f64() * 1e3);
+        sim.set_command(t, out.cmd);
+        log.steps.push(StepRecord::of(t, &out));
+        if let Some(req) = out.replan_request {
+            log.replan_times.push(t);
+            let reason = req.reason.as_str();
+            let result = plan(&mut planner, variant, t, &o, params, goal, &mut log, reason)?;
+            controller.replan_finished(result.ok_or_else(|| "no path".to_string()));
+        }
+        k += 1;
+    }
+    log.finish(&sim);
+    Ok(log)
+}
+
+/// Point P of the wheelchair (the point the trajectory is for), eq. 4.3.
+fn point_p(pose: &Pose2, epsilon: f64) -> Vec2 {
+    pose.position() + pose.heading() * epsilon
+}
+
+/// A plan from the wheelchair's current state: RRTx, or the straight-line baseline.
+#[allow(clippy::too_many_arguments)]
+fn plan(
+    planner: &mut Planner,
+    variant: Variant,
+    t: f64,
+    odom: &folla_sim::OdometrySample,
+    params: &RunParams,
+    goal: Vec2,
+    log: &mut RunLog,
+    reason: &str,
+) -> anyhow::Result<Option<Trajectory>> {
+    let p = point_p(&odom.pose, params.controller.epsilon);
+    let speed = odom.twist.v.abs();
+    let started = Instant::now();
+    let traj = match variant {
+        Variant::MpcStraightLine => {
+            let lim = tvp::TvpLimits {
+                cruise_speed: params.planner.cruise_speed,
+                acceleration: params.planner.acceleration,
+            };
+            let law = tvp::time_law(&[p, goal], t, speed, lim, params.planner.tau)
+                .context("straight-line time law")?;
+            Some(law.trajectory)
+        }
+        _ => match planner.plan(t, p, speed).context("planner")? {
+            PlanOutcome::Found(path) => Some(path.trajectory),
+            other => {
+                tracing::warn!(t, reason, "no plan: {}", other.message());
+                None
+            }
+        },
+    };
+    log.planner_replan_ms.push(started.elapsed().as_secs_f64() * 1e3);
+    if let Some(tr) = &traj {
+        log.plans.push(PlanEvent { t, reason: reason.to_string(), trajectory: tr.clone() });
+    }
+    Ok(traj)
+}
+
+/// A simulated scan moved into the global frame through tf at its stamp, as the node does.
+fn sweep_of(tf: &TfBuffer, scan: &folla_sim::LaserScan, frame: &str) -> Option<Sweep> {
+    let pose = tf.lookup_pose2(frame, &scan.frame_id, LookupTime::At(nanos(scan.stamp))).ok()?;
+    let raw = RawScan {
+        angle_min: scan.angle_min as f64,
+        angle_max: scan.angle_max as f64,
+        angle_increment: scan.angle_increment as f64,
+        range_min: scan.range_min as f64,
+        range_max: scan.range_max as f64,
+        ranges: &scan.ranges,
+    };
+    scan_to_sweep(&raw, &pose).ok()
+}

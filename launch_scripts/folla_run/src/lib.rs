@@ -1,0 +1,24 @@
+//! # folla_run — runs folla on scenarios
+//!
+//! - [`headless`]: the simulator and the perception, planner and controller cores stepped in
+//!   lockstep in one process, deterministic for a seed (`run_scenario --headless`,
+//!   `evaluate`).
+//! - [`node_params`]: every node's parameters merged as the nodes merge them.
+//! - [`log`]: what a run leaves behind; [`report`] writes report.json and the plots.
+//! - [`evaluate`]: many scenarios and the two baselines, summary.json and a table.
+//!
+//! ```no_run
+//! use folla_run::{headless, node_params::RunParams};
+//! use folla_sim::scenario::Scenario;
+//! let scenario = Scenario::load("scenarios/thesis_sim1.yaml".as_ref()).unwrap();
+//! let params = RunParams::load("params".as_ref(), &scenario, "thesis_sim1").unwrap();
+//! let log = headless::run(&scenario, &params, headless::Variant::Full).unwrap();
+//! println!("{:?}", log.report);
+//! ```
+
+pub mod evaluate;
+pub mod headless;
+pub mod log;
+pub mod node_params;
+pub mod plots;
+pub mod report;

@@ -1,0 +1,158 @@
+//! `folla_run` — the engine behind `launch_scripts/run_scenario` and `launch_scripts/evaluate`.
+//!
+//! ```text
+//! folla_run scenario FILE --out DIR [--headless] [--params-dir DIR] [--variant NAME]
+//! folla_run evaluate SPEC... --out DIR [--params-dir DIR] [--jobs N] [--variants A,B,...]
+//! ```
+//! SPEC is a scenario file, a folder of them, or `random:N:SEED`. Variants: `full`,
+//! `mpc_straight_line`, `rrtx_no_pedestrian_constraints`.
+
+use anyhow::{bail, Context as _};
+use folla_run::evaluate;
+use folla_run::headless::{self, Variant};
+use folla_run::node_params::RunParams;
+use folla_run::report;
+use folla_sim::scenario::Scenario;
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+const USAGE: &str = "usage:
+  folla_run scenario FILE --out DIR [--headless] [--params-dir DIR] [--variant NAME]
+  folla_run evaluate SPEC... --out DIR [--params-dir DIR] [--jobs N] [--variants A,B,...]
+SPEC: a scenario file, a folder of them, or random:N:SEED.
+NAME: full | mpc_straight_line | rrtx_no_pedestrian_constraints";
+
+struct Options {
+    positional: Vec<String>,
+    out: Option<PathBuf>,
+    params_dir: PathBuf,
+    headless: bool,
+    jobs: usize,
+    variants: Vec<Variant>,
+}
+
+fn parse_variant(s: &str) -> anyhow::Result<Variant> {
+    Ok(match s {
+        "full" => Variant::Full,
+        "mpc_straight_line" => Variant::MpcStraightLine,
+        "rrtx_no_pedestrian_constraints" => Variant::RrtxNoPedestrianConstraints,
+        other => bail!("unknown variant `{other}`\n{USAGE}"),
+    })
+}
+
+fn parse(args: &[String]) -> anyhow::Result<Options> {
+    let mut o = Options {
+        positional: Vec::new(),
+        out: None,
+        params_dir: PathBuf::from("params"),
+        headless: false,
+        jobs: std::thread::available_parallelism().map_or(1, |n| n.get()),
+        variants: Vec::new(),
+    };
+    let mut it = args.iter();
+    while let Some(a) = it.next() {
+        let mut value = |name: &str| {
+            it.next().cloned().with_context(|| format!("{name} needs a value\n{USAGE}"))
+        };
+        match a.as_str() {
+            "--out" => o.out = Some(PathBuf::from(value("--out")?)),
+            "--params-dir" => o.params_dir = PathBuf::from(value("--params-dir")?),
+            "--headless" => o.headless = true,
+            "--jobs" => o.jobs = value("--jobs")?.parse().context("--jobs takes a number")?,
+            "--variant" | "--variants" => {
+                for v in value(a)?.split(',') {
+                    o.variants.push(parse_variant(v.trim())?);
+                }
+            }
+            "-h" | "--help" => {
+                println!("{USAGE}");
+                std::process::exit(0);
+            }
+            s if s.starts_with("--") => bail!("unknown option `{s}`\n{USAGE}"),
+            s => o.positional.push(s.to_string()),
+        }
+    }
+    Ok(o)
+}
+
+fn scenario_cmd(o: Options) -> anyhow::Result<()> {
+    let [file] = o.positional.as_slice() else { bail!("scenario takes one FILE\n{USAGE}") };
+    let out = o.out.context("--out DIR is required")?;
+    if !o.headless {
+        bail!("folla_run runs the headless mode only; the DDS mode is launch_scripts/run_scenario");
+    }
+    let scenario = Scenario::load(file.as_ref())?;
+    let params = RunParams::load(&o.params_dir, &scenario, file)?;
+    let variant = o.variants.first().copied().unwrap_or(Variant::Full);
+    let started = std::time::Instant::now();
+    let log = headless::run(&scenario, &params, variant)?;
+    let wall = started.elapsed().as_secs_f64();
+    let files = report::write_run(&log, &out)?;
+    let r = log.report.as_ref().context("no report")?;
+    println!(
+        "{}: reached_goal={} time_to_goal={} min_distance={} collisions={} replans={} \
+         ({:.1} s simulated in {:.2} s, {:.0}× real time)",
+        r.scenario,
+        r.reached_goal,
+        r.time_to_goal_s.map_or("null".into(), |t| format!("{t:.1} s")),
+        r.min_distance_m.map_or("null".into(), |d| format!("{d:.2} m")),
+        r.collisions,
+        r.replans.unwrap_or(0),
+        r.sim_time_s,
+        wall,
+        r.sim_time_s / wall.max(1e-9),
+    );
+    for f in files {
+        println!("  wrote {}", f.display());
+    }
+    Ok(())
+}
+
+fn evaluate_cmd(o: Options) -> anyhow::Result<()> {
+    if o.positional.is_empty() {
+        bail!("evaluate needs at least one SPEC\n{USAGE}");
+    }
+    let out = o.out.context("--out DIR is required")?;
+    let variants = if o.variants.is_empty() {
+        vec![Variant::Full, Variant::MpcStraightLine, Variant::RrtxNoPedestrianConstraints]
+    } else {
+        o.variants
+    };
+    let sources = evaluate::collect(&o.positional)?;
+    eprintln!("evaluate: {} scenarios × {} variants, {} jobs", sources.len(), variants.len(), o.jobs);
+    let summary = evaluate::evaluate(&sources, &variants, &o.params_dir, o.jobs)?;
+    std::fs::create_dir_all(&out).with_context(|| format!("creating {}", out.display()))?;
+    let path = out.join("summary.json");
+    std::fs::write(&path, serde_json::to_string_pretty(&summary)? + "\n")
+        .with_context(|| format!("writing {}", path.display()))?;
+    print!("{}", evaluate::table(&summary));
+    println!("wrote {}", path.display());
+    Ok(())
+}
+
+fn main() -> ExitCode {
+    tracing_subscriber::fmt()
+        .with_env_filter(
+            tracing_subscriber::EnvFilter::try_from_default_env()
+                .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new("warn")),
+        )
+        .with_writer(std::io::stderr)
+        .init();
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let Some((cmd, rest)) = args.split_first() else {
+        eprintln!("{USAGE}");
+        return ExitCode::from(2);
+    };
+    let result = parse(rest).and_then(|o| match cmd.as_str() {
+        "scenario" => scenario_cmd(o),
+        "evaluate" => evaluate_cmd(o),
+        other => bail!("unknown command `{other}`\n{USAGE}"),
+    });
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("folla_run: {e:#}");
+            ExitCode::from(2)
+        }
+    }
+}

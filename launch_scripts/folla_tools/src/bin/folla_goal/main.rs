@@ -1,0 +1,77 @@
+//! `folla_goal X Y [YAW] [--frame map] [--ros-args ...]`: publishes one goal on `/goal_pose`.
+//!
+//! Publisher QoS as the contract's `/goal_pose`: reliable, volatile, keep last 1. Waits until
+//! a subscriber is matched (at most 5 s; then it publishes anyway and warns), publishes once,
+//! lingers 1 s so reliable delivery (and any repair) completes, and exits 0. The stamp is the
+//! node clock's now (`/clock` time with `use_sim_time:=true`, 0 before the first `/clock`,
+//! as `ros2 topic pub` does). Prints one line `GOAL {json}` on stdout.
+//!
+//! Exit codes: 0 published; 2 bad numbers, options or ROS arguments; 1 DDS failure.
+
+use std::process::ExitCode;
+use std::time::Duration;
+
+use folla_msgs::geometry_msgs::PoseStamped;
+use folla_ros::{qos, run_node};
+use folla_tools::goal::{GoalArgs, GoalArgsError, USAGE};
+use folla_tools::GoalParams;
+
+const NODE: &str = "folla_goal";
+/// How long to wait for a matched subscriber before publishing anyway.
+const MATCH_TIMEOUT: Duration = Duration::from_secs(5);
+/// How long to stay after publishing, so the reliable writer can repair a lost sample.
+const LINGER: Duration = Duration::from_secs(1);
+
+fn main() -> ExitCode {
+    // Our own arguments first: bad numbers exit 2 before any DDS starts. A bad `--ros-args`
+    // part is left to run_node, which reports it and exits 2 too.
+    let user = match folla_ros::parse_args(std::env::args().skip(1)) {
+        Ok(p) => Some(p.user),
+        Err(_) => None,
+    };
+    let goal = match user.as_deref().map(GoalArgs::parse) {
+        Some(Ok(g)) => Some(g),
+        Some(Err(GoalArgsError::Help)) => {
+            println!("{USAGE}");
+            return ExitCode::SUCCESS;
+        }
+        Some(Err(e)) => {
+            eprintln!("folla_goal: {e}");
+            return ExitCode::from(2);
+        }
+        None => None,
+    };
+    run_node::<GoalParams, _, _, anyhow::Error>(NODE, |mut rt| async move {
+        let Some(goal) = goal else {
+            anyhow::bail!("unreachable: arguments were refused");
+        };
+        let publisher = rt.publisher::<PoseStamped>("/goal_pose", qos::command())?;
+        let topic = rt.names().resolve("/goal_pose")?;
+        let stop = rt.shutdown();
+        let matched = tokio::select! {
+            _ = stop.wait() => return Ok(()),
+            r = tokio::time::timeout(MATCH_TIMEOUT, publisher.wait_for_subscription(rt.node())) => r.is_ok(),
+        };
+        if !matched {
+            tracing::warn!(
+                "no subscriber on {topic} after {} s; publishing anyway",
+                MATCH_TIMEOUT.as_secs()
+            );
+        }
+        let msg = goal.pose_stamped(rt.clock().now());
+        publisher
+            .publish(msg.clone())
+            .map_err(|e| anyhow::anyhow!("publishing on {topic}: {e}"))?;
+        let subscribers = publisher.get_subscription_count(rt.node());
+        println!(
+            "GOAL {{\"topic\":{topic:?},\"frame\":{:?},\"x\":{},\"y\":{},\"yaw\":{},\"subscribers\":{subscribers}}}",
+            msg.header.frame_id, goal.x, goal.y, goal.yaw
+        );
+        tracing::info!(x = goal.x, y = goal.y, yaw = goal.yaw, frame = %goal.frame, subscribers, "goal published on {topic}");
+        tokio::select! {
+            _ = stop.wait() => {}
+            _ = tokio::time::sleep(LINGER) => {}
+        }
+        Ok(())
+    })
+}

@@ -1,0 +1,366 @@
+//! Conversions between `folla_msgs` and the controller's types (feature `ros`): the one module
+//! at that boundary, shared by the `folla_controller` binary and its tests. It uses the
+//! message structs only — no DDS.
+
+use folla_msgs::builtin_interfaces::Time;
+use folla_msgs::diagnostic_msgs::{DiagnosticArray, DiagnosticStatus, KeyValue};
+use folla_msgs::folla_msgs::ObstacleArray;
+use folla_msgs::geometry_msgs::{Point, Pose, Twist, TwistStamped, Vector3};
+use folla_msgs::nav_msgs::{OccupancyGrid, Odometry, Path};
+use folla_msgs::quaternion;
+use folla_msgs::std_msgs::{ColorRGBA, Header};
+use folla_msgs::visualization_msgs::{Marker, MarkerArray};
+use folla_types::{GridMap, Obstacle, Trajectory, TrajectoryPoint, Twist2, Vec2};
+
+use crate::{Diagnostics, LineSource, StepOutput, StepStatus};
+
+/// Why a message was refused.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ConvertError {
+    /// The message's frame is not the expected one.
+    #[error("frame `{got}`, expected `{expected}`")]
+    WrongFrame { got: String, expected: String },
+    /// A non-finite number.
+    #[error("non-finite value in {0}")]
+    NonFinite(&'static str),
+    /// Any other shape problem (empty path, non-increasing stamps, bad grid).
+    #[error("{0}")]
+    Invalid(String),
+}
+
+fn check_frame(got: &str, expected: &str) -> Result<(), ConvertError> {
+    if got.trim_start_matches('/') == expected.trim_start_matches('/') {
+        Ok(())
+    } else {
+        Err(ConvertError::WrongFrame {
+            got: got.to_string(),
+            expected: expected.to_string(),
+        })
+    }
+}
+
+/// `/plan` → trajectory. Each pose's `header.stamp` is the time law (CONTRACT.md); the path's
+/// frame (or a pose's own non-empty frame) must be `frame`. Refused: wrong frame, non-finite
+/// positions, fewer than one pose, non-increasing stamps (by [`Trajectory::new`]).
+///
+/// nav_msgs/Path carries no velocities: they are rebuilt from the positions and stamps —
+/// central differences inside, a forward difference at the first point, zero at the last
+/// (a plan ends at rest at the goal).
+pub fn trajectory_from_path(msg: &Path, frame: &str) -> Result<Trajectory, ConvertError> {
+    check_frame(&msg.header.frame_id, frame)?;
+    if msg.poses.is_empty() {
+        return Err(ConvertError::Invalid("empty path".into()));
+    }
+    let mut ts = Vec::with_capacity(msg.poses.len());
+    let mut ps = Vec::with_capacity(msg.poses.len());
+    for p in &msg.poses {
+        if !p.header.frame_id.is_empty() {
+            check_frame(&p.header.frame_id, frame)?;
+        }
+        let q = Vec2::new(p.pose.position.x, p.pose.position.y);
+        if !(q.x.is_finite() && q.y.is_finite()) {
+            return Err(ConvertError::NonFinite("path position"));
+        }
+        ts.push(p.header.stamp.as_seconds());
+        ps.push(q);
+    }
+    for w in ts.windows(2) {
+        if w[1] <= w[0] {
+            return Err(ConvertError::Invalid(format!(
+                "non-increasing stamps in the path ({} then {})",
+                w[0], w[1]
+            )));
+        }
+    }
+    let n = ps.len();
+    let velocity = |i: usize| -> Vec2 {
+        if n < 2 || i == n - 1 {
+            Vec2::zeros()
+        } else if i == 0 {
+            (ps[1] - ps[0]) / (ts[1] - ts[0])
+        } else {
+            (ps[i + 1] - ps[i - 1]) / (ts[i + 1] - ts[i - 1])
+        }
+    };
+    let points = (0..n)
+        .map(|i| TrajectoryPoint::new(ts[i], ps[i], velocity(i)))
+        .collect();
+    Trajectory::new(points).map_err(|e| ConvertError::Invalid(e.to_string()))
+}
+
+/// `/odom` → (twist in base_link, stamp s). Refused: non-finite twist or stamp.
+pub fn odometry(msg: &Odometry) -> Result<(Twist2, f64), ConvertError> {
+    let t = &msg.twist.twist;
+    let twist = Twist2::new(t.linear.x, t.angular.z);
+    let stamp = msg.header.stamp.as_seconds();
+    if !(twist.v.is_finite() && twist.omega.is_finite() && stamp.is_finite()) {
+        return Err(ConvertError::NonFinite("odometry twist or stamp"));
+    }
+    Ok((twist, stamp))
+}
+
+/// `/obstacles` → obstacles, frame checked. Invalid obstacles (NaN, negative radius) are
+/// passed on: the library skips them and counts them in `skipped_obstacles`.
+pub fn obstacles(msg: &ObstacleArray, frame: &str) -> Result<Vec<Obstacle>, ConvertError> {
+    check_frame(&msg.header.frame_id, frame)?;
+    Ok(msg
+        .obstacles
+        .iter()
+        .map(|o| {
+            Obstacle::new(
+                o.id,
+                Vec2::new(o.position.x, o.position.y),
+                Vec2::new(o.velocity.x, o.velocity.y),
+                o.radius,
+            )
+        })
+        .collect())
+}
+
+/// `/map` as a grid. Refused: wrong frame, a rotated origin (not supported), a bad shape.
+pub fn grid_map(msg: &OccupancyGrid, frame: &str) -> Result<GridMap, ConvertError> {
+    check_frame(&msg.header.frame_id, frame)?;
+    let o = &msg.info.origin;
+    let yaw = quaternion::to_yaw(&o.orientation);
+    if yaw.is_nan() || yaw.abs() >= 1e-6 {
+        return Err(ConvertError::Invalid(format!(
+            "map origin is rotated (yaw {yaw} rad): not supported"
+        )));
+    }
+    GridMap::new(
+        f64::from(msg.info.resolution),
+        msg.info.width,
+        msg.info.height,
+        Vec2::new(o.position.x, o.position.y),
+        msg.data.clone(),
+    )
+    .map_err(|e| ConvertError::Invalid(e.to_string()))
+}
+
+/// The command as geometry_msgs/Twist; a non-finite command (never produced by the library)
+/// becomes zero.
+pub fn twist(cmd: &Twist2) -> Twist {
+    let (v, w) = if cmd.v.is_finite() && cmd.omega.is_finite() {
+        (cmd.v, cmd.omega)
+    } else {
+        (0.0, 0.0)
+    };
+    Twist {
+        linear: Vector3 { x: v, y: 0.0, z: 0.0 },
+        angular: Vector3 { x: 0.0, y: 0.0, z: w },
+    }
+}
+
+/// The command as geometry_msgs/TwistStamped (frame `base_link`).
+pub fn twist_stamped(stamp: Time, cmd: &Twist2) -> TwistStamped {
+    TwistStamped {
+        header: Header::new(stamp, "base_link"),
+        twist: twist(cmd),
+    }
+}
+
+/// A short name of a step status.
+pub fn status_name(status: &StepStatus) -> String {
+    match status {
+        StepStatus::Mpc(o) => format!("{o:?}"),
+        StepStatus::NoTrajectory => "NoTrajectory".into(),
+        StepStatus::GoalReached => "GoalReached".into(),
+        StepStatus::StaleOdometry { .. } => "StaleOdometry".into(),
+        StepStatus::BadState => "BadState".into(),
+    }
+}
+
+/// Node-side figures added to the library's diagnostics.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct NodeFigures {
+    /// CPU time of `Controller::step` measured by the node, ms.
+    pub solve_time_ms: f64,
+    /// Replan calls so far.
+    pub replans: u64,
+    /// Whether a replan call is in flight.
+    pub replan_pending: bool,
+}
+
+fn fmt_opt(v: Option<f64>) -> String {
+    v.map_or_else(|| "none".to_string(), |x| format!("{x:.6}"))
+}
+
+/// `~/diagnostics`: one DiagnosticStatus "mpc". Level OK when the MPC solved, WARN when it
+/// used its slacks or there is nothing to track / the goal is reached, ERROR when it brakes
+/// for a failure (infeasible, failed, stale odometry, bad state).
+pub fn diagnostics(stamp: Time, out: &StepOutput, node: &NodeFigures) -> DiagnosticArray {
+    use crate::MpcOutcome;
+    let d: &Diagnostics = &out.diagnostics;
+    let level = match out.status {
+        StepStatus::Mpc(MpcOutcome::Solved) => DiagnosticStatus::OK,
+        StepStatus::Mpc(MpcOutcome::Relaxed)
+        | StepStatus::NoTrajectory
+        | StepStatus::GoalReached => DiagnosticStatus::WARN,
+        _ => DiagnosticStatus::ERROR,
+    };
+    let ps_max = d
+        .slack_personal_space
+        .iter()
+        .map(|(_, s)| *s)
+        .fold(0.0_f64, f64::max);
+    let ps_list = d
+        .slack_personal_space
+        .iter()
+        .map(|(id, s)| format!("{id}:{s:.6}"))
+        .collect::<Vec<_>>()
+        .join(",");
+    let peds = d
+        .constrained_pedestrians
+        .iter()
+        .map(|id| id.to_string())
+        .collect::<Vec<_>>()
+        .join(",");
+    let mut message = status_name(&out.status);
+    if let StepStatus::StaleOdometry { age } = out.status {
+        message = format!("{message} (age {age:.3} s)");
+    }
+    let values = vec![
+        KeyValue::new("status", status_name(&out.status)),
+        KeyValue::new("tracking_error", fmt_opt(d.tracking_error)),
+        KeyValue::new("slack_personal_space_max", format!("{ps_max:.6}")),
+        KeyValue::new("slack_personal_space", ps_list),
+        KeyValue::new(
+            "slack_acceleration",
+            format!(
+                "{:.6},{:.6}",
+                d.slack_acceleration[0], d.slack_acceleration[1]
+            ),
+        ),
+        KeyValue::new("solve_time_ms", format!("{:.3}", node.solve_time_ms)),
+        KeyValue::new(
+            "solver_status",
+            d.solver_status
+                .map_or_else(|| "none".to_string(), |s| format!("{s:?}")),
+        ),
+        KeyValue::new("solver_iterations", d.solver_iterations.to_string()),
+        KeyValue::new("solver_retried", d.solver_retried.to_string()),
+        KeyValue::new("constrained_pedestrians", d.constrained_pedestrians.len().to_string()),
+        KeyValue::new("constrained_pedestrian_ids", peds),
+        KeyValue::new("active_pedestrian_rows", d.active_pedestrian_rows.to_string()),
+        KeyValue::new("active_wall_rows", d.active_wall_rows.to_string()),
+        KeyValue::new("skipped_obstacles", d.skipped_obstacles.to_string()),
+        KeyValue::new("replans", node.replans.to_string()),
+        KeyValue::new("replan_pending", node.replan_pending.to_string()),
+        KeyValue::new("cmd_v", format!("{:.6}", out.cmd.v)),
+        KeyValue::new("cmd_omega", format!("{:.6}", out.cmd.omega)),
+    ];
+    DiagnosticArray {
+        header: Header::new(stamp, ""),
+        status: vec![DiagnosticStatus {
+            level,
+            name: "mpc".into(),
+            message,
+            hardware_id: "mpc_controller".into(),
+            values,
+        }],
+    }
+}
+
+fn color(r: f32, g: f32, b: f32, a: f32) -> ColorRGBA {
+    ColorRGBA { r, g, b, a }
+}
+
+fn point(p: Vec2) -> Point {
+    Point {
+        x: p.x,
+        y: p.y,
+        z: 0.0,
+    }
+}
+
+/// Half the drawn length of a constraint line, m.
+const LINE_HALF_LENGTH: f64 = 0.6;
+/// Points on a drawn personal-space outline.
+const OUTLINE_POINTS: usize = 48;
+
+/// `~/markers`: a DELETEALL, then (namespaces) `reference` (a sphere at P_ref),
+/// `predicted_p` (line strip of the predicted P), `constraint_lines` (pedestrian lines red,
+/// wall lines grey, each drawn at its foot point nearest the predicted P of its step),
+/// `personal_space` (the outline of each personal space, two half-ellipses or a circle).
+pub fn markers(stamp: Time, frame: &str, d: &Diagnostics) -> MarkerArray {
+    let header = Header::new(stamp, frame);
+    let base = |ns: &str, id: i32, type_: i32| Marker {
+        header: header.clone(),
+        ns: ns.into(),
+        id,
+        type_,
+        action: Marker::ADD,
+        pose: Pose::default(),
+        ..Marker::default()
+    };
+    let mut out = vec![Marker {
+        header: header.clone(),
+        action: Marker::DELETEALL,
+        ..Marker::default()
+    }];
+    if let Some(r) = d.reference {
+        let mut m = base("reference", 0, Marker::SPHERE);
+        m.pose.position = point(r);
+        m.scale = Vector3 { x: 0.12, y: 0.12, z: 0.12 };
+        m.color = color(0.1, 0.8, 0.1, 1.0);
+        out.push(m);
+    }
+    if d.predicted_p.len() >= 2 {
+        let mut m = base("predicted_p", 0, Marker::LINE_STRIP);
+        m.scale.x = 0.03;
+        m.color = color(0.1, 0.3, 1.0, 1.0);
+        m.points = d.predicted_p.iter().copied().map(point).collect();
+        out.push(m);
+    }
+    let mut lines = base("constraint_lines", 0, Marker::LINE_LIST);
+    lines.scale.x = 0.015;
+    lines.color = color(1.0, 1.0, 1.0, 1.0);
+    for c in &d.constraint_lines {
+        let h = c.plane.h;
+        let hn = h.norm();
+        if !(hn.is_finite() && hn > 1e-9 && c.plane.l.is_finite()) {
+            continue;
+        }
+        let n = h / hn;
+        let along = Vec2::new(-n.y, n.x);
+        let near = d
+            .predicted_p
+            .get(c.step)
+            .copied()
+            .or(d.p)
+            .unwrap_or_else(Vec2::zeros);
+        // Foot of `near` on the line h·x = l.
+        let foot = near - n * ((h.dot(&near) - c.plane.l) / hn);
+        let col = match c.source {
+            LineSource::Wall => color(0.6, 0.6, 0.6, 0.8),
+            _ => color(1.0, 0.2, 0.2, 0.8),
+        };
+        for s in [-LINE_HALF_LENGTH, LINE_HALF_LENGTH] {
+            lines.points.push(point(foot + along * s));
+            lines.colors.push(col);
+        }
+    }
+    if !lines.points.is_empty() {
+        out.push(lines);
+    }
+    for (i, ps) in d.personal_spaces.iter().enumerate() {
+        let mut m = base("personal_space", i as i32, Marker::LINE_STRIP);
+        m.scale.x = 0.02;
+        m.color = color(1.0, 0.6, 0.0, 0.9);
+        let fwd = ps.forward.unwrap_or_else(|| Vec2::new(1.0, 0.0));
+        let left = Vec2::new(-fwd.y, fwd.x);
+        for k in 0..=OUTLINE_POINTS {
+            let a = k as f64 / OUTLINE_POINTS as f64 * std::f64::consts::TAU;
+            let (s, c) = a.sin_cos();
+            // Front half (c ≥ 0): the ellipse, σ_y ahead and σ_x across; behind: the circle
+            // σ_x (eq. 4.18; a circle when standing, σ_y = σ_x).
+            let ahead = if c >= 0.0 { ps.sigma_y } else { ps.sigma_x };
+            let q = ps.center + fwd * (ahead * c) + left * (ps.sigma_x * s);
+            if q.x.is_finite() && q.y.is_finite() {
+                m.points.push(point(q));
+            }
+        }
+        out.push(m);
+    }
+    MarkerArray { markers: out }
+}
