@@ -23,7 +23,10 @@ pub fn collect(specs: &[String]) -> anyhow::Result<Vec<Source>> {
             let rs = parse_random_spec(spec)
                 .with_context(|| format!("`{spec}` is not random:N:SEED"))?;
             for (i, scenario) in random_scenarios(rs).into_iter().enumerate() {
-                out.push(Source { origin: format!("{spec}#{i}"), scenario });
+                out.push(Source {
+                    origin: format!("{spec}#{i}"),
+                    scenario,
+                });
             }
             continue;
         }
@@ -47,7 +50,10 @@ pub fn collect(specs: &[String]) -> anyhow::Result<Vec<Source>> {
 
 fn load(path: &Path) -> anyhow::Result<Source> {
     let scenario = Scenario::load(path)?;
-    Ok(Source { origin: path.display().to_string(), scenario })
+    Ok(Source {
+        origin: path.display().to_string(),
+        scenario,
+    })
 }
 
 /// Aggregates of one variant over all scenarios.
@@ -88,15 +94,18 @@ pub fn evaluate(
     params_dir: &Path,
     jobs: usize,
 ) -> anyhow::Result<Summary> {
-    let work: Vec<(usize, Variant)> =
-        (0..sources.len()).flat_map(|i| variants.iter().map(move |v| (i, *v))).collect();
+    let work: Vec<(usize, Variant)> = (0..sources.len())
+        .flat_map(|i| variants.iter().map(move |v| (i, *v)))
+        .collect();
     let next = std::sync::atomic::AtomicUsize::new(0);
     let results = std::sync::Mutex::new(vec![None; work.len()]);
     std::thread::scope(|s| {
         for _ in 0..jobs.max(1) {
             s.spawn(|| loop {
                 let w = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-                let Some(&(i, variant)) = work.get(w) else { break };
+                let Some(&(i, variant)) = work.get(w) else {
+                    break;
+                };
                 let src = &sources[i];
                 let r = RunParams::load(params_dir, &src.scenario, &src.origin)
                     .and_then(|p| headless::run(&src.scenario, &p, variant))
@@ -108,14 +117,20 @@ pub fn evaluate(
             });
         }
     });
-    let results = results.into_inner().map_err(|_| anyhow::anyhow!("a worker panicked"))?;
+    let results = results
+        .into_inner()
+        .map_err(|_| anyhow::anyhow!("a worker panicked"))?;
     let mut runs = Vec::new();
     for ((i, variant), r) in work.iter().zip(results) {
         let report = r
             .ok_or_else(|| anyhow::anyhow!("run {i} missing"))?
             .map_err(anyhow::Error::msg)?
             .ok_or_else(|| anyhow::anyhow!("run {i} has no report"))?;
-        runs.push(RunEntry { origin: sources[*i].origin.clone(), variant: *variant, report });
+        runs.push(RunEntry {
+            origin: sources[*i].origin.clone(),
+            variant: *variant,
+            report,
+        });
     }
     let variants = variants.iter().map(|v| summarize(*v, &runs)).collect();
     Ok(Summary { variants, runs })
@@ -126,8 +141,11 @@ fn mean(v: &[f64]) -> Option<f64> {
 }
 
 fn summarize(variant: Variant, runs: &[RunEntry]) -> VariantSummary {
-    let rs: Vec<&RunReport> =
-        runs.iter().filter(|r| r.variant == variant).map(|r| &r.report).collect();
+    let rs: Vec<&RunReport> = runs
+        .iter()
+        .filter(|r| r.variant == variant)
+        .map(|r| &r.report)
+        .collect();
     let n = rs.len().max(1) as f64;
     let reached: Vec<&&RunReport> = rs.iter().filter(|r| r.reached_goal).collect();
     let mut mins: Vec<f64> = rs.iter().filter_map(|r| r.min_distance_m).collect();
@@ -140,15 +158,26 @@ fn summarize(variant: Variant, runs: &[RunEntry]) -> VariantSummary {
         collision_rate: rs.iter().filter(|r| r.collisions > 0).count() as f64 / n,
         wall_collision_rate: rs.iter().filter(|r| r.wall_collisions > 0).count() as f64 / n,
         timeouts: rs.iter().filter(|r| !r.reached_goal).count(),
-        mean_time_to_goal_s: mean(&reached.iter().filter_map(|r| r.time_to_goal_s).collect::<Vec<_>>()),
+        mean_time_to_goal_s: mean(
+            &reached
+                .iter()
+                .filter_map(|r| r.time_to_goal_s)
+                .collect::<Vec<_>>(),
+        ),
         mean_path_length_m: mean(&reached.iter().map(|r| r.path_length_m).collect::<Vec<_>>()),
         min_distance_m: (!mins.is_empty()).then(|| [q(0.05), q(0.5), q(0.95), mins[0]]),
         mean_personal_space_intrusion_s: mean(
-            &rs.iter().map(|r| r.personal_space_intrusion_s).collect::<Vec<_>>(),
+            &rs.iter()
+                .map(|r| r.personal_space_intrusion_s)
+                .collect::<Vec<_>>(),
         )
         .unwrap_or(0.0),
-        mean_replans: mean(&rs.iter().map(|r| r.replans.unwrap_or(0) as f64).collect::<Vec<_>>())
-            .unwrap_or(0.0),
+        mean_replans: mean(
+            &rs.iter()
+                .map(|r| r.replans.unwrap_or(0) as f64)
+                .collect::<Vec<_>>(),
+        )
+        .unwrap_or(0.0),
     }
 }
 

@@ -38,6 +38,11 @@ impl Variant {
     }
 }
 
+/// Sim time at which the runner gives the goal, s, in both modes: perception has confirmed
+/// the pedestrians by then (birth after M of N scans at 15 Hz), as it has over DDS when a
+/// person publishes `/goal_pose` to running nodes.
+pub const GOAL_TIME: f64 = 1.0;
+
 /// Iterations grown after the goal is set, before the first plan. The node grows the same
 /// budget before answering its first goal (see `folla_planner`'s binary).
 pub const INITIAL_ITERATIONS: u32 = 3000;
@@ -53,8 +58,8 @@ fn transform(p: &Pose2) -> Transform3 {
 
 /// Runs one scenario to its end (goal reached or duration elapsed) and returns its log.
 pub fn run(scenario: &Scenario, params: &RunParams, variant: Variant) -> anyhow::Result<RunLog> {
-    let mut sim = Simulation::with_seed(scenario, params.sim.clone(), scenario.seed)
-        .context("simulator")?;
+    let mut sim =
+        Simulation::with_seed(scenario, params.sim.clone(), scenario.seed).context("simulator")?;
     let map = sim.map().clone();
     let mut perception = Perception::new(params.perception.clone()).context("perception")?;
     perception.set_map(&map);
@@ -78,8 +83,7 @@ pub fn run(scenario: &Scenario, params: &RunParams, variant: Variant) -> anyhow:
     };
     let mut log = RunLog::new(scenario, variant, limits);
     let goal = scenario.goal;
-    planner.set_goal(goal).context("goal refused by the planner")?;
-    planner.grow(INITIAL_ITERATIONS);
+    let mut goal_given = false;
 
     let mut odom: Option<folla_sim::OdometrySample> = None;
     let mut obstacles: Vec<Obstacle> = Vec::new();
@@ -91,8 +95,14 @@ pub fn run(scenario: &Scenario, params: &RunParams, variant: Variant) -> anyhow:
         for out in sim.advance_to(t) {
             match out {
                 SimOutput::Odometry(o) => {
-                    tf.insert("odom", "base_link", nanos(o.stamp), transform(&o.pose), false)
-                        .map_err(|e| anyhow!("odometry transform: {e}"))?;
+                    tf.insert(
+                        "odom",
+                        "base_link",
+                        nanos(o.stamp),
+                        transform(&o.pose),
+                        false,
+                    )
+                    .map_err(|e| anyhow!("odometry transform: {e}"))?;
                     odom = Some(o);
                 }
                 SimOutput::Scan(scan) => {
@@ -107,8 +117,12 @@ pub fn run(scenario: &Scenario, params: &RunParams, variant: Variant) -> anyhow:
         // The two lidars scan in sync: scans sharing a stamp make one perception cycle.
         for group in sweeps.chunk_by(|a, b| a.0 == b.0) {
             let cycle: Vec<Sweep> = group.iter().map(|(_, s)| s.clone()).collect();
-            obstacles = perception.update(group[0].0, &cycle).context("perception update")?;
-            planner.update_obstacles(&obstacles).context("planner obstacles")?;
+            obstacles = perception
+                .update(group[0].0, &cycle)
+                .context("perception update")?;
+            planner
+                .update_obstacles(&obstacles)
+                .context("planner obstacles")?;
             planner.grow_cycle();
         }
         if ended {
@@ -118,8 +132,24 @@ pub fn run(scenario: &Scenario, params: &RunParams, variant: Variant) -> anyhow:
             k += 1;
             continue;
         };
-        if controller.trajectory().is_none() && !controller.replan_pending() {
-            let traj = plan(&mut planner, variant, t, &o, params, goal, &mut log, "initial")?;
+        if !goal_given && t >= GOAL_TIME {
+            planner
+                .set_goal(goal)
+                .context("goal refused by the planner")?;
+            planner.grow(INITIAL_ITERATIONS);
+            goal_given = true;
+        }
+        if goal_given && controller.trajectory().is_none() && !controller.replan_pending() {
+            let traj = plan(
+                &mut planner,
+                variant,
+                t,
+                &o,
+                params,
+                goal,
+                &mut log,
+                "initial",
+            )?;
             if let Some(traj) = traj {
                 controller.set_trajectory(traj);
             }
@@ -130,7 +160,8 @@ pub fn run(scenario: &Scenario, params: &RunParams, variant: Variant) -> anyhow:
         };
         let started = Instant::now();
         let out: StepOutput = controller.step(t, o.pose, o.twist, o.stamp, seen);
-        log.controller_step_ms.push(started.elapsed().as_secs_f64() * 1e3);
+        log.controller_step_ms
+            .push(started.elapsed().as_secs_f64() * 1e3);
         sim.set_command(t, out.cmd);
         log.steps.push(StepRecord::of(t, &out));
         if let Some(req) = out.replan_request {
@@ -183,16 +214,23 @@ fn plan(
             }
         },
     };
-    log.planner_replan_ms.push(started.elapsed().as_secs_f64() * 1e3);
+    log.planner_replan_ms
+        .push(started.elapsed().as_secs_f64() * 1e3);
     if let Some(tr) = &traj {
-        log.plans.push(PlanEvent { t, reason: reason.to_string(), trajectory: tr.clone() });
+        log.plans.push(PlanEvent {
+            t,
+            reason: reason.to_string(),
+            trajectory: tr.clone(),
+        });
     }
     Ok(traj)
 }
 
 /// A simulated scan moved into the global frame through tf at its stamp, as the node does.
 fn sweep_of(tf: &TfBuffer, scan: &folla_sim::LaserScan, frame: &str) -> Option<Sweep> {
-    let pose = tf.lookup_pose2(frame, &scan.frame_id, LookupTime::At(nanos(scan.stamp))).ok()?;
+    let pose = tf
+        .lookup_pose2(frame, &scan.frame_id, LookupTime::At(nanos(scan.stamp)))
+        .ok()?;
     let raw = RawScan {
         angle_min: scan.angle_min as f64,
         angle_max: scan.angle_max as f64,

@@ -123,7 +123,11 @@ pub fn percentiles(values: &[f64]) -> Option<Percentiles> {
     let mut v = values.to_vec();
     v.sort_by(f64::total_cmp);
     let rank = |q: f64| v[((q * v.len() as f64).ceil() as usize).clamp(1, v.len()) - 1];
-    Some(Percentiles { p50: rank(0.50), p99: rank(0.99), max: v[v.len() - 1] })
+    Some(Percentiles {
+        p50: rank(0.50),
+        p99: rank(0.99),
+        max: v[v.len() - 1],
+    })
 }
 
 #[cfg(test)]

@@ -17,8 +17,9 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 const USAGE: &str = "usage:
-  folla_run scenario FILE --out DIR [--headless] [--params-dir DIR] [--variant NAME]
+  folla_run scenario FILE --out DIR [--headless] [--params-dir DIR] [--variant NAME] [--set node.name=value]...
   folla_run evaluate SPEC... --out DIR [--params-dir DIR] [--jobs N] [--variants A,B,...]
+  folla_run defaults        (every node's default parameters, JSON)
 SPEC: a scenario file, a folder of them, or random:N:SEED.
 NAME: full | mpc_straight_line | rrtx_no_pedestrian_constraints";
 
@@ -29,6 +30,8 @@ struct Options {
     headless: bool,
     jobs: usize,
     variants: Vec<Variant>,
+    /// `--set node.name=value` overrides, applied over the scenario's `parameters:`.
+    sets: Vec<(String, String, serde_yaml::Value)>,
 }
 
 fn parse_variant(s: &str) -> anyhow::Result<Variant> {
@@ -40,6 +43,30 @@ fn parse_variant(s: &str) -> anyhow::Result<Variant> {
     })
 }
 
+/// `node.name=value`, the value read as a YAML scalar (as `-p name:=value` is).
+fn parse_set(text: &str) -> anyhow::Result<(String, String, serde_yaml::Value)> {
+    let (key, value) = text
+        .split_once('=')
+        .context("--set takes node.name=value")?;
+    let (node, name) = key.split_once('.').context("--set takes node.name=value")?;
+    Ok((
+        node.to_string(),
+        name.to_string(),
+        folla_ros::params::parse_scalar(value),
+    ))
+}
+
+/// Applies `--set` overrides to a scenario's `parameters:` section.
+fn apply_sets(scenario: &mut Scenario, sets: &[(String, String, serde_yaml::Value)]) {
+    for (node, name, value) in sets {
+        scenario
+            .parameters
+            .entry(node.clone())
+            .or_default()
+            .insert(name.clone(), value.clone());
+    }
+}
+
 fn parse(args: &[String]) -> anyhow::Result<Options> {
     let mut o = Options {
         positional: Vec::new(),
@@ -48,16 +75,20 @@ fn parse(args: &[String]) -> anyhow::Result<Options> {
         headless: false,
         jobs: std::thread::available_parallelism().map_or(1, |n| n.get()),
         variants: Vec::new(),
+        sets: Vec::new(),
     };
     let mut it = args.iter();
     while let Some(a) = it.next() {
         let mut value = |name: &str| {
-            it.next().cloned().with_context(|| format!("{name} needs a value\n{USAGE}"))
+            it.next()
+                .cloned()
+                .with_context(|| format!("{name} needs a value\n{USAGE}"))
         };
         match a.as_str() {
             "--out" => o.out = Some(PathBuf::from(value("--out")?)),
             "--params-dir" => o.params_dir = PathBuf::from(value("--params-dir")?),
             "--headless" => o.headless = true,
+            "--set" => o.sets.push(parse_set(&value("--set")?)?),
             "--jobs" => o.jobs = value("--jobs")?.parse().context("--jobs takes a number")?,
             "--variant" | "--variants" => {
                 for v in value(a)?.split(',') {
@@ -76,12 +107,15 @@ fn parse(args: &[String]) -> anyhow::Result<Options> {
 }
 
 fn scenario_cmd(o: Options) -> anyhow::Result<()> {
-    let [file] = o.positional.as_slice() else { bail!("scenario takes one FILE\n{USAGE}") };
+    let [file] = o.positional.as_slice() else {
+        bail!("scenario takes one FILE\n{USAGE}")
+    };
     let out = o.out.context("--out DIR is required")?;
     if !o.headless {
         bail!("folla_run runs the headless mode only; the DDS mode is launch_scripts/run_scenario");
     }
-    let scenario = Scenario::load(file.as_ref())?;
+    let mut scenario = Scenario::load(file.as_ref())?;
+    apply_sets(&mut scenario, &o.sets);
     let params = RunParams::load(&o.params_dir, &scenario, file)?;
     let variant = o.variants.first().copied().unwrap_or(Variant::Full);
     let started = std::time::Instant::now();
@@ -94,8 +128,10 @@ fn scenario_cmd(o: Options) -> anyhow::Result<()> {
          ({:.1} s simulated in {:.2} s, {:.0}× real time)",
         r.scenario,
         r.reached_goal,
-        r.time_to_goal_s.map_or("null".into(), |t| format!("{t:.1} s")),
-        r.min_distance_m.map_or("null".into(), |d| format!("{d:.2} m")),
+        r.time_to_goal_s
+            .map_or("null".into(), |t| format!("{t:.1} s")),
+        r.min_distance_m
+            .map_or("null".into(), |d| format!("{d:.2} m")),
         r.collisions,
         r.replans.unwrap_or(0),
         r.sim_time_s,
@@ -114,12 +150,24 @@ fn evaluate_cmd(o: Options) -> anyhow::Result<()> {
     }
     let out = o.out.context("--out DIR is required")?;
     let variants = if o.variants.is_empty() {
-        vec![Variant::Full, Variant::MpcStraightLine, Variant::RrtxNoPedestrianConstraints]
+        vec![
+            Variant::Full,
+            Variant::MpcStraightLine,
+            Variant::RrtxNoPedestrianConstraints,
+        ]
     } else {
         o.variants
     };
-    let sources = evaluate::collect(&o.positional)?;
-    eprintln!("evaluate: {} scenarios × {} variants, {} jobs", sources.len(), variants.len(), o.jobs);
+    let mut sources = evaluate::collect(&o.positional)?;
+    for s in &mut sources {
+        apply_sets(&mut s.scenario, &o.sets);
+    }
+    eprintln!(
+        "evaluate: {} scenarios × {} variants, {} jobs",
+        sources.len(),
+        variants.len(),
+        o.jobs
+    );
     let summary = evaluate::evaluate(&sources, &variants, &o.params_dir, o.jobs)?;
     std::fs::create_dir_all(&out).with_context(|| format!("creating {}", out.display()))?;
     let path = out.join("summary.json");
@@ -127,6 +175,19 @@ fn evaluate_cmd(o: Options) -> anyhow::Result<()> {
         .with_context(|| format!("writing {}", path.display()))?;
     print!("{}", evaluate::table(&summary));
     println!("wrote {}", path.display());
+    Ok(())
+}
+
+/// Prints every node's default parameters as JSON (what `params/tools/make_params.py` turns
+/// into the commented parameter files).
+fn defaults_cmd() -> anyhow::Result<()> {
+    let all = serde_json::json!({
+        "wheelchair_sim": folla_sim::SimParams::default(),
+        "perception": folla_perception::PerceptionParams::default(),
+        "global_planner": folla_planner::PlannerParams::default(),
+        "mpc_controller": folla_controller::ControllerParams::default(),
+    });
+    println!("{}", serde_json::to_string_pretty(&all)?);
     Ok(())
 }
 
@@ -146,6 +207,7 @@ fn main() -> ExitCode {
     let result = parse(rest).and_then(|o| match cmd.as_str() {
         "scenario" => scenario_cmd(o),
         "evaluate" => evaluate_cmd(o),
+        "defaults" => defaults_cmd(),
         other => bail!("unknown command `{other}`\n{USAGE}"),
     });
     match result {

@@ -45,7 +45,11 @@ pub fn load<P: NodeParameters>(
     origin: &str,
 ) -> anyhow::Result<P> {
     let path = params_dir.join(file);
-    let docs = if path.exists() { vec![ParamDoc::read(&path)?] } else { Vec::new() };
+    let docs = if path.exists() {
+        vec![ParamDoc::read(&path)?]
+    } else {
+        Vec::new()
+    };
     let overrides: Vec<ParamOverride> = scenario
         .parameters
         .get(node)

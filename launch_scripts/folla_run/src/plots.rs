@@ -27,7 +27,9 @@ fn register_font() -> anyhow::Result<()> {
         let bytes = FONT_PATHS
             .iter()
             .find_map(|p| std::fs::read(p).ok())
-            .ok_or_else(|| format!("no font found (looked at {FONT_PATHS:?}); install fonts-dejavu-core"))?;
+            .ok_or_else(|| {
+                format!("no font found (looked at {FONT_PATHS:?}); install fonts-dejavu-core")
+            })?;
         let bytes: &'static [u8] = Box::leak(bytes.into_boxed_slice());
         plotters::style::register_font("sans-serif", FontStyle::Normal, bytes)
             .map_err(|_| "the font file is not a usable TrueType font".to_string())
@@ -39,7 +41,10 @@ fn register_font() -> anyhow::Result<()> {
 /// Draws the four figures into `dir`; returns their paths.
 pub fn write_all(log: &RunLog, dir: &Path) -> anyhow::Result<Vec<PathBuf>> {
     register_font()?;
-    let figures: [(&str, fn(&RunLog, &DrawingArea<BitMapBackend, Shift>) -> anyhow::Result<()>); 4] = [
+    let figures: [(
+        &str,
+        fn(&RunLog, &DrawingArea<BitMapBackend, Shift>) -> anyhow::Result<()>,
+    ); 4] = [
         ("map.png", draw_map),
         ("distances.png", draw_distances),
         ("velocity.png", draw_velocity),
@@ -52,7 +57,8 @@ pub fn write_all(log: &RunLog, dir: &Path) -> anyhow::Result<Vec<PathBuf>> {
             let root = BitMapBackend::new(&path, SIZE).into_drawing_area();
             root.fill(&WHITE).map_err(|e| anyhow!("{e}"))?;
             draw(log, &root).with_context(|| format!("drawing {name}"))?;
-            root.present().map_err(|e| anyhow!("writing {}: {e}", path.display()))?;
+            root.present()
+                .map_err(|e| anyhow!("writing {}: {e}", path.display()))?;
         }
         out.push(path);
     }
@@ -91,24 +97,41 @@ fn draw_map(log: &RunLog, root: &DrawingArea<BitMapBackend, Shift>) -> anyhow::R
         .y_label_area_size(45)
         .build_cartesian_2d(cx - xr / 2.0..cx + xr / 2.0, cy - yr / 2.0..cy + yr / 2.0)
         .map_err(e)?;
-    chart.configure_mesh().x_desc("x [m]").y_desc("y [m]").light_line_style(WHITE).draw().map_err(e)?;
+    chart
+        .configure_mesh()
+        .x_desc("x [m]")
+        .y_desc("y [m]")
+        .light_line_style(WHITE)
+        .draw()
+        .map_err(e)?;
 
     let wall = ShapeStyle::from(&BLACK).stroke_width(3);
     let border = vec![(x0, y0), (x1, y0), (x1, y1), (x0, y1), (x0, y0)];
-    chart.draw_series(std::iter::once(PathElement::new(border, wall))).map_err(e)?;
+    chart
+        .draw_series(std::iter::once(PathElement::new(border, wall)))
+        .map_err(e)?;
     for poly in &log.scenario.world.obstacles {
         let pts: Vec<(f64, f64)> = poly.vertices.iter().map(|v| (v.x, v.y)).collect();
-        chart.draw_series(std::iter::once(Polygon::new(pts, BLACK.mix(0.6).filled()))).map_err(e)?;
+        chart
+            .draw_series(std::iter::once(Polygon::new(pts, BLACK.mix(0.6).filled())))
+            .map_err(e)?;
     }
 
     // Every reference trajectory, first plan darkest.
     for (i, plan) in log.plans.iter().enumerate() {
         let color = Palette99::pick(i + 2).mix(0.9);
-        let pts: Vec<(f64, f64)> =
-            plan.trajectory.points().iter().map(|p| (p.position.x, p.position.y)).collect();
+        let pts: Vec<(f64, f64)> = plan
+            .trajectory
+            .points()
+            .iter()
+            .map(|p| (p.position.x, p.position.y))
+            .collect();
         let label = format!("reference {} (t = {:.1} s, {})", i, plan.t, plan.reason);
         chart
-            .draw_series(LineSeries::new(pts, ShapeStyle::from(&color).stroke_width(2)))
+            .draw_series(LineSeries::new(
+                pts,
+                ShapeStyle::from(&color).stroke_width(2),
+            ))
             .map_err(e)?
             .label(label)
             .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color));
@@ -121,9 +144,13 @@ fn draw_map(log: &RunLog, root: &DrawingArea<BitMapBackend, Shift>) -> anyhow::R
     for (id, path) in &peds {
         let color = RGBColor(200, 40, 40);
         let pts: Vec<(f64, f64)> = path.iter().map(|p| (p.1, p.2)).collect();
-        chart.draw_series(LineSeries::new(pts, color.mix(0.6).stroke_width(1))).map_err(e)?;
+        chart
+            .draw_series(LineSeries::new(pts, color.mix(0.6).stroke_width(1)))
+            .map_err(e)?;
         for &t in &instants {
-            let Some(p) = path.iter().min_by(|a, b| (a.0 - t).abs().total_cmp(&(b.0 - t).abs()))
+            let Some(p) = path
+                .iter()
+                .min_by(|a, b| (a.0 - t).abs().total_cmp(&(b.0 - t).abs()))
             else {
                 continue;
             };
@@ -131,13 +158,21 @@ fn draw_map(log: &RunLog, root: &DrawingArea<BitMapBackend, Shift>) -> anyhow::R
             chart
                 .draw_series([
                     Circle::new((p.1, p.2), r_px(p.3), color.mix(0.5).stroke_width(1)),
-                    Circle::new((p.1, p.2), r_px(p.3 + log.limits.robot_radius), color.mix(0.25).stroke_width(1)),
+                    Circle::new(
+                        (p.1, p.2),
+                        r_px(p.3 + log.limits.robot_radius),
+                        color.mix(0.25).stroke_width(1),
+                    ),
                 ])
                 .map_err(e)?;
         }
         if let Some(first) = path.first() {
             chart
-                .draw_series(std::iter::once(Text::new(format!("{id}"), (first.1, first.2), ("sans-serif", 14))))
+                .draw_series(std::iter::once(Text::new(
+                    format!("{id}"),
+                    (first.1, first.2),
+                    ("sans-serif", 14),
+                )))
                 .map_err(e)?;
         }
     }
@@ -179,19 +214,35 @@ fn draw_distances(log: &RunLog, root: &DrawingArea<BitMapBackend, Shift>) -> any
     for s in &log.samples {
         for &(id, x, y, _, _, r) in &s.pedestrians {
             r_c = log.limits.robot_radius + r;
-            series.entry(id).or_default().push((s.t, ((x - s.pose[0]).powi(2) + (y - s.pose[1]).powi(2)).sqrt()));
+            series.entry(id).or_default().push((
+                s.t,
+                ((x - s.pose[0]).powi(2) + (y - s.pose[1]).powi(2)).sqrt(),
+            ));
         }
     }
     let t_end = log.samples.last().map_or(1.0, |s| s.t).max(1.0);
-    let d_max = series.values().flatten().map(|p| p.1).fold(2.0, f64::max).min(12.0);
+    let d_max = series
+        .values()
+        .flatten()
+        .map(|p| p.1)
+        .fold(2.0, f64::max)
+        .min(12.0);
     let mut chart = ChartBuilder::on(root)
-        .caption(format!("{} — distance to each pedestrian", log.scenario.name), ("sans-serif", 24))
+        .caption(
+            format!("{} — distance to each pedestrian", log.scenario.name),
+            ("sans-serif", 24),
+        )
         .margin(10)
         .x_label_area_size(35)
         .y_label_area_size(50)
         .build_cartesian_2d(0.0..t_end, 0.0..d_max)
         .map_err(e)?;
-    chart.configure_mesh().x_desc("t [s]").y_desc("centre distance C–pedestrian [m]").draw().map_err(e)?;
+    chart
+        .configure_mesh()
+        .x_desc("t [s]")
+        .y_desc("centre distance C–pedestrian [m]")
+        .draw()
+        .map_err(e)?;
     for (i, (id, pts)) in series.iter().enumerate() {
         let color = Palette99::pick(i).to_rgba();
         chart
@@ -201,11 +252,22 @@ fn draw_distances(log: &RunLog, root: &DrawingArea<BitMapBackend, Shift>) -> any
             .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color));
     }
     chart
-        .draw_series(DashedLineSeries::new(vec![(0.0, r_c), (t_end, r_c)], 8, 5, RED.stroke_width(2)))
+        .draw_series(DashedLineSeries::new(
+            vec![(0.0, r_c), (t_end, r_c)],
+            8,
+            5,
+            RED.stroke_width(2),
+        ))
         .map_err(e)?
         .label(format!("r_c = {r_c:.2} m"))
         .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], RED));
-    chart.configure_series_labels().background_style(WHITE.mix(0.85)).border_style(BLACK).label_font(("sans-serif", 14)).draw().map_err(e)?;
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .label_font(("sans-serif", 14))
+        .draw()
+        .map_err(e)?;
     Ok(())
 }
 
@@ -217,21 +279,47 @@ fn draw_velocity(log: &RunLog, root: &DrawingArea<BitMapBackend, Shift>) -> anyh
     let vm = log.limits.v_max;
     let wmax = w.iter().map(|p| p.1.abs()).fold(vm, f64::max) * 1.1;
     let mut chart = ChartBuilder::on(&top)
-        .caption(format!("{} — velocity profile", log.scenario.name), ("sans-serif", 22))
+        .caption(
+            format!("{} — velocity profile", log.scenario.name),
+            ("sans-serif", 22),
+        )
         .margin(8)
         .x_label_area_size(30)
         .y_label_area_size(50)
         .build_cartesian_2d(0.0..t_end, -wmax..wmax)
         .map_err(e)?;
-    chart.configure_mesh().y_desc("v [m/s], ω [rad/s]").draw().map_err(e)?;
-    chart.draw_series(LineSeries::new(v, BLUE.stroke_width(2))).map_err(e)?.label("v").legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLUE));
-    chart.draw_series(LineSeries::new(w, GREEN.stroke_width(2))).map_err(e)?.label("ω").legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], GREEN));
     chart
-        .draw_series(DashedLineSeries::new(vec![(0.0, vm), (t_end, vm)], 8, 5, RED.stroke_width(1)))
+        .configure_mesh()
+        .y_desc("v [m/s], ω [rad/s]")
+        .draw()
+        .map_err(e)?;
+    chart
+        .draw_series(LineSeries::new(v, BLUE.stroke_width(2)))
+        .map_err(e)?
+        .label("v")
+        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLUE));
+    chart
+        .draw_series(LineSeries::new(w, GREEN.stroke_width(2)))
+        .map_err(e)?
+        .label("ω")
+        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], GREEN));
+    chart
+        .draw_series(DashedLineSeries::new(
+            vec![(0.0, vm), (t_end, vm)],
+            8,
+            5,
+            RED.stroke_width(1),
+        ))
         .map_err(e)?
         .label(format!("v_max = {vm:.2} m/s"))
         .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], RED));
-    chart.configure_series_labels().background_style(WHITE.mix(0.85)).border_style(BLACK).label_font(("sans-serif", 13)).draw().map_err(e)?;
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .label_font(("sans-serif", 13))
+        .draw()
+        .map_err(e)?;
 
     let lim = log.limits.wheel_speed_max;
     let r: Vec<(f64, f64)> = log.samples.iter().map(|s| (s.t, s.wheels[0])).collect();
@@ -243,41 +331,110 @@ fn draw_velocity(log: &RunLog, root: &DrawingArea<BitMapBackend, Shift>) -> anyh
         .y_label_area_size(50)
         .build_cartesian_2d(0.0..t_end, -lim * 1.15..lim * 1.15)
         .map_err(e)?;
-    chart.configure_mesh().x_desc("t [s]").y_desc("ω_R, ω_L [rad/s]").draw().map_err(e)?;
-    chart.draw_series(LineSeries::new(r, BLUE.stroke_width(2))).map_err(e)?.label("ω_R").legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLUE));
-    chart.draw_series(LineSeries::new(l, MAGENTA.stroke_width(2))).map_err(e)?.label("ω_L").legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], MAGENTA));
+    chart
+        .configure_mesh()
+        .x_desc("t [s]")
+        .y_desc("ω_R, ω_L [rad/s]")
+        .draw()
+        .map_err(e)?;
+    chart
+        .draw_series(LineSeries::new(r, BLUE.stroke_width(2)))
+        .map_err(e)?
+        .label("ω_R")
+        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLUE));
+    chart
+        .draw_series(LineSeries::new(l, MAGENTA.stroke_width(2)))
+        .map_err(e)?
+        .label("ω_L")
+        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], MAGENTA));
     for y in [lim, -lim] {
-        chart.draw_series(DashedLineSeries::new(vec![(0.0, y), (t_end, y)], 8, 5, RED.stroke_width(1))).map_err(e)?;
+        chart
+            .draw_series(DashedLineSeries::new(
+                vec![(0.0, y), (t_end, y)],
+                8,
+                5,
+                RED.stroke_width(1),
+            ))
+            .map_err(e)?;
     }
-    chart.configure_series_labels().background_style(WHITE.mix(0.85)).border_style(BLACK).label_font(("sans-serif", 13)).draw().map_err(e)?;
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .label_font(("sans-serif", 13))
+        .draw()
+        .map_err(e)?;
     Ok(())
 }
 
-fn draw_tracking_error(log: &RunLog, root: &DrawingArea<BitMapBackend, Shift>) -> anyhow::Result<()> {
-    let pts: Vec<(f64, f64)> = log.steps.iter().filter_map(|s| s.tracking_error.map(|e| (s.t, e))).collect();
+fn draw_tracking_error(
+    log: &RunLog,
+    root: &DrawingArea<BitMapBackend, Shift>,
+) -> anyhow::Result<()> {
+    let pts: Vec<(f64, f64)> = log
+        .steps
+        .iter()
+        .filter_map(|s| s.tracking_error.map(|e| (s.t, e)))
+        .collect();
     let t_end = log.samples.last().map_or(1.0, |s| s.t).max(1.0);
     let em = log.limits.epsilon_max;
     let y_max = pts.iter().map(|p| p.1).fold(em, f64::max) * 1.2;
     let mut chart = ChartBuilder::on(root)
-        .caption(format!("{} — tracking error (ε_max = {em} m, {} replans)", log.scenario.name, log.replan_times.len()), ("sans-serif", 24))
+        .caption(
+            format!(
+                "{} — tracking error (ε_max = {em} m, {} replans)",
+                log.scenario.name,
+                log.replan_times.len()
+            ),
+            ("sans-serif", 24),
+        )
         .margin(10)
         .x_label_area_size(35)
         .y_label_area_size(50)
         .build_cartesian_2d(0.0..t_end, 0.0..y_max)
         .map_err(e)?;
-    chart.configure_mesh().x_desc("t [s]").y_desc("ε_tr = |P − P_ref(t)| [m]").draw().map_err(e)?;
-    chart.draw_series(LineSeries::new(pts, BLUE.stroke_width(2))).map_err(e)?.label("ε_tr").legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLUE));
     chart
-        .draw_series(DashedLineSeries::new(vec![(0.0, em), (t_end, em)], 8, 5, RED.stroke_width(2)))
+        .configure_mesh()
+        .x_desc("t [s]")
+        .y_desc("ε_tr = |P − P_ref(t)| [m]")
+        .draw()
+        .map_err(e)?;
+    chart
+        .draw_series(LineSeries::new(pts, BLUE.stroke_width(2)))
+        .map_err(e)?
+        .label("ε_tr")
+        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLUE));
+    chart
+        .draw_series(DashedLineSeries::new(
+            vec![(0.0, em), (t_end, em)],
+            8,
+            5,
+            RED.stroke_width(2),
+        ))
         .map_err(e)?
         .label("ε_max")
         .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], RED));
     for &t in &log.replan_times {
-        chart.draw_series(std::iter::once(PathElement::new(vec![(t, 0.0), (t, y_max)], BLACK.mix(0.7).stroke_width(2)))).map_err(e)?;
+        chart
+            .draw_series(std::iter::once(PathElement::new(
+                vec![(t, 0.0), (t, y_max)],
+                BLACK.mix(0.7).stroke_width(2),
+            )))
+            .map_err(e)?;
     }
     if !log.replan_times.is_empty() {
-        chart.draw_series(std::iter::empty::<PathElement<(f64, f64)>>()).map_err(e)?.label("replan").legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK));
+        chart
+            .draw_series(std::iter::empty::<PathElement<(f64, f64)>>())
+            .map_err(e)?
+            .label("replan")
+            .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK));
     }
-    chart.configure_series_labels().background_style(WHITE.mix(0.85)).border_style(BLACK).label_font(("sans-serif", 14)).draw().map_err(e)?;
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .label_font(("sans-serif", 14))
+        .draw()
+        .map_err(e)?;
     Ok(())
 }

@@ -10,7 +10,9 @@ pub fn write_run(log: &RunLog, dir: &Path) -> anyhow::Result<Vec<PathBuf>> {
     std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
     let report = log.report.as_ref().context("the run has no report")?;
     let report_path = dir.join("report.json");
-    report.write_json(&report_path).with_context(|| format!("writing {}", report_path.display()))?;
+    report
+        .write_json(&report_path)
+        .with_context(|| format!("writing {}", report_path.display()))?;
     let log_path = dir.join("log.json");
     let text = serde_json::to_string(log).context("serialising the run log")?;
     std::fs::write(&log_path, text).with_context(|| format!("writing {}", log_path.display()))?;

@@ -124,12 +124,17 @@ mod tests {
 
     #[test]
     fn numbers_frame_and_negative_values() {
-        let g = GoalArgs::parse(&["7", "-2.5", "--frame", "odom", "1.5707963"]).unwrap();
-        assert_eq!((g.x, g.y, g.yaw), (7.0, -2.5, 1.5707963));
+        let g = GoalArgs::parse(&["7", "-2.5", "--frame", "odom", "1.25"]).unwrap();
+        assert_eq!((g.x, g.y, g.yaw), (7.0, -2.5, 1.25));
         assert_eq!(g.frame, "odom");
         let g = GoalArgs::parse(&["--frame=base_link", ".5", "-.5"]).unwrap();
-        assert_eq!((g.x, g.y, g.yaw, g.frame.as_str()), (0.5, -0.5, 0.0, "base_link"));
-        let msg = GoalArgs::parse(&["1", "2", "3.0"]).unwrap().pose_stamped(Time::new(4, 5));
+        assert_eq!(
+            (g.x, g.y, g.yaw, g.frame.as_str()),
+            (0.5, -0.5, 0.0, "base_link")
+        );
+        let msg = GoalArgs::parse(&["1", "2", "3.0"])
+            .unwrap()
+            .pose_stamped(Time::new(4, 5));
         assert_eq!(msg.header.frame_id, "map");
         assert_eq!(msg.header.stamp, Time::new(4, 5));
         assert_eq!((msg.pose.position.x, msg.pose.position.y), (1.0, 2.0));
@@ -141,7 +146,10 @@ mod tests {
     fn bad_command_lines() {
         let bad = |a: &[&str]| GoalArgs::parse(a).unwrap_err();
         assert!(matches!(bad(&["1"]), GoalArgsError::Count(1)));
-        assert!(matches!(bad(&["1", "2", "3", "4"]), GoalArgsError::Count(4)));
+        assert!(matches!(
+            bad(&["1", "2", "3", "4"]),
+            GoalArgsError::Count(4)
+        ));
         assert!(matches!(bad(&[]), GoalArgsError::Count(0)));
         assert_eq!(
             bad(&["1", "abc"]),
@@ -150,11 +158,26 @@ mod tests {
                 value: "abc".into()
             }
         );
-        assert!(matches!(bad(&["nan", "1"]), GoalArgsError::BadNumber { name: "X", .. }));
-        assert!(matches!(bad(&["1", "2", "inf"]), GoalArgsError::BadNumber { name: "YAW", .. }));
-        assert!(matches!(bad(&["1", "2", "--frame"]), GoalArgsError::Option(_)));
-        assert!(matches!(bad(&["1", "2", "--frame="]), GoalArgsError::Option(_)));
-        assert!(matches!(bad(&["--speed", "1", "2"]), GoalArgsError::Option(_)));
+        assert!(matches!(
+            bad(&["nan", "1"]),
+            GoalArgsError::BadNumber { name: "X", .. }
+        ));
+        assert!(matches!(
+            bad(&["1", "2", "inf"]),
+            GoalArgsError::BadNumber { name: "YAW", .. }
+        ));
+        assert!(matches!(
+            bad(&["1", "2", "--frame"]),
+            GoalArgsError::Option(_)
+        ));
+        assert!(matches!(
+            bad(&["1", "2", "--frame="]),
+            GoalArgsError::Option(_)
+        ));
+        assert!(matches!(
+            bad(&["--speed", "1", "2"]),
+            GoalArgsError::Option(_)
+        ));
         assert!(matches!(bad(&["-h"]), GoalArgsError::Help));
         assert!(bad(&["1", "x"]).to_string().contains("usage: folla_goal"));
     }

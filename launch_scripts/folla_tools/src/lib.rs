@@ -31,7 +31,7 @@ pub mod params;
 pub mod stamp;
 pub mod topics;
 
-pub use params::{GoalParams, RecorderParams};
 pub use mcap_out::{ChannelId, McapRecorder, RecordCounts, RecordError};
+pub use params::{GoalParams, RecorderParams};
 pub use stamp::Stamped;
 pub use topics::{QosKind, TopicSpec};

@@ -116,8 +116,7 @@ impl<W: Write + Seek> McapRecorder<W> {
             })?;
             // add_schema returns the same id for the same content: one schema per type.
             let schema = writer.add_schema(ros_type, SCHEMA_ENCODING, def.as_bytes())?;
-            let mcap_id =
-                writer.add_channel(schema, topic, MESSAGE_ENCODING, &BTreeMap::new())?;
+            let mcap_id = writer.add_channel(schema, topic, MESSAGE_ENCODING, &BTreeMap::new())?;
             out.push(Channel {
                 topic: topic.to_string(),
                 mcap_id,
@@ -252,7 +251,9 @@ mod tests {
             let s = m.channel.schema.as_ref().unwrap();
             assert_eq!(s.name, "geometry_msgs/msg/Twist");
             assert_eq!(s.encoding, "ros2msg");
-            assert!(std::str::from_utf8(&s.data).unwrap().contains("Vector3 linear"));
+            assert!(std::str::from_utf8(&s.data)
+                .unwrap()
+                .contains("Vector3 linear"));
             assert_eq!(m.sequence, n);
             assert_eq!(m.log_time, 100 + u64::from(n));
             assert_eq!(m.publish_time, 50 + u64::from(n));
@@ -274,7 +275,10 @@ mod tests {
         assert!(e.to_string().contains("std_msgs/msg/Nope"), "{e}");
         let e = McapRecorder::with_channels(
             std::io::Cursor::new(Vec::new()),
-            [("/a", "geometry_msgs/msg/Twist"), ("/a", "geometry_msgs/msg/Twist")],
+            [
+                ("/a", "geometry_msgs/msg/Twist"),
+                ("/a", "geometry_msgs/msg/Twist"),
+            ],
         )
         .err()
         .unwrap();

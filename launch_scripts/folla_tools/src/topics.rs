@@ -37,8 +37,16 @@ const fn t(name: &'static str, ros_type: &'static str, qos: QosKind) -> TopicSpe
 /// Every topic of CONTRACT.md's table, in its order (which is also the MCAP channel order).
 /// `/cmd_vel` is `geometry_msgs/msg/Twist`; see [`with_stamped_cmd_vel`].
 pub const CONTRACT_TOPICS: &[TopicSpec] = &[
-    t("/scan_front", "sensor_msgs/msg/LaserScan", QosKind::BestEffort),
-    t("/scan_rear", "sensor_msgs/msg/LaserScan", QosKind::BestEffort),
+    t(
+        "/scan_front",
+        "sensor_msgs/msg/LaserScan",
+        QosKind::BestEffort,
+    ),
+    t(
+        "/scan_rear",
+        "sensor_msgs/msg/LaserScan",
+        QosKind::BestEffort,
+    ),
     t("/cloud", "sensor_msgs/msg/PointCloud2", QosKind::BestEffort),
     t("/odom", "nav_msgs/msg/Odometry", QosKind::Reliable),
     t("/tf", "tf2_msgs/msg/TFMessage", QosKind::Reliable),
@@ -46,13 +54,37 @@ pub const CONTRACT_TOPICS: &[TopicSpec] = &[
     t("/clock", "rosgraph_msgs/msg/Clock", QosKind::BestEffort),
     t("/map", "nav_msgs/msg/OccupancyGrid", QosKind::Latched),
     t("/cmd_vel", "geometry_msgs/msg/Twist", QosKind::Reliable),
-    t("/goal_pose", "geometry_msgs/msg/PoseStamped", QosKind::BestEffort),
-    t("/obstacles", "folla_msgs/msg/ObstacleArray", QosKind::Reliable),
+    t(
+        "/goal_pose",
+        "geometry_msgs/msg/PoseStamped",
+        QosKind::BestEffort,
+    ),
+    t(
+        "/obstacles",
+        "folla_msgs/msg/ObstacleArray",
+        QosKind::Reliable,
+    ),
     t("/plan", "nav_msgs/msg/Path", QosKind::Latched),
-    t("/sim/pedestrians", "folla_msgs/msg/ObstacleArray", QosKind::Reliable),
-    t("/perception/markers", "visualization_msgs/msg/MarkerArray", QosKind::Reliable),
-    t("/global_planner/markers", "visualization_msgs/msg/MarkerArray", QosKind::Reliable),
-    t("/mpc_controller/markers", "visualization_msgs/msg/MarkerArray", QosKind::Reliable),
+    t(
+        "/sim/pedestrians",
+        "folla_msgs/msg/ObstacleArray",
+        QosKind::Reliable,
+    ),
+    t(
+        "/perception/markers",
+        "visualization_msgs/msg/MarkerArray",
+        QosKind::Reliable,
+    ),
+    t(
+        "/global_planner/markers",
+        "visualization_msgs/msg/MarkerArray",
+        QosKind::Reliable,
+    ),
+    t(
+        "/mpc_controller/markers",
+        "visualization_msgs/msg/MarkerArray",
+        QosKind::Reliable,
+    ),
     // ROS's rosout writers are reliable and transient local; a volatile reliable reader
     // matches them and volatile ones alike (a transient-local reader would refuse the latter).
     t("/rosout", "rcl_interfaces/msg/Log", QosKind::Reliable),

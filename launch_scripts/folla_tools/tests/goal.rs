@@ -32,7 +32,10 @@ fn goal_arrives_at_a_cyclone_reader_with_its_values() {
     assert_eq!((g["x"].as_f64(), g["y"].as_f64()), (Some(7.0), Some(-2.0)));
     let qz = g["qz"].as_f64().unwrap();
     let qw = g["qw"].as_f64().unwrap();
-    assert!((qz - 0.25f64.sin()).abs() < 1e-12 && (qw - 0.25f64.cos()).abs() < 1e-12, "{g}");
+    assert!(
+        (qz - 0.25f64.sin()).abs() < 1e-12 && (qw - 0.25f64.cos()).abs() < 1e-12,
+        "{g}"
+    );
     let p = run.peer("goal");
     assert_eq!(p.code, Some(0), "{}", run.dump());
     let line = lines_with(&p.stdout, "GOAL ").next().expect("no GOAL line");
@@ -51,7 +54,11 @@ fn goal_without_a_subscriber_publishes_after_the_timeout_and_warns() {
         .unwrap();
     let p = run.peer("goal");
     assert_eq!(p.code, Some(0), "{}", run.dump());
-    assert!(p.stderr.contains("no subscriber on /goal_pose"), "{}", run.dump());
+    assert!(
+        p.stderr.contains("no subscriber on /goal_pose"),
+        "{}",
+        run.dump()
+    );
     assert!(p.stdout.contains("\"subscribers\":0"), "{}", run.dump());
 }
 
@@ -74,7 +81,10 @@ fn bad_arguments_exit_2_with_the_usage() {
     }
     let out = Command::new(GOAL).args(["1", "x"]).output().unwrap();
     let err = String::from_utf8_lossy(&out.stderr);
-    assert!(err.contains("Y = `x` is not a finite number") && err.contains("usage"), "{err}");
+    assert!(
+        err.contains("Y = `x` is not a finite number") && err.contains("usage"),
+        "{err}"
+    );
     // The same through the launch script (pointed at the test build, no cargo build).
     let bin_dir = PathBuf::from(GOAL).parent().unwrap().to_path_buf();
     let out = Command::new(workspace_root().join("launch_scripts/goal"))
@@ -82,5 +92,10 @@ fn bad_arguments_exit_2_with_the_usage() {
         .env("FOLLA_BIN_DIR", &bin_dir)
         .output()
         .unwrap();
-    assert_eq!(out.status.code(), Some(2), "{}", String::from_utf8_lossy(&out.stderr));
+    assert_eq!(
+        out.status.code(),
+        Some(2),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
 }

@@ -23,7 +23,11 @@ fn wall_nanos() -> u64 {
 fn read_mcap(file: &std::path::Path) -> Value {
     let script = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/read_mcap.py");
     let py = venv_python();
-    assert!(py.exists(), "{} missing: run launch_scripts/setup", py.display());
+    assert!(
+        py.exists(),
+        "{} missing: run launch_scripts/setup",
+        py.display()
+    );
     let out = Command::new(py).arg(script).arg(file).output().unwrap();
     assert!(
         out.status.success(),
@@ -61,8 +65,16 @@ fn recorded_mcap_decodes_completely_with_the_python_reader() {
     assert!(talker.stdout.contains("SENT 5"), "{}", run.dump());
     let rec = run.peer("recorder");
     assert_eq!(rec.code, Some(0), "{}", run.dump());
-    assert!(rec.stdout.contains("RECORDED /scan_front 5"), "{}", run.dump());
-    assert!(rec.stdout.contains("RECORDED /tf_static 1"), "{}", run.dump());
+    assert!(
+        rec.stdout.contains("RECORDED /scan_front 5"),
+        "{}",
+        run.dump()
+    );
+    assert!(
+        rec.stdout.contains("RECORDED /tf_static 1"),
+        "{}",
+        run.dump()
+    );
 
     let j = read_mcap(&file);
     assert_eq!(j["profile"], "ros2");
@@ -73,8 +85,14 @@ fn recorded_mcap_decodes_completely_with_the_python_reader() {
         assert_eq!(c["schema_encoding"], "ros2msg", "{topic}");
         assert_eq!(c["message_encoding"], "cdr", "{topic}");
     }
-    assert_eq!(channels["/scan_front"]["schema"], "sensor_msgs/msg/LaserScan");
-    assert_eq!(channels["/obstacles"]["schema"], "folla_msgs/msg/ObstacleArray");
+    assert_eq!(
+        channels["/scan_front"]["schema"],
+        "sensor_msgs/msg/LaserScan"
+    );
+    assert_eq!(
+        channels["/obstacles"]["schema"],
+        "folla_msgs/msg/ObstacleArray"
+    );
     assert_eq!(channels["/rosout"]["schema"], "rcl_interfaces/msg/Log");
 
     let topics = &j["topics"];
@@ -97,11 +115,17 @@ fn recorded_mcap_decodes_completely_with_the_python_reader() {
     let first = &scan["first"];
     assert_eq!(first["header"]["frame_id"], "laser_front");
     assert_eq!(first["ranges"]["len"], 811);
-    assert!((f(&first["ranges"]["head"][1]) - 1.001).abs() < 1e-6, "{first}");
+    assert!(
+        (f(&first["ranges"]["head"][1]) - 1.001).abs() < 1e-6,
+        "{first}"
+    );
     let last = &scan["last"];
     assert_eq!(last["header"]["stamp"]["nanosec"], 4000);
     let expected_sum = 811.0 * 5.0 + (810.0 * 811.0 / 2.0) / 1000.0;
-    assert!((f(&last["ranges"]["sum"]) - expected_sum).abs() < 1e-2, "{last}");
+    assert!(
+        (f(&last["ranges"]["sum"]) - expected_sum).abs() < 1e-2,
+        "{last}"
+    );
     assert!((f(&last["range_max"]) - 10.0).abs() < 1e-6);
 
     // Odometry: x = 0.25 i, yaw 0.5.
@@ -111,7 +135,10 @@ fn recorded_mcap_decodes_completely_with_the_python_reader() {
     assert!((f(&odom["pose"]["pose"]["orientation"]["z"]) - 0.25f64.sin()).abs() < 1e-12);
     // ObstacleArray: ids i and 100 + i.
     let obs = &topics["/obstacles"]["last"]["obstacles"];
-    assert_eq!((obs[0]["id"].as_u64(), obs[1]["id"].as_u64()), (Some(4), Some(104)));
+    assert_eq!(
+        (obs[0]["id"].as_u64(), obs[1]["id"].as_u64()),
+        (Some(4), Some(104))
+    );
     assert_eq!(f(&obs[1]["position"]["x"]), 2.0);
     assert_eq!(f(&obs[0]["radius"]), 0.3);
     // Twist (no header).
@@ -120,7 +147,9 @@ fn recorded_mcap_decodes_completely_with_the_python_reader() {
     assert_eq!(f(&cmd["angular"]["z"]), -0.2);
     // The latched ones, though published before the recorder existed.
     let tf = &topics["/tf_static"]["first"]["transforms"];
-    let children: Vec<&str> = (0..3).map(|i| tf[i]["child_frame_id"].as_str().unwrap()).collect();
+    let children: Vec<&str> = (0..3)
+        .map(|i| tf[i]["child_frame_id"].as_str().unwrap())
+        .collect();
     assert_eq!(children, ["odom", "laser_front", "laser_rear"]);
     let plan = &topics["/plan"]["first"];
     assert_eq!(plan["poses"].as_array().unwrap().len(), 4);
@@ -141,10 +170,16 @@ fn recorded_mcap_decodes_completely_with_the_python_reader() {
     let odom_pub: Vec<u64> = (0..5).map(|i| (20 + i) * 1_000_000_000).collect();
     assert_eq!(times("/odom", "publish_times"), odom_pub);
     assert_eq!(times("/tf_static", "publish_times"), [1_000_000_000]);
-    assert_eq!(times("/cmd_vel", "publish_times"), times("/cmd_vel", "log_times"));
+    assert_eq!(
+        times("/cmd_vel", "publish_times"),
+        times("/cmd_vel", "log_times")
+    );
     for t in ["/scan_front", "/odom", "/plan", "/cmd_vel"] {
         for lt in times(t, "log_times") {
-            assert!((t0..=t1).contains(&lt), "{t}: log_time {lt} outside [{t0}, {t1}]");
+            assert!(
+                (t0..=t1).contains(&lt),
+                "{t}: log_time {lt} outside [{t0}, {t1}]"
+            );
         }
     }
     let _ = std::fs::remove_dir_all(&dir);

@@ -77,18 +77,28 @@ fn navigation_passes_params_and_ros_args_and_forwards_sigterm() {
         assert_eq!(a, expected, "{n}");
     }
     let pid = child.id().to_string();
-    assert!(Command::new("kill").args(["-TERM", &pid]).status().unwrap().success());
+    assert!(Command::new("kill")
+        .args(["-TERM", &pid])
+        .status()
+        .unwrap()
+        .success());
     let t = Instant::now();
     let status = loop {
         if let Some(s) = child.try_wait().unwrap() {
             break s;
         }
-        assert!(t.elapsed() < Duration::from_secs(20), "navigation did not exit");
+        assert!(
+            t.elapsed() < Duration::from_secs(20),
+            "navigation did not exit"
+        );
         std::thread::sleep(Duration::from_millis(50));
     };
     assert_eq!(status.code(), Some(0));
     for n in nodes {
-        assert!(out.join(format!("{n}.stopped")).exists(), "{n} was not stopped");
+        assert!(
+            out.join(format!("{n}.stopped")).exists(),
+            "{n} was not stopped"
+        );
     }
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -163,7 +163,12 @@ pub struct VirtualBox {
 /// `sqrt(b² − r²)`: the circle of radius `b` through the chord's ends, so the visible arc lies
 /// on the body's surface and the centre is where the person's centre is. The move is clamped
 /// so that no point of the cluster lies farther than `tolerance` (m, lidar noise) outside the
-/// box; with `tolerance = 0` the box contains every point.
+/// box. The centre is then refined by a least-squares fit of the body circle to the points
+/// ([`fit_circle_fixed_radius`], kept when it stays behind the arc and within half a body
+/// radius of the pushed centre): when an occluder hides one end of the arc the chord is no
+/// longer the silhouette, the fit still is. Finally the radius grows, if needed, so that no
+/// point lies farther than `tolerance` outside (with `tolerance = 0` the box contains every
+/// point).
 pub fn virtual_box(
     points: &[Vec2],
     viewpoint: Vec2,

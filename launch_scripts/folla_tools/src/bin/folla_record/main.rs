@@ -35,8 +35,8 @@ use folla_ros::ros2_client::qos::{Durability, History, QosProfile, Reliability, 
 use folla_ros::{run_node, warn_throttled, Clock, NodeRuntime, Shutdown, Throttle};
 use folla_tools::stamp::mcap_nanos;
 use folla_tools::{
-    log_msg::Log, topics::with_stamped_cmd_vel, ChannelId, McapRecorder, QosKind,
-    RecorderParams, Stamped,
+    log_msg::Log, topics::with_stamped_cmd_vel, ChannelId, McapRecorder, QosKind, RecorderParams,
+    Stamped,
 };
 use futures::{pin_mut, StreamExt};
 
@@ -110,7 +110,7 @@ fn record<M, P>(
     tx: mpsc::Sender<Sample>,
 ) -> Result<tokio::task::JoinHandle<()>, folla_ros::RosError>
 where
-    M: RosMessage + Stamped + Send + 'static,
+    M: RosMessage + Stamped + Send + Sync + 'static,
 {
     let sub = rt.subscription::<M>(topic, profile(kind))?;
     let clock = rt.clock();
@@ -179,15 +179,14 @@ fn main() -> ExitCode {
             names.iter().map(|(n, t)| (n.as_str(), *t)),
         )?;
         let (tx, rx) = mpsc::channel::<Sample>();
-        let channels: Vec<ChannelId> = names
-            .iter()
-            .filter_map(|(n, _)| rec.channel(n))
-            .collect();
+        let channels: Vec<ChannelId> = names.iter().filter_map(|(n, _)| rec.channel(n)).collect();
         let mut tasks = Vec::new();
         for ((spec, (name, _)), ch) in topics.iter().zip(&names).zip(channels) {
             let tx = tx.clone();
             let r = match spec.ros_type {
-                "sensor_msgs/msg/LaserScan" => record::<LaserScan, _>(&mut rt, name, spec.qos, ch, tx),
+                "sensor_msgs/msg/LaserScan" => {
+                    record::<LaserScan, _>(&mut rt, name, spec.qos, ch, tx)
+                }
                 "sensor_msgs/msg/PointCloud2" => {
                     record::<PointCloud2, _>(&mut rt, name, spec.qos, ch, tx)
                 }
@@ -258,8 +257,14 @@ mod tests {
 
     #[test]
     fn out_is_required_and_alone() {
-        assert_eq!(parse_out(&args(&["--out", "a.mcap"])), Ok(Some("a.mcap".into())));
-        assert_eq!(parse_out(&args(&["--out=b.mcap"])), Ok(Some("b.mcap".into())));
+        assert_eq!(
+            parse_out(&args(&["--out", "a.mcap"])),
+            Ok(Some("a.mcap".into()))
+        );
+        assert_eq!(
+            parse_out(&args(&["--out=b.mcap"])),
+            Ok(Some("b.mcap".into()))
+        );
         assert_eq!(parse_out(&args(&["-h"])), Ok(None));
         assert!(parse_out(&args(&[])).is_err());
         assert!(parse_out(&args(&["--out"])).is_err());

@@ -19,8 +19,7 @@ use anyhow::Context as _;
 use folla_msgs::{
     folla_msgs::{Obstacle, ObstacleArray},
     geometry_msgs::{
-        Point, Pose, PoseStamped, PoseWithCovariance, Transform, TransformStamped, Twist,
-        Vector3,
+        Point, Pose, PoseStamped, PoseWithCovariance, Transform, TransformStamped, Twist, Vector3,
     },
     nav_msgs::{Odometry, Path},
     quaternion,
@@ -46,7 +45,9 @@ fn scan(i: u32) -> LaserScan {
         range_min: 0.05,
         range_max: 10.0,
         // beam b of scan i: 1 + b/1000 + i m (float32; the test compares with a tolerance)
-        ranges: (0..BEAMS).map(|b| 1.0 + b as f32 / 1000.0 + i as f32).collect(),
+        ranges: (0..BEAMS)
+            .map(|b| 1.0 + b as f32 / 1000.0 + i as f32)
+            .collect(),
         intensities: Vec::new(),
     }
 }
@@ -133,8 +134,11 @@ fn main() -> std::process::ExitCode {
         let p_obs = rt.publisher::<ObstacleArray>("/obstacles", qos::command())?;
         let p_cmd = rt.publisher::<Twist>("/cmd_vel", qos::command())?;
         let err = |t: &str, e: String| anyhow::anyhow!("{t}: {e}");
-        p_tf.publish(tf_static()).map_err(|e| err("tf_static", e.to_string()))?;
-        p_plan.publish(plan()).map_err(|e| err("plan", e.to_string()))?;
+        p_tf.publish(tf_static())
+            .map_err(|e| err("tf_static", e.to_string()))?;
+        p_plan
+            .publish(plan())
+            .map_err(|e| err("plan", e.to_string()))?;
         println!("LATCHED");
         let node = rt.node();
         let all = async {
@@ -152,14 +156,22 @@ fn main() -> std::process::ExitCode {
         tokio::time::sleep(Duration::from_millis(300)).await;
         println!("MATCHED");
         for i in 0..n {
-            p_scan.publish(scan(i)).map_err(|e| err("scan", e.to_string()))?;
-            p_odom.publish(odom(i)).map_err(|e| err("odom", e.to_string()))?;
-            p_obs.publish(obstacles(i)).map_err(|e| err("obstacles", e.to_string()))?;
+            p_scan
+                .publish(scan(i))
+                .map_err(|e| err("scan", e.to_string()))?;
+            p_odom
+                .publish(odom(i))
+                .map_err(|e| err("odom", e.to_string()))?;
+            p_obs
+                .publish(obstacles(i))
+                .map_err(|e| err("obstacles", e.to_string()))?;
             let cmd = Twist {
                 linear: Vector3::new(0.1 * f64::from(i), 0.0, 0.0),
                 angular: Vector3::new(0.0, 0.0, -0.2),
             };
-            p_cmd.publish(cmd).map_err(|e| err("cmd_vel", e.to_string()))?;
+            p_cmd
+                .publish(cmd)
+                .map_err(|e| err("cmd_vel", e.to_string()))?;
             tokio::time::sleep(Duration::from_millis(50)).await;
         }
         println!("SENT {n}");

@@ -194,12 +194,20 @@ mod tests {
 
     #[test]
     fn obstacles_and_markers_carry_the_tracks() {
-        let obs = [Obstacle::new(7, Vec2::new(1.0, 2.0), Vec2::new(0.5, 0.0), 0.3)];
+        let obs = [Obstacle::new(
+            7,
+            Vec2::new(1.0, 2.0),
+            Vec2::new(0.5, 0.0),
+            0.3,
+        )];
         let msg = obstacle_array(Time::from_seconds(3.5), "map", &obs);
         assert_eq!(msg.header.frame_id, "map");
         assert_eq!(msg.obstacles.len(), 1);
         let o = &msg.obstacles[0];
-        assert_eq!((o.id, o.position.x, o.position.y, o.velocity.x, o.radius), (7, 1.0, 2.0, 0.5, 0.3));
+        assert_eq!(
+            (o.id, o.position.x, o.position.y, o.velocity.x, o.radius),
+            (7, 1.0, 2.0, 0.5, 0.3)
+        );
 
         // Three cycles of a point cluster: one confirmed track → DELETEALL + 3 markers.
         let mut p = Perception::new(PerceptionParams::default()).unwrap();

@@ -367,7 +367,11 @@ mod tests {
         let p = path(Time::from_seconds(10.0), "map", &t);
         assert_eq!(p.header.frame_id, "map");
         assert_eq!(p.poses.len(), 3);
-        let stamps: Vec<f64> = p.poses.iter().map(|q| q.header.stamp.as_seconds()).collect();
+        let stamps: Vec<f64> = p
+            .poses
+            .iter()
+            .map(|q| q.header.stamp.as_seconds())
+            .collect();
         for (s, want) in stamps.iter().zip([10.0, 10.2, 10.4]) {
             assert!((s - want).abs() < 1e-6, "{s} vs {want}");
         }

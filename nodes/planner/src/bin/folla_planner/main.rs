@@ -28,7 +28,9 @@ use folla_msgs::geometry_msgs::PoseStamped;
 use folla_msgs::nav_msgs::{OccupancyGrid, Odometry, Path};
 use folla_msgs::visualization_msgs::MarkerArray;
 use folla_planner::{PlanOutcome, Planner, PlannerParams};
-use folla_ros::{qos, run_node, warn_throttled, Clock, LookupTime, NodeRuntime, Throttle, TfBuffer};
+use folla_ros::{
+    qos, run_node, warn_throttled, Clock, LookupTime, NodeRuntime, TfBuffer, Throttle,
+};
 use folla_types::{GridMap, Obstacle, Vec2};
 use futures::stream::{self, StreamExt};
 use std::process::ExitCode;
@@ -102,7 +104,8 @@ async fn run(mut rt: NodeRuntime<PlannerParams>) -> anyhow::Result<()> {
     // /map: reliable transient local reader, so a map published before we started arrives.
     let map_sub = rt.subscription::<OccupancyGrid>("/map", qos::latched())?;
     // /obstacles: reliable keep last 1 (perception publishes reliable; only the newest counts).
-    let obstacles_sub = rt.subscription::<ObstacleArray>("/obstacles", qos::command_subscriber())?;
+    let obstacles_sub =
+        rt.subscription::<ObstacleArray>("/obstacles", qos::command_subscriber())?;
     // /goal_pose: best effort keep last 1, matching RViz, `ros2 topic pub` and our CLI.
     let goal_sub = rt.subscription::<PoseStamped>("/goal_pose", qos::goal_subscriber())?;
     // /odom: reliable keep last 10 as the driver publishes it.

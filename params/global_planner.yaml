@@ -1,0 +1,61 @@
+# Parameters of the global planner node /global_planner (folla_planner, thesis chapter 3).
+# The values here equal folla_planner::PlannerParams::default(); a test
+# (nodes/planner/tests/params_file.rs) loads this file into the struct so they cannot drift.
+global_planner:
+  ros__parameters:
+    # Frame of goals, obstacles and /plan (REP-105). String; default "map"; must be "map".
+    global_frame: map
+    # γ of the shrinking ball r = min(γ (log|V| / |V|)^(1/2), δ) (eq. 3.4, exponent restored
+    # per THESIS-NOTES), m. Default 15.0; range (0, 100]. RRTx needs γ > ≈ 13.8 in 10 × 10 m.
+    gamma: 15.0
+    # δ: largest ball radius and saturation distance of a new sample (eq. 3.4, fig. 3.1), m.
+    # Default 1.0; range (0, 10].
+    delta: 1.0
+    # ε of eq. 3.6: consistency tolerance (g − lmc > ε is inconsistent), m.
+    # Default 0.01; range [0, 1].
+    consistency_epsilon: 0.01
+    # ε of the controller (section 4.1): plans are made for point P = C + ε (cos θ, sin θ),
+    # the point the MPC tracks; keep equal to /mpc_controller's epsilon, m.
+    # Default 0.25; range [0, 2].
+    epsilon: 0.25
+    # Pedestrian prediction window (section 3.1.3, constant velocity), s.
+    # Default 3.0; range [0, 30].
+    prediction_horizon: 3.0
+    # Floor on d_pr in eq. 3.9 d ← d (1 + 1/d_pr), m. Default 0.1; range (0, 10].
+    d_pr_min: 0.1
+    # Cruise speed of the trapezoidal velocity profile (section 3.2), m/s.
+    # Default 0.5; range (0, 2].
+    cruise_speed: 0.5
+    # Acceleration / deceleration limit of the profile (section 3.2), m/s².
+    # Default 0.25; range (0, 5].
+    acceleration: 0.25
+    # τ: sampling period of the published trajectory (section 3.2; the controller's period), s.
+    # Default 0.2; range [0.01, 1].
+    tau: 0.2
+    # RRTx main-loop iterations per background cycle (fig. 3.1), count.
+    # Default 500; range [1, 1000000].
+    iterations_per_cycle: 500
+    # Iterations grown after a new goal before the first /plan (fig. 3.1), count.
+    # Default 3000; range [0, 1000000].
+    initial_iterations: 3000
+    # Most graph nodes background growth adds (update cost grows with nodes: ≈ 64 ms CPU per
+    # 10-pedestrian update at 10 000 nodes; 3000 nodes ≈ one per 0.18 m in 10 × 10 m), count.
+    # Default 3000; range [2, 1000000].
+    max_nodes: 3000
+    # Period of the node's background cycle (growth, markers), s. Default 0.1; range [0.01, 1].
+    cycle_period: 0.1
+    # Wall-clock cap on one cycle's growth, so /replan is never starved, s.
+    # Default 0.03; range [0.001, 1].
+    cycle_time_cap: 0.03
+    # Radius of the circle enclosing the wheelchair: static obstacles are inflated by it and
+    # pedestrians' virtual boxes enlarged by it (section 3.1.3), m. Default 0.45; range [0, 2].
+    wheelchair_radius: 0.45
+    # /map cells with occupancy ≥ this are obstacles. Default 50; range [0, 100].
+    occupied_threshold: 50
+    # Whether unknown /map cells (−1) are obstacles. Bool; default true.
+    unknown_is_occupied: true
+    # Radius within which the wheelchair's position is joined to the tree on a replan
+    # (updateRobot, fig. 3.10; at least the current ball radius), m. Default 1.0; range (0, 10].
+    join_radius: 1.0
+    # Seed of the sampler (ChaCha8): same seed and inputs give the same graph. Default 1.
+    seed: 1
