@@ -1,7 +1,8 @@
 //! `folla_goal X Y [YAW] [--frame map] [--ros-args ...]`: publishes one goal on `/goal_pose`.
 //!
 //! Publisher QoS as the contract's `/goal_pose`: reliable, volatile, keep last 1. Waits until
-//! a subscriber is matched (at most 5 s; then it publishes anyway and warns), publishes once,
+//! a subscriber is matched (at most 5 s; then it publishes anyway and warns) and 0.5 s more
+//! for the subscriber's side of discovery, publishes once,
 //! lingers 1 s so reliable delivery (and any repair) completes, and exits 0. The stamp is the
 //! node clock's now (`/clock` time with `use_sim_time:=true`, 0 before the first `/clock`,
 //! as `ros2 topic pub` does). Prints one line `GOAL {json}` on stdout.
@@ -19,6 +20,10 @@ use folla_tools::GoalParams;
 const NODE: &str = "folla_goal";
 /// How long to wait for a matched subscriber before publishing anyway.
 const MATCH_TIMEOUT: Duration = Duration::from_secs(5);
+/// How long to wait after the match before publishing: the match is seen on this side first,
+/// and a volatile reader that has not yet matched this writer when the sample goes out skips
+/// it (Cyclone DDS does), so give its discovery a moment.
+const SETTLE: Duration = Duration::from_millis(500);
 /// How long to stay after publishing, so the reliable writer can repair a lost sample.
 const LINGER: Duration = Duration::from_secs(1);
 
@@ -52,7 +57,9 @@ fn main() -> ExitCode {
             _ = stop.wait() => return Ok(()),
             r = tokio::time::timeout(MATCH_TIMEOUT, publisher.wait_for_subscription(rt.node())) => r.is_ok(),
         };
-        if !matched {
+        if matched {
+            tokio::time::sleep(SETTLE).await;
+        } else {
             tracing::warn!(
                 "no subscriber on {topic} after {} s; publishing anyway",
                 MATCH_TIMEOUT.as_secs()
