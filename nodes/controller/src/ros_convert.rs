@@ -146,8 +146,16 @@ pub fn twist(cmd: &Twist2) -> Twist {
         (0.0, 0.0)
     };
     Twist {
-        linear: Vector3 { x: v, y: 0.0, z: 0.0 },
-        angular: Vector3 { x: 0.0, y: 0.0, z: w },
+        linear: Vector3 {
+            x: v,
+            y: 0.0,
+            z: 0.0,
+        },
+        angular: Vector3 {
+            x: 0.0,
+            y: 0.0,
+            z: w,
+        },
     }
 }
 
@@ -239,9 +247,15 @@ pub fn diagnostics(stamp: Time, out: &StepOutput, node: &NodeFigures) -> Diagnos
         ),
         KeyValue::new("solver_iterations", d.solver_iterations.to_string()),
         KeyValue::new("solver_retried", d.solver_retried.to_string()),
-        KeyValue::new("constrained_pedestrians", d.constrained_pedestrians.len().to_string()),
+        KeyValue::new(
+            "constrained_pedestrians",
+            d.constrained_pedestrians.len().to_string(),
+        ),
         KeyValue::new("constrained_pedestrian_ids", peds),
-        KeyValue::new("active_pedestrian_rows", d.active_pedestrian_rows.to_string()),
+        KeyValue::new(
+            "active_pedestrian_rows",
+            d.active_pedestrian_rows.to_string(),
+        ),
         KeyValue::new("active_wall_rows", d.active_wall_rows.to_string()),
         KeyValue::new("skipped_obstacles", d.skipped_obstacles.to_string()),
         KeyValue::new("replans", node.replans.to_string()),
@@ -301,7 +315,11 @@ pub fn markers(stamp: Time, frame: &str, d: &Diagnostics) -> MarkerArray {
     if let Some(r) = d.reference {
         let mut m = base("reference", 0, Marker::SPHERE);
         m.pose.position = point(r);
-        m.scale = Vector3 { x: 0.12, y: 0.12, z: 0.12 };
+        m.scale = Vector3 {
+            x: 0.12,
+            y: 0.12,
+            z: 0.12,
+        };
         m.color = color(0.1, 0.8, 0.1, 1.0);
         out.push(m);
     }

@@ -129,19 +129,35 @@ fn obstacles_keep_invalid_items_for_the_library_to_skip_and_check_the_frame() {
         obstacles: vec![
             ObstacleMsg {
                 id: 7,
-                position: Point { x: 2.0, y: 1.0, z: 0.0 },
-                velocity: Vector3 { x: -0.2, y: 0.0, z: 0.0 },
+                position: Point {
+                    x: 2.0,
+                    y: 1.0,
+                    z: 0.0,
+                },
+                velocity: Vector3 {
+                    x: -0.2,
+                    y: 0.0,
+                    z: 0.0,
+                },
                 radius: 0.3,
             },
             ObstacleMsg {
                 id: 8,
-                position: Point { x: f64::NAN, y: 1.0, z: 0.0 },
+                position: Point {
+                    x: f64::NAN,
+                    y: 1.0,
+                    z: 0.0,
+                },
                 radius: 0.3,
                 ..ObstacleMsg::default()
             },
             ObstacleMsg {
                 id: 9,
-                position: Point { x: 3.0, y: 1.0, z: 0.0 },
+                position: Point {
+                    x: 3.0,
+                    y: 1.0,
+                    z: 0.0,
+                },
                 radius: -1.0,
                 ..ObstacleMsg::default()
             },
@@ -156,8 +172,16 @@ fn obstacles_keep_invalid_items_for_the_library_to_skip_and_check_the_frame() {
 
     // The library skips the two bad ones and still gives a finite command.
     let mut c = Controller::new(ControllerParams::default()).unwrap();
-    c.set_trajectory(ros_convert::trajectory_from_path(&line_path("map", 0.0, 0.2, 41, 0.3), "map").unwrap());
-    let out = c.step(0.0, Pose2::new(0.0, 1.0, 0.0), Twist2::new(0.0, 0.0), 0.0, &obs);
+    c.set_trajectory(
+        ros_convert::trajectory_from_path(&line_path("map", 0.0, 0.2, 41, 0.3), "map").unwrap(),
+    );
+    let out = c.step(
+        0.0,
+        Pose2::new(0.0, 1.0, 0.0),
+        Twist2::new(0.0, 0.0),
+        0.0,
+        &obs,
+    );
     assert_eq!(out.diagnostics.skipped_obstacles, 2);
     assert!(out.cmd.v.is_finite() && out.cmd.omega.is_finite());
 
@@ -187,7 +211,13 @@ fn diagnostics_and_markers_of_a_real_step() {
         ros_convert::trajectory_from_path(&line_path("map", 0.0, 0.2, 41, 0.3), "map").unwrap(),
     );
     let ped = folla_types::Obstacle::new(3, Vec2::new(2.0, 1.2), Vec2::new(-0.2, 0.0), 0.3);
-    let out = c.step(0.0, Pose2::new(0.0, 1.0, 0.0), Twist2::new(0.0, 0.0), 0.0, &[ped]);
+    let out = c.step(
+        0.0,
+        Pose2::new(0.0, 1.0, 0.0),
+        Twist2::new(0.0, 0.0),
+        0.0,
+        &[ped],
+    );
     let figures = NodeFigures {
         solve_time_ms: 1.5,
         replans: 2,
@@ -216,14 +246,22 @@ fn diagnostics_and_markers_of_a_real_step() {
         get("constrained_pedestrians"),
         out.diagnostics.constrained_pedestrians.len().to_string()
     );
-    for k in ["slack_personal_space_max", "slack_acceleration", "solver_status", "status"] {
+    for k in [
+        "slack_personal_space_max",
+        "slack_acceleration",
+        "solver_status",
+        "status",
+    ] {
         get(k);
     }
 
     let m = ros_convert::markers(Time::from_seconds(0.0), "map", &out.diagnostics);
     assert_eq!(m.markers[0].action, Marker::DELETEALL);
     let ns: Vec<&str> = m.markers.iter().skip(1).map(|m| m.ns.as_str()).collect();
-    assert!(ns.contains(&"reference") && ns.contains(&"predicted_p"), "{ns:?}");
+    assert!(
+        ns.contains(&"reference") && ns.contains(&"predicted_p"),
+        "{ns:?}"
+    );
     assert_eq!(
         ns.iter().filter(|n| **n == "personal_space").count(),
         out.diagnostics.personal_spaces.len()
@@ -235,7 +273,10 @@ fn diagnostics_and_markers_of_a_real_step() {
         }
     }
     if let Some(lines) = m.markers.iter().find(|m| m.ns == "constraint_lines") {
-        assert_eq!(lines.points.len(), 2 * out.diagnostics.constraint_lines.len());
+        assert_eq!(
+            lines.points.len(),
+            2 * out.diagnostics.constraint_lines.len()
+        );
         assert_eq!(lines.colors.len(), lines.points.len());
     }
 }

@@ -118,7 +118,8 @@ async fn run(mut rt: NodeRuntime<ControllerParams>) -> anyhow::Result<()> {
     // /odom: best effort reader, so it matches any odometry publisher (sensor data).
     let odom_sub = rt.subscription::<Odometry>("/odom", qos::sensor_subscriber())?;
     // /obstacles: reliable keep last 1, like its publisher; only the newest matters.
-    let obstacles_sub = rt.subscription::<ObstacleArray>("/obstacles", qos::command_subscriber())?;
+    let obstacles_sub =
+        rt.subscription::<ObstacleArray>("/obstacles", qos::command_subscriber())?;
     // /plan, /map: reliable transient local, so a late start still gets the latest.
     let plan_sub = rt.subscription::<Path>("/plan", qos::latched())?;
     let map_sub = rt.subscription::<OccupancyGrid>("/map", qos::latched())?;
@@ -386,7 +387,12 @@ fn publish_step(
     }
 }
 
-fn publish_stale(diag_pub: &Publisher<DiagnosticArray>, stamp: Time, why: &str, throttle: &Throttle) {
+fn publish_stale(
+    diag_pub: &Publisher<DiagnosticArray>,
+    stamp: Time,
+    why: &str,
+    throttle: &Throttle,
+) {
     let msg = DiagnosticArray {
         header: Header::new(stamp, ""),
         status: vec![DiagnosticStatus {

@@ -221,7 +221,9 @@ mod tests {
         };
         let mut published = Vec::new();
         for k in 0..3 {
-            published = p.update(k as f64 * 0.1, &[sweep.clone()]).unwrap();
+            published = p
+                .update(k as f64 * 0.1, std::slice::from_ref(&sweep))
+                .unwrap();
         }
         assert_eq!(published.len(), 1);
         let m = markers(Time::from_seconds(0.2), "map", p.tracks(), &published);
