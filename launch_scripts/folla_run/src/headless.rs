@@ -43,10 +43,6 @@ impl Variant {
 /// person publishes `/goal_pose` to running nodes.
 pub const GOAL_TIME: f64 = 1.0;
 
-/// Iterations grown after the goal is set, before the first plan. The node grows the same
-/// budget before answering its first goal (see `folla_planner`'s binary).
-pub const INITIAL_ITERATIONS: u32 = 3000;
-
 /// The nanosecond stamp of a sim time.
 fn nanos(t: f64) -> i64 {
     (t * 1e9).round() as i64
@@ -136,7 +132,7 @@ pub fn run(scenario: &Scenario, params: &RunParams, variant: Variant) -> anyhow:
             planner
                 .set_goal(goal)
                 .context("goal refused by the planner")?;
-            planner.grow(INITIAL_ITERATIONS);
+            planner.grow_initial(); // as the node does on a new goal
             goal_given = true;
         }
         if goal_given && controller.trajectory().is_none() && !controller.replan_pending() {

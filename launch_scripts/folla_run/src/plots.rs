@@ -21,6 +21,9 @@ const FONT_PATHS: &[&str] = &[
 
 const SIZE: (u32, u32) = (1100, 700);
 
+/// A function drawing one figure onto the whole canvas.
+type Figure = fn(&RunLog, &DrawingArea<BitMapBackend, Shift>) -> anyhow::Result<()>;
+
 fn register_font() -> anyhow::Result<()> {
     static DONE: OnceLock<Result<(), String>> = OnceLock::new();
     DONE.get_or_init(|| {
@@ -41,10 +44,7 @@ fn register_font() -> anyhow::Result<()> {
 /// Draws the four figures into `dir`; returns their paths.
 pub fn write_all(log: &RunLog, dir: &Path) -> anyhow::Result<Vec<PathBuf>> {
     register_font()?;
-    let figures: [(
-        &str,
-        fn(&RunLog, &DrawingArea<BitMapBackend, Shift>) -> anyhow::Result<()>,
-    ); 4] = [
+    let figures: [(&str, Figure); 4] = [
         ("map.png", draw_map),
         ("distances.png", draw_distances),
         ("velocity.png", draw_velocity),

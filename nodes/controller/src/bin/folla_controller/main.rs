@@ -42,7 +42,7 @@ fn main() -> ExitCode {
 
 /// One received input.
 enum Input {
-    Odom(Odometry),
+    Odom(Box<Odometry>),
     Obstacles(ObstacleArray),
     Plan(Path),
     Map(OccupancyGrid),
@@ -132,7 +132,7 @@ async fn run(mut rt: NodeRuntime<ControllerParams>) -> anyhow::Result<()> {
         odom_sub
             .async_stream()
             .map(|m| match m {
-                Ok((msg, _)) => Input::Odom(msg),
+                Ok((msg, _)) => Input::Odom(Box::new(msg)),
                 Err(e) => Input::Error("/odom", e.to_string()),
             })
             .boxed_local(),

@@ -53,7 +53,7 @@ enum Input {
     Map(OccupancyGrid),
     Obstacles(ObstacleArray),
     Goal(PoseStamped),
-    Odom(Odometry),
+    Odom(Box<Odometry>),
     Error(&'static str, String),
 }
 
@@ -141,7 +141,7 @@ async fn run(mut rt: NodeRuntime<PlannerParams>) -> anyhow::Result<()> {
         odom_sub
             .async_stream()
             .map(|m| match m {
-                Ok((msg, _)) => Input::Odom(msg),
+                Ok((msg, _)) => Input::Odom(Box::new(msg)),
                 Err(e) => Input::Error("/odom", e.to_string()),
             })
             .boxed(),
@@ -216,7 +216,7 @@ async fn run(mut rt: NodeRuntime<PlannerParams>) -> anyhow::Result<()> {
                 if st.plan_pending {
                     st.first_plan(&tf, &clock, &plan_pub, &throttle);
                 }
-                if cycles % MARKER_EVERY == 0 {
+                if cycles.is_multiple_of(MARKER_EVERY) {
                     publish_markers(&markers_pub, &st, &clock, &frame, &throttle);
                 }
             }
