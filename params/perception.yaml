@@ -35,6 +35,12 @@ perception:
     # Standard deviation of a new track's velocity, m/s (its initial velocity is 0). Range (0,
     # 10].
     initial_velocity_std: 1.0
+    # A scan or cloud older than this by the node clock is stale and dropped, s (a TiM561 scans
+    # every 0.067 s; this leaves room for transport and a loaded machine). Range (0, 60].
+    max_input_age: 1.0
+    # A scan or cloud stamped ahead of the node clock by more than this is dropped, s (a sensor
+    # clock gone wrong; used, it would hold back every later scan). Range [0, 10].
+    max_input_lead: 0.5
     # Largest virtual box kept as an obstacle, m; bigger clusters (furniture, an unmapped wall
     # corner) are dropped. Range [body_radius, 20].
     max_obstacle_radius: 1.2

@@ -3,6 +3,8 @@
 //! - [`headless`]: the simulator and the perception, planner and controller cores stepped in
 //!   lockstep in one process, deterministic for a seed (`run_scenario --headless`,
 //!   `evaluate`).
+//! - [`dds`]: every node its own process over DDS (`run_scenario` without `--headless`),
+//!   with the recorder, the goal at 1 s, a progress line and fault injection.
 //! - [`node_params`]: every node's parameters merged as the nodes merge them.
 //! - [`log`]: what a run leaves behind; [`report`] writes report.json and the plots.
 //! - [`evaluate`]: many scenarios and the two baselines, summary.json and a table.
@@ -16,6 +18,7 @@
 //! println!("{:?}", log.report);
 //! ```
 
+pub mod dds;
 pub mod evaluate;
 pub mod headless;
 pub mod log;

@@ -101,8 +101,12 @@ impl RunLog {
 
     /// Takes the simulator's ground truth and completes the report with the nodes' figures.
     pub fn finish(&mut self, sim: &Simulation) {
-        self.samples = sim.record().samples().to_vec();
-        let mut report = sim.report();
+        self.finish_with(sim.report(), sim.record().samples().to_vec());
+    }
+
+    /// [`RunLog::finish`] from a simulator that ran elsewhere (its report and samples).
+    pub fn finish_with(&mut self, mut report: RunReport, samples: Vec<Sample>) {
+        self.samples = samples;
         report.replans = Some(self.replan_times.len() as u32);
         report.max_tracking_error_m = self
             .steps

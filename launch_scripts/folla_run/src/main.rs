@@ -2,12 +2,14 @@
 //!
 //! ```text
 //! folla_run scenario FILE --out DIR [--headless] [--params-dir DIR] [--variant NAME]
+//!                      [--bin-dir DIR] [--no-record] [--no-progress] [--fault NODE@T[:T2]]...
 //! folla_run evaluate SPEC... --out DIR [--params-dir DIR] [--jobs N] [--variants A,B,...]
 //! ```
 //! SPEC is a scenario file, a folder of them, or `random:N:SEED`. Variants: `full`,
 //! `mpc_straight_line`, `rrtx_no_pedestrian_constraints`.
 
 use anyhow::{bail, Context as _};
+use folla_run::dds::{self, DdsOptions, Fault, Progress};
 use folla_run::evaluate;
 use folla_run::headless::{self, Variant};
 use folla_run::node_params::RunParams;
@@ -17,11 +19,15 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 const USAGE: &str = "usage:
-  folla_run scenario FILE --out DIR [--headless] [--params-dir DIR] [--variant NAME] [--set node.name=value]...
+  folla_run scenario FILE --out DIR [--headless] [--params-dir DIR] [--set node.name=value]...
+            headless only:   [--variant NAME]
+            over DDS only:   [--bin-dir DIR] [--no-record] [--no-progress] [--fault NODE@T[:T2]]...
   folla_run evaluate SPEC... --out DIR [--params-dir DIR] [--jobs N] [--variants A,B,...]
   folla_run defaults        (every node's default parameters, JSON)
 SPEC: a scenario file, a folder of them, or random:N:SEED.
-NAME: full | mpc_straight_line | rrtx_no_pedestrian_constraints";
+NAME: full | mpc_straight_line | rrtx_no_pedestrian_constraints
+Without --headless every node is its own process over DDS (run it inside launch_scripts/netns);
+--fault kills NODE (perception, planner, controller) at sim time T and restarts it at T2.";
 
 struct Options {
     positional: Vec<String>,
@@ -32,6 +38,10 @@ struct Options {
     variants: Vec<Variant>,
     /// `--set node.name=value` overrides, applied over the scenario's `parameters:`.
     sets: Vec<(String, String, serde_yaml::Value)>,
+    bin_dir: Option<PathBuf>,
+    record: bool,
+    progress: bool,
+    faults: Vec<Fault>,
 }
 
 fn parse_variant(s: &str) -> anyhow::Result<Variant> {
@@ -76,6 +86,10 @@ fn parse(args: &[String]) -> anyhow::Result<Options> {
         jobs: std::thread::available_parallelism().map_or(1, |n| n.get()),
         variants: Vec::new(),
         sets: Vec::new(),
+        bin_dir: None,
+        record: true,
+        progress: true,
+        faults: Vec::new(),
     };
     let mut it = args.iter();
     while let Some(a) = it.next() {
@@ -88,6 +102,10 @@ fn parse(args: &[String]) -> anyhow::Result<Options> {
             "--out" => o.out = Some(PathBuf::from(value("--out")?)),
             "--params-dir" => o.params_dir = PathBuf::from(value("--params-dir")?),
             "--headless" => o.headless = true,
+            "--bin-dir" => o.bin_dir = Some(PathBuf::from(value("--bin-dir")?)),
+            "--no-record" => o.record = false,
+            "--no-progress" => o.progress = false,
+            "--fault" => o.faults.push(Fault::parse(&value("--fault")?)?),
             "--set" => o.sets.push(parse_set(&value("--set")?)?),
             "--jobs" => o.jobs = value("--jobs")?.parse().context("--jobs takes a number")?,
             "--variant" | "--variants" => {
@@ -110,13 +128,16 @@ fn scenario_cmd(o: Options) -> anyhow::Result<()> {
     let [file] = o.positional.as_slice() else {
         bail!("scenario takes one FILE\n{USAGE}")
     };
-    let out = o.out.context("--out DIR is required")?;
-    if !o.headless {
-        bail!("folla_run runs the headless mode only; the DDS mode is launch_scripts/run_scenario");
-    }
+    let out = o.out.clone().context("--out DIR is required")?;
     let mut scenario = Scenario::load(file.as_ref())?;
     apply_sets(&mut scenario, &o.sets);
     let params = RunParams::load(&o.params_dir, &scenario, file)?;
+    if !o.headless {
+        return dds_scenario(file.as_ref(), &scenario, &params, &o, &out);
+    }
+    if !o.faults.is_empty() {
+        bail!("--fault needs the DDS mode (no --headless)");
+    }
     let variant = o.variants.first().copied().unwrap_or(Variant::Full);
     let started = std::time::Instant::now();
     let log = headless::run(&scenario, &params, variant)?;
@@ -138,6 +159,74 @@ fn scenario_cmd(o: Options) -> anyhow::Result<()> {
         wall,
         r.sim_time_s / wall.max(1e-9),
     );
+    for f in files {
+        println!("  wrote {}", f.display());
+    }
+    Ok(())
+}
+
+/// The directory of the running executable (where cargo puts the other binaries too).
+fn own_bin_dir() -> anyhow::Result<PathBuf> {
+    let exe = std::env::current_exe().context("locating folla_run")?;
+    Ok(exe.parent().context("folla_run has no directory")?.to_path_buf())
+}
+
+fn dds_scenario(
+    file: &std::path::Path,
+    scenario: &Scenario,
+    params: &RunParams,
+    o: &Options,
+    out: &std::path::Path,
+) -> anyhow::Result<()> {
+    if !o.variants.is_empty() {
+        bail!("--variant needs --headless");
+    }
+    let opts = DdsOptions {
+        bin_dir: match &o.bin_dir {
+            Some(d) => d.clone(),
+            None => own_bin_dir()?,
+        },
+        params_dir: o.params_dir.clone(),
+        out: out.to_path_buf(),
+        record: o.record,
+        progress: if o.progress {
+            Progress::auto()
+        } else {
+            Progress::Off
+        },
+        faults: o.faults.clone(),
+    };
+    let run = dds::run(file, scenario, params, &opts)?;
+    let mut files = report::write_run(&run.log, out)?;
+    let run_path = out.join("dds_run.json");
+    let summary = serde_json::json!({
+        "exits": run.exits, "events": run.events, "wall_s": run.wall_s,
+        "mcap": run.mcap,
+    });
+    std::fs::write(&run_path, serde_json::to_string_pretty(&summary)? + "\n")
+        .with_context(|| format!("writing {}", run_path.display()))?;
+    files.push(run_path);
+    if let Some(m) = &run.mcap {
+        files.push(m.clone());
+    }
+    let r = run.log.report.as_ref().context("no report")?;
+    println!(
+        "{}: reached_goal={} time_to_goal={} min_distance={} collisions={} replans={} \
+         (over DDS, {:.1} s simulated in {:.1} s)",
+        r.scenario,
+        r.reached_goal,
+        r.time_to_goal_s
+            .map_or("null".into(), |t| format!("{t:.1} s")),
+        r.min_distance_m
+            .map_or("null".into(), |d| format!("{d:.2} m")),
+        r.collisions,
+        r.replans.unwrap_or(0),
+        r.sim_time_s,
+        run.wall_s,
+    );
+    for (t, e) in &run.events {
+        println!("  [{t:6.2} s] {e}");
+    }
     for f in files {
         println!("  wrote {}", f.display());
     }
@@ -195,7 +284,9 @@ fn main() -> ExitCode {
     tracing_subscriber::fmt()
         .with_env_filter(
             tracing_subscriber::EnvFilter::try_from_default_env()
-                .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new("warn")),
+                .unwrap_or_else(|_| {
+                    tracing_subscriber::EnvFilter::new("warn,rustdds=off,ros2_client=error")
+                }),
         )
         .with_writer(std::io::stderr)
         .init();

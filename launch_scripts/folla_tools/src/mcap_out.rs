@@ -240,9 +240,9 @@ mod tests {
         let stats = summary.stats.expect("statistics");
         assert_eq!(stats.message_count, 3);
         assert_eq!(stats.channel_count as usize, CONTRACT_TOPICS.len());
-        // 17 topics of 12 types (LaserScan, TFMessage and ObstacleArray twice, MarkerArray
-        // three times): one schema per type.
-        assert_eq!(stats.schema_count, 12);
+        // 19 topics of 13 types (LaserScan, TFMessage, ObstacleArray and DiagnosticArray
+        // twice, MarkerArray three times): one schema per type.
+        assert_eq!(stats.schema_count, 13);
         let mut n = 0;
         for m in mcap::MessageStream::new(&buf).unwrap() {
             let m = m.unwrap();

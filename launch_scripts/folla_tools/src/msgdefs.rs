@@ -27,6 +27,7 @@ defs! {
     "folla_msgs/msg/ObstacleArray" => "folla_msgs__msg__ObstacleArray.msg",
     "visualization_msgs/msg/MarkerArray" => "visualization_msgs__msg__MarkerArray.msg",
     "rcl_interfaces/msg/Log" => "rcl_interfaces__msg__Log.msg",
+    "diagnostic_msgs/msg/DiagnosticArray" => "diagnostic_msgs__msg__DiagnosticArray.msg",
 }
 
 /// The definition of `ros_type` (`pkg/msg/Type`), if known.

@@ -1,6 +1,7 @@
 //! The time a message says it is about, used as MCAP `publish_time`.
 
 use folla_msgs::{
+    diagnostic_msgs::DiagnosticArray,
     folla_msgs::ObstacleArray,
     geometry_msgs::{PoseStamped, Twist, TwistStamped},
     nav_msgs::{OccupancyGrid, Odometry, Path},
@@ -38,7 +39,8 @@ header_stamped!(
     Path,
     PoseStamped,
     TwistStamped,
-    ObstacleArray
+    ObstacleArray,
+    DiagnosticArray
 );
 
 impl Stamped for TFMessage {

@@ -85,6 +85,16 @@ pub const CONTRACT_TOPICS: &[TopicSpec] = &[
         "visualization_msgs/msg/MarkerArray",
         QosKind::Reliable,
     ),
+    t(
+        "/mpc_controller/diagnostics",
+        "diagnostic_msgs/msg/DiagnosticArray",
+        QosKind::Reliable,
+    ),
+    t(
+        "/global_planner/diagnostics",
+        "diagnostic_msgs/msg/DiagnosticArray",
+        QosKind::Reliable,
+    ),
     // ROS's rosout writers are reliable and transient local; a volatile reliable reader
     // matches them and volatile ones alike (a transient-local reader would refuse the latter).
     t("/rosout", "rcl_interfaces/msg/Log", QosKind::Reliable),
@@ -116,7 +126,7 @@ mod tests {
         sorted.sort_unstable();
         sorted.dedup();
         assert_eq!(sorted.len(), names.len(), "duplicate topic");
-        assert_eq!(names.len(), 17);
+        assert_eq!(names.len(), 19);
         for s in CONTRACT_TOPICS {
             let latched = matches!(s.name, "/tf_static" | "/map" | "/plan");
             assert_eq!(s.qos == QosKind::Latched, latched, "{}", s.name);

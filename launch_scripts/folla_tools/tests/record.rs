@@ -80,7 +80,7 @@ fn recorded_mcap_decodes_completely_with_the_python_reader() {
     assert_eq!(j["profile"], "ros2");
     assert!(j["chunks"].as_u64().unwrap() >= 1, "{j}");
     let channels = j["channels"].as_object().unwrap();
-    assert_eq!(channels.len(), 17, "{j}");
+    assert_eq!(channels.len(), 19, "{j}");
     for (topic, c) in channels {
         assert_eq!(c["schema_encoding"], "ros2msg", "{topic}");
         assert_eq!(c["message_encoding"], "cdr", "{topic}");

@@ -25,6 +25,20 @@ pub enum ScanError {
     BadSensorPose,
 }
 
+impl ScanError {
+    /// A short stable name of the kind of fault (`"count_mismatch"`, ...), for log keys: the
+    /// node throttles each kind on its own, so one fault never hides another.
+    pub fn kind(&self) -> &'static str {
+        match self {
+            ScanError::NonFiniteGeometry => "non_finite_geometry",
+            ScanError::BadIncrement { .. } => "bad_increment",
+            ScanError::CountMismatch { .. } => "count_mismatch",
+            ScanError::BadRangeLimits { .. } => "bad_range_limits",
+            ScanError::BadSensorPose => "bad_sensor_pose",
+        }
+    }
+}
+
 /// Why a perception cycle was refused; the state is left as it was.
 #[derive(Debug, Clone, PartialEq, Error)]
 #[non_exhaustive]
@@ -36,4 +50,29 @@ pub enum PerceptionError {
     /// reset); call [`crate::Perception::reset`] to start over.
     #[error("stamp {stamp} s is before the previous cycle's {previous} s")]
     TimeWentBackwards { stamp: f64, previous: f64 },
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_kind_has_its_own_name() {
+        let all = [
+            ScanError::NonFiniteGeometry,
+            ScanError::BadIncrement {
+                min: 0.0,
+                max: 1.0,
+                increment: 0.0,
+            },
+            ScanError::CountMismatch {
+                got: 1,
+                expected: 2,
+            },
+            ScanError::BadRangeLimits { min: 1.0, max: 0.0 },
+            ScanError::BadSensorPose,
+        ];
+        let names: std::collections::BTreeSet<&str> = all.iter().map(ScanError::kind).collect();
+        assert_eq!(names.len(), all.len());
+    }
 }

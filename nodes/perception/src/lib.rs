@@ -15,6 +15,9 @@
 //! 5. [`tracker`]: a constant-velocity Kalman filter per track, gated Hungarian association,
 //!    M-of-N birth, timeout death, stable ids.
 //!
+//! [`input`] judges a message's stamp against the node clock (stale, ahead, out of order)
+//! before the node uses it.
+//!
 //! [`Perception`] chains them: [`Perception::update`] takes one cycle's sweeps from every
 //! sensor and returns the [`folla_types::Obstacle`]s to publish on `/obstacles`.
 //!
@@ -58,6 +61,7 @@
 
 pub mod clustering;
 pub mod error;
+pub mod input;
 pub mod params;
 mod perception;
 pub mod scan;
@@ -66,6 +70,7 @@ pub mod tracker;
 pub mod virtual_box;
 
 pub use error::{PerceptionError, ScanError};
+pub use input::{check_stamp, on_time_backwards, BackwardsAction, StampVerdict};
 pub use params::PerceptionParams;
 pub use perception::{CycleStats, Perception};
 pub use scan::{points_to_sweep, scan_to_sweep, RawScan, SkipCounts, Sweep};

@@ -14,6 +14,13 @@ pub struct PerceptionParams {
     pub cloud_topics: Vec<String>,
     /// Frame the obstacles are published in (CONTRACT: `map`).
     pub global_frame: String,
+    /// A scan or cloud older than this by the node clock is stale and dropped, s (a TiM561
+    /// scans every 0.067 s; this leaves room for transport and a loaded machine). Range
+    /// (0, 60].
+    pub max_input_age: f64,
+    /// A scan or cloud stamped ahead of the node clock by more than this is dropped, s (a
+    /// sensor clock gone wrong; used, it would hold back every later scan). Range [0, 10].
+    pub max_input_lead: f64,
 
     /// Body radius of a pedestrian, m: the virtual box is never smaller (thesis 4.2.2,
     /// THESIS-NOTES 0.30). Range (0, 2].
@@ -97,6 +104,8 @@ impl Default for PerceptionParams {
             scan_topics: vec!["/scan_front".into(), "/scan_rear".into()],
             cloud_topics: Vec::new(),
             global_frame: "map".into(),
+            max_input_age: 1.0,
+            max_input_lead: 0.5,
             body_radius: 0.30,
             box_point_tolerance: 0.02,
             max_obstacle_radius: 1.2,
@@ -145,6 +154,8 @@ impl NodeParameters for PerceptionParams {
         if self.global_frame.trim().is_empty() {
             return Err(ParamError::new("global_frame", "must not be empty"));
         }
+        check_range("max_input_age", self.max_input_age, f64::MIN_POSITIVE, 60.0)?;
+        check_range("max_input_lead", self.max_input_lead, 0.0, 10.0)?;
         check_range("body_radius", self.body_radius, f64::MIN_POSITIVE, 2.0)?;
         check_range("box_point_tolerance", self.box_point_tolerance, 0.0, 0.5)?;
         check_range(
@@ -280,6 +291,32 @@ mod tests {
             ..PerceptionParams::default()
         };
         assert_eq!(p.validate().unwrap_err().name, "scan_topics");
+    }
+
+    /// `params/perception.yaml` loads into the struct (no unknown or mistyped names, valid
+    /// values) and names every field, so the file users edit and the struct cannot drift.
+    #[test]
+    fn the_params_file_matches_the_struct() {
+        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../params/perception.yaml");
+        let text = std::fs::read_to_string(path).unwrap();
+        let doc: serde_yaml::Value = serde_yaml::from_str(&text).unwrap();
+        let section = doc["perception"]["ros__parameters"].clone();
+        let p: PerceptionParams = serde_yaml::from_value(section.clone()).unwrap();
+        assert_eq!(p.validate(), Ok(()));
+        let defaults = serde_yaml::to_value(PerceptionParams::default()).unwrap();
+        let names = |v: &serde_yaml::Value| -> Vec<String> {
+            v.as_mapping()
+                .unwrap()
+                .keys()
+                .filter_map(|k| k.as_str().map(str::to_string))
+                .collect()
+        };
+        let in_file = names(&section);
+        let missing: Vec<String> = names(&defaults)
+            .into_iter()
+            .filter(|n| !in_file.contains(n))
+            .collect();
+        assert!(missing.is_empty(), "{path}: missing {missing:?}");
     }
 
     #[test]

@@ -1,7 +1,8 @@
 //! Raw lidar data → map-frame points: one [`Sweep`] per scan (or per point cloud).
 //!
-//! Invalid readings (NaN, ±inf, negative, outside `[range_min, range_max)`) are skipped and
-//! counted in [`SkipCounts`]; malformed scans (a range count that does not match the angles,
+//! Readings that are not points (NaN, ±inf, negative, outside `[range_min, range_max)`) are
+//! skipped and counted in [`SkipCounts`], which tells REP-117's normal "no return" markers from
+//! faults; malformed scans (a range count that does not match the angles,
 //! non-finite geometry or sensor pose) are refused whole with a [`ScanError`].
 
 use crate::error::ScanError;
@@ -26,20 +27,33 @@ pub struct RawScan<'a> {
 }
 
 /// How many readings of one scan or cloud were skipped, by reason.
+///
+/// REP-117 gives ±inf a meaning (+inf: no return within `range_max`, −inf: closer than
+/// `range_min`), so those, out-of-range values and a cloud's non-finite points (an organised
+/// cloud's "no return") are normal and counted in [`SkipCounts::no_return`] and
+/// [`SkipCounts::out_of_range`]; NaN ranges (REP-117: an erroneous measurement) and negative
+/// ranges are faults ([`SkipCounts::invalid`]), which the node warns about.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub struct SkipCounts {
-    /// NaN or ±inf.
-    pub non_finite: usize,
-    /// Negative range.
+    /// NaN ranges (invalid).
+    pub nan: usize,
+    /// Negative finite ranges (invalid).
     pub negative: usize,
-    /// Below `range_min` or at/beyond `range_max`.
+    /// ±inf ranges; non-finite points of a cloud.
+    pub no_return: usize,
+    /// Finite ranges below `range_min` or at/beyond `range_max`.
     pub out_of_range: usize,
 }
 
 impl SkipCounts {
     /// All skipped readings.
     pub fn total(&self) -> usize {
-        self.non_finite + self.negative + self.out_of_range
+        self.nan + self.negative + self.no_return + self.out_of_range
+    }
+
+    /// Readings no sensor should produce (NaN, negative): worth a warning.
+    pub fn invalid(&self) -> usize {
+        self.nan + self.negative
     }
 }
 
@@ -124,8 +138,10 @@ pub fn scan_to_sweep(scan: &RawScan<'_>, sensor_pose: &Pose2) -> Result<Sweep, S
             (s, c) = (s * c_inc + c * s_inc, c * c_inc - s * s_inc);
         }
         let r = f64::from(r);
-        if !r.is_finite() {
-            sweep.skipped.non_finite += 1;
+        if r.is_nan() {
+            sweep.skipped.nan += 1;
+        } else if r.is_infinite() {
+            sweep.skipped.no_return += 1;
         } else if r < 0.0 {
             sweep.skipped.negative += 1;
         } else if r < scan.range_min || r >= scan.range_max {
@@ -140,7 +156,8 @@ pub fn scan_to_sweep(scan: &RawScan<'_>, sensor_pose: &Pose2) -> Result<Sweep, S
 }
 
 /// Moves already-converted points (e.g. x, y of a PointCloud2, in the sensor frame) into the
-/// global frame; non-finite points are skipped and counted. `ordered` says whether they follow
+/// global frame; non-finite points (an organised cloud's "no return") are skipped and counted
+/// in [`SkipCounts::no_return`]. `ordered` says whether they follow
 /// the beam order (see [`Sweep::ordered`]).
 pub fn points_to_sweep(
     sensor_frame_points: &[Vec2],
@@ -160,7 +177,7 @@ pub fn points_to_sweep(
         if p.x.is_finite() && p.y.is_finite() {
             sweep.points.push(sensor_pose.transform_point(*p));
         } else {
-            sweep.skipped.non_finite += 1;
+            sweep.skipped.no_return += 1;
         }
     }
     Ok(sweep)
@@ -245,11 +262,13 @@ mod tests {
         assert_eq!(
             s.skipped,
             SkipCounts {
-                non_finite: 3,
+                nan: 1,
                 negative: 1,
+                no_return: 2,
                 out_of_range: 2
             }
         );
+        assert_eq!((s.skipped.invalid(), s.skipped.total()), (2, 6));
         assert!((s.points[0] - 2.0 * Vec2::new(0.6_f64.cos(), 0.6_f64.sin())).norm() < 1e-12);
     }
 
@@ -323,7 +342,8 @@ mod tests {
         ];
         let s = points_to_sweep(&pts, &pose, false).unwrap();
         assert_eq!(s.points.len(), 2);
-        assert_eq!(s.skipped.non_finite, 1);
+        assert_eq!(s.skipped.no_return, 1);
+        assert_eq!(s.skipped.invalid(), 0);
         assert!((s.points[0] - Vec2::new(0.0, 0.0)).norm() < 1e-12);
         assert!((s.points[1] - Vec2::new(1.0, -1.0)).norm() < 1e-12);
         assert!(!s.ordered);

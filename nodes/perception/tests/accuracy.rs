@@ -178,6 +178,15 @@ fn accuracy_without_a_map_walls_only() {
 /// shows only short straight bits (0.2–0.35 m, as short as a person's arc pieces), which
 /// become short-lived tracks there (which may drift off it on a noisy velocity). Accuracy is
 /// still checked; the ghost count is printed, not asserted.
+///
+/// Tried and measured (session 2), not kept: publishing a track only once one of its clusters
+/// was not straight (RMS distance from the best-fit line above 0.03 m) removes these ghosts
+/// (seed 0: 121 → 0 obstacle-cycles) but misses people seen only in part (seed 1: 28 misses
+/// of 630, over the 2 % allowed; seed 0 with the map: 13), because under 0.02 m lidar noise a
+/// ≤ 0.35 m arc of a 0.30 m body lies within ≈ 0.017 m RMS of its chord: per cycle it cannot be
+/// told from a straight bit of pillar. Letting a track through once it moved 0.1–0.3 m from
+/// its birth brings the ghosts back (75–100 obstacle-cycles): they slide along the pillar's
+/// face as the occluder moves.
 #[test]
 fn accuracy_without_a_map_with_a_pillar() {
     let ghosts = check(false, true, false);

@@ -38,7 +38,11 @@ fn nan_inf_and_negative_ranges_are_skipped_and_the_person_still_found() {
             }
         }
         let sweep = scan_to_sweep(&raw(&ranges), &Pose2::default()).unwrap();
-        assert!(sweep.skipped.non_finite > 0 && sweep.skipped.negative > 0);
+        assert!(sweep.skipped.nan > 0 && sweep.skipped.negative > 0 && sweep.skipped.no_return > 0);
+        assert_eq!(
+            sweep.skipped.invalid(),
+            sweep.skipped.nan + sweep.skipped.negative
+        );
         assert!(sweep
             .points
             .iter()
@@ -127,7 +131,7 @@ fn non_finite_points_in_a_sweep_are_dropped() {
         Vec2::new(2.0, 0.0),
     ];
     let s = points_to_sweep(&pts, &Pose2::default(), false).unwrap();
-    assert_eq!((s.points.len(), s.skipped.non_finite), (1, 2));
+    assert_eq!((s.points.len(), s.skipped.no_return), (1, 2));
     assert_eq!(
         points_to_sweep(&pts, &Pose2::new(0.0, f64::NAN, 0.0), false),
         Err(ScanError::BadSensorPose)

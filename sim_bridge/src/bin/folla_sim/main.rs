@@ -2,13 +2,15 @@
 //! walls and pedestrians — speaking the contract's topics, frames and QoS.
 //!
 //! ```text
-//! folla_sim SCENARIO.yaml [--rate X] [--report FILE] [--ros-args ...]
+//! folla_sim SCENARIO.yaml [--rate X] [--report FILE] [--record FILE] [--ros-args ...]
 //! ```
 //! - `SCENARIO.yaml`: a scenario file (CONTRACT.md); an invalid one exits with code 2 and a
 //!   message naming file, line, field and reason.
 //! - `--rate X`: simulated seconds per wall second (default 1, real time).
 //! - `--report FILE`: where the run record goes when the run ends (goal reached, duration
 //!   elapsed, SIGINT/SIGTERM); default `report.json`.
+//! - `--record FILE`: also write the ground-truth time series (every sample of the run
+//!   record: pose of C, point P, command, wheel speeds, pedestrians) as JSON, for plots.
 //!
 //! Publishes `/odom`, `/tf` (odom → base_link), `/tf_static` (base_link → laser_front,
 //! laser_rear, map → odom), `/clock`, `/map`, `/scan_front`, `/scan_rear`, `/cloud` and
@@ -39,12 +41,14 @@ struct Cli {
     scenario: PathBuf,
     rate: f64,
     report: PathBuf,
+    record: Option<PathBuf>,
 }
 
 fn parse_cli(args: &[String]) -> Result<Cli, String> {
     let mut scenario = None;
     let mut rate = 1.0;
     let mut report = PathBuf::from("report.json");
+    let mut record = None;
     let mut it = args.iter();
     while let Some(a) = it.next() {
         match a.as_str() {
@@ -57,9 +61,10 @@ fn parse_cli(args: &[String]) -> Result<Cli, String> {
                     .ok_or(format!("--rate {v}: must be a number > 0"))?;
             }
             "--report" => report = PathBuf::from(it.next().ok_or("--report needs a file")?),
+            "--record" => record = Some(PathBuf::from(it.next().ok_or("--record needs a file")?)),
             "-h" | "--help" => {
                 return Err("usage: folla_sim SCENARIO.yaml [--rate X] [--report FILE] \
-                            [--ros-args ...]"
+                            [--record FILE] [--ros-args ...]"
                     .into())
             }
             s if s.starts_with('-') => return Err(format!("unknown option {s}")),
@@ -74,6 +79,7 @@ fn parse_cli(args: &[String]) -> Result<Cli, String> {
         scenario: scenario.ok_or("missing SCENARIO.yaml")?,
         rate,
         report,
+        record,
     })
 }
 
@@ -262,6 +268,11 @@ async fn run(mut rt: NodeRuntime<SimParams>, mut sim: Simulation, cli: &Cli) -> 
         collisions = report.collisions,
         "run record written"
     );
+    if let Some(path) = &cli.record {
+        let text = serde_json::to_string(sim.record().samples())?;
+        std::fs::write(path, text).with_context(|| format!("writing {}", path.display()))?;
+        tracing::info!(file = %path.display(), "ground-truth samples written");
+    }
     Ok(())
 }
 

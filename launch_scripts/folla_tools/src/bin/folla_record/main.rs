@@ -22,6 +22,7 @@ use std::sync::mpsc;
 use anyhow::{bail, Context as _};
 use folla_msgs::{
     cdr,
+    diagnostic_msgs::DiagnosticArray,
     folla_msgs::ObstacleArray,
     geometry_msgs::{PoseStamped, Twist, TwistStamped},
     nav_msgs::{OccupancyGrid, Odometry, Path},
@@ -211,6 +212,9 @@ fn main() -> ExitCode {
                     record::<MarkerArray, _>(&mut rt, name, spec.qos, ch, tx)
                 }
                 "rcl_interfaces/msg/Log" => record::<Log, _>(&mut rt, name, spec.qos, ch, tx),
+                "diagnostic_msgs/msg/DiagnosticArray" => {
+                    record::<DiagnosticArray, _>(&mut rt, name, spec.qos, ch, tx)
+                }
                 other => bail!("no subscriber for type {other}"),
             };
             match r {

@@ -12,10 +12,11 @@
 //! A replan request from the step calls `/replan` without blocking the loop (one call at a
 //! time; a call unanswered after `replan_timeout` counts as failed and the last trajectory
 //! is kept). Bad input is dropped with a throttled warning; without odometry, pose or
-//! trajectory the command brakes; on shutdown a zero command is published.
+//! trajectory the command brakes (with stale or missing state, from the last command, so it
+//! reaches zero within v / a_max); on shutdown a zero command is published.
 
 use folla_controller::ros_convert::{self, NodeFigures};
-use folla_controller::{brake_command, Controller, ControllerParams, StepOutput};
+use folla_controller::{brake_command, Controller, ControllerParams, StepOutput, StepStatus};
 use folla_msgs::diagnostic_msgs::{DiagnosticArray, DiagnosticStatus, KeyValue};
 use folla_msgs::folla_msgs::{ObstacleArray, Replan, ReplanRequest, ReplanResponse};
 use folla_msgs::geometry_msgs::{Twist, TwistStamped};
@@ -170,6 +171,8 @@ async fn run(mut rt: NodeRuntime<ControllerParams>) -> anyhow::Result<()> {
     );
 
     let mut odom: Option<(Twist2, f64)> = None;
+    // The last command published: what braking starts from when the state is unknown.
+    let mut last_cmd = Twist2::new(0.0, 0.0);
     let mut obstacles: Vec<Obstacle> = Vec::new();
     let mut next_step: Option<f64> = None;
     let mut last_t = f64::NEG_INFINITY;
@@ -235,8 +238,10 @@ async fn run(mut rt: NodeRuntime<ControllerParams>) -> anyhow::Result<()> {
                             _ => "no odometry yet".to_string(),
                         };
                         warn_throttled!(throttle, "no-state", "{why}: braking");
-                        let twist = odom.map_or(Twist2::new(0.0, 0.0), |(tw, _)| tw);
-                        let cmd = brake_command(&twist, params.a_max, params.tau);
+                        // Without a state, brake from the last command: it is the velocity
+                        // the wheelchair was told to have, and repeated it reaches zero.
+                        let cmd = brake_command(&last_cmd, params.a_max, params.tau);
+                        last_cmd = cmd;
                         summary.braking += 1;
                         if let Err(e) = cmd_pub.publish(stamp, &cmd) {
                             warn_throttled!(throttle, "/cmd_vel", "/cmd_vel: {e}");
@@ -245,7 +250,14 @@ async fn run(mut rt: NodeRuntime<ControllerParams>) -> anyhow::Result<()> {
                         None
                     }
                 };
-                let Some(out) = out else { continue };
+                let Some(mut out) = out else { continue };
+                if matches!(out.status, StepStatus::StaleOdometry { .. }) {
+                    // The library brakes from the twist it is given; stale odometry freezes
+                    // that twist, so its brake would hold v − a_max τ forever. Brake from the
+                    // last command instead: zero within v / a_max.
+                    out.cmd = brake_command(&last_cmd, params.a_max, params.tau);
+                }
+                last_cmd = out.cmd;
                 let solve_time_ms = summary.step_ms.last().copied().unwrap_or(0.0);
                 if out.status.is_braking() {
                     summary.braking += 1;

@@ -5,6 +5,7 @@ use folla_msgs::builtin_interfaces::Time;
 use folla_msgs::folla_msgs::{Obstacle as ObstacleMsg, ObstacleArray};
 use folla_msgs::geometry_msgs::{Point, Pose, Vector3};
 use folla_msgs::nav_msgs::OccupancyGrid;
+use folla_msgs::point_cloud::PointCloudError;
 use folla_msgs::quaternion;
 use folla_msgs::sensor_msgs::LaserScan;
 use folla_msgs::std_msgs::{ColorRGBA, Header};
@@ -21,6 +22,19 @@ pub fn raw_scan(msg: &LaserScan) -> RawScan<'_> {
         range_min: f64::from(msg.range_min),
         range_max: f64::from(msg.range_max),
         ranges: &msg.ranges,
+    }
+}
+
+/// A short stable name of the kind of a cloud fault, for log keys (each kind is throttled on
+/// its own, so one fault never hides another).
+pub fn cloud_error_kind(e: &PointCloudError) -> &'static str {
+    match e {
+        PointCloudError::MissingField { .. } => "missing_field",
+        PointCloudError::UnknownDatatype { .. } => "unknown_datatype",
+        PointCloudError::FieldOutsidePoint { .. } => "field_outside_point",
+        PointCloudError::RowStepTooSmall { .. } => "row_step_too_small",
+        PointCloudError::DataLength { .. } => "data_length",
+        _ => "cloud_layout",
     }
 }
 
@@ -181,6 +195,35 @@ mod tests {
             data: vec![0; cells],
             ..OccupancyGrid::default()
         }
+    }
+
+    #[test]
+    fn cloud_fault_kinds_are_distinct() {
+        let name = || "x".to_string();
+        let all = [
+            PointCloudError::MissingField { name: name() },
+            PointCloudError::UnknownDatatype {
+                name: name(),
+                datatype: 0,
+            },
+            PointCloudError::FieldOutsidePoint {
+                name: name(),
+                offset: 0,
+                size: 4,
+                point_step: 2,
+            },
+            PointCloudError::RowStepTooSmall {
+                row_step: 0,
+                width: 1,
+                point_step: 4,
+            },
+            PointCloudError::DataLength {
+                expected: 4,
+                actual: 3,
+            },
+        ];
+        let kinds: std::collections::BTreeSet<&str> = all.iter().map(cloud_error_kind).collect();
+        assert_eq!(kinds.len(), all.len());
     }
 
     #[test]

@@ -7,10 +7,14 @@
 //! ```
 //! Subscribes every topic of `scan_topics` (LaserScan) and `cloud_topics` (PointCloud2), `/map`
 //! (optional: without it long straight segments are taken for walls), `/tf`, `/tf_static`.
-//! Each scan or cloud is moved into `global_frame` through tf at its own stamp; bad input (NaN
-//! or negative ranges are skipped; a range count that does not match the angles, a cloud
-//! without x/y or with a wrong data length, an unknown frame are dropped) gets a throttled
-//! warning and the node keeps running.
+//! Each scan or cloud is moved into `global_frame` through tf at its own stamp. Bad input gets
+//! a throttled warning (one per topic and kind of fault every 5 s, so one fault never hides
+//! another) and the node keeps running: NaN or negative ranges are skipped and the valid ones
+//! used (±inf are REP-117's "no return" / "too close" and skipped silently); a range count that
+//! does not match the angles, a cloud without x/y or whose data length does not match its
+//! layout, a frame tf does not know, a stamp older than `max_input_age` or ahead of the clock
+//! by more than `max_input_lead` drop the message; a cycle stamped before the previous one is
+//! dropped, unless the clock itself went back (simulator restart: tracks reset).
 //!
 //! Cycle: the sweeps received since the last cycle are merged (so the two lidars' views
 //! cluster together); a cycle runs when a message of the first scan topic arrives (15 Hz for
@@ -25,7 +29,8 @@ use folla_msgs::sensor_msgs::{LaserScan, PointCloud2};
 use folla_msgs::visualization_msgs::MarkerArray;
 use folla_msgs::Time;
 use folla_perception::{
-    points_to_sweep, scan_to_sweep, Perception, PerceptionError, PerceptionParams, Sweep,
+    check_stamp, on_time_backwards, points_to_sweep, scan_to_sweep, BackwardsAction, Perception,
+    PerceptionError, PerceptionParams, StampVerdict, Sweep,
 };
 use folla_ros::{qos, run_node, warn_throttled, LookupTime, NodeRuntime, Throttle};
 use folla_types::{Pose2, Vec2};
@@ -114,6 +119,33 @@ async fn run(mut rt: NodeRuntime<PerceptionParams>) -> anyhow::Result<()> {
         "perception started"
     );
 
+    let clock = rt.clock();
+    let now = || clock.has_time().then(|| clock.now_secs());
+    let (max_age, max_lead) = (params.max_input_age, params.max_input_lead);
+    // The stamp checks of every scan and cloud, before tf and conversion.
+    let fresh = |topic: &str, stamp: Time| -> bool {
+        let t = stamp.as_seconds();
+        match check_stamp(t, now(), max_age, max_lead) {
+            StampVerdict::Fresh => true,
+            StampVerdict::Stale { age } => {
+                warn_throttled!(
+                    throttle,
+                    &key(topic, "stale"),
+                    "{topic}: stale input dropped: stamp {t:.3} s is {age:.3} s old (max_input_age {max_age} s)"
+                );
+                false
+            }
+            StampVerdict::Ahead { lead } => {
+                warn_throttled!(
+                    throttle,
+                    &key(topic, "ahead"),
+                    "{topic}: input from the future dropped: stamp {t:.3} s is {lead:.3} s ahead of the clock (max_input_lead {max_lead} s)"
+                );
+                false
+            }
+        }
+    };
+
     let mut pending: Vec<Sweep> = Vec::new();
     let mut pending_stamp = f64::NEG_INFINITY;
     let mut last_primary = f64::NEG_INFINITY;
@@ -125,7 +157,7 @@ async fn run(mut rt: NodeRuntime<PerceptionParams>) -> anyhow::Result<()> {
                 None => break,
             },
         };
-        let (topic, stamp, sweep, primary) = match input {
+        let (stamp, sweep, primary) = match input {
             Input::Map(msg) => {
                 match convert::grid_map(&msg) {
                     Ok(map) => {
@@ -137,12 +169,15 @@ async fn run(mut rt: NodeRuntime<PerceptionParams>) -> anyhow::Result<()> {
                 continue;
             }
             Input::Error(topic, e) => {
-                warn_throttled!(throttle, &topic, "{topic}: {e}");
+                warn_throttled!(throttle, &key(&topic, "receive"), "{topic}: {e}");
                 continue;
             }
             Input::Scan(i, msg) => {
                 let topic = &params.scan_topics[i];
                 let stamp = msg.header.stamp;
+                if !fresh(topic, stamp) {
+                    continue;
+                }
                 let Some(pose) =
                     sensor_pose(&tf, &frame, &msg.header.frame_id, stamp, topic, &throttle)
                 else {
@@ -150,13 +185,25 @@ async fn run(mut rt: NodeRuntime<PerceptionParams>) -> anyhow::Result<()> {
                 };
                 match scan_to_sweep(&convert::raw_scan(&msg), &pose) {
                     Ok(s) => {
-                        if s.skipped.total() > 0 {
-                            tracing::debug!(topic = %topic, skipped = ?s.skipped, "invalid ranges skipped");
+                        let k = s.skipped;
+                        if k.invalid() > 0 {
+                            warn_throttled!(
+                                throttle,
+                                &key(topic, "invalid_ranges"),
+                                "{topic}: invalid ranges skipped ({} NaN, {} negative of {}), the valid ones used",
+                                k.nan,
+                                k.negative,
+                                msg.ranges.len()
+                            );
                         }
-                        (topic.clone(), stamp.as_seconds(), s, i == 0)
+                        (stamp.as_seconds(), s, i == 0)
                     }
                     Err(e) => {
-                        warn_throttled!(throttle, topic, "{topic}: scan dropped: {e}");
+                        warn_throttled!(
+                            throttle,
+                            &key(topic, e.kind()),
+                            "{topic}: scan dropped: {e}"
+                        );
                         continue;
                     }
                 }
@@ -166,11 +213,18 @@ async fn run(mut rt: NodeRuntime<PerceptionParams>) -> anyhow::Result<()> {
                 let points = match point_cloud::read_points(&msg) {
                     Ok(p) => p,
                     Err(e) => {
-                        warn_throttled!(throttle, topic, "{topic}: cloud dropped: {e}");
+                        warn_throttled!(
+                            throttle,
+                            &key(topic, convert::cloud_error_kind(&e)),
+                            "{topic}: cloud dropped: {e}"
+                        );
                         continue;
                     }
                 };
                 let stamp = msg.header.stamp;
+                if !fresh(topic, stamp) {
+                    continue;
+                }
                 let Some(pose) =
                     sensor_pose(&tf, &frame, &msg.header.frame_id, stamp, topic, &throttle)
                 else {
@@ -179,9 +233,13 @@ async fn run(mut rt: NodeRuntime<PerceptionParams>) -> anyhow::Result<()> {
                 let xy: Vec<Vec2> = points.iter().map(|p| Vec2::new(p.x, p.y)).collect();
                 // A single-row cloud (a 2-D lidar's) is in beam order; others are not.
                 match points_to_sweep(&xy, &pose, msg.height == 1) {
-                    Ok(s) => (topic.clone(), stamp.as_seconds(), s, false),
+                    Ok(s) => (stamp.as_seconds(), s, false),
                     Err(e) => {
-                        warn_throttled!(throttle, topic, "{topic}: cloud dropped: {e}");
+                        warn_throttled!(
+                            throttle,
+                            &key(topic, e.kind()),
+                            "{topic}: cloud dropped: {e}"
+                        );
                         continue;
                     }
                 }
@@ -197,7 +255,22 @@ async fn run(mut rt: NodeRuntime<PerceptionParams>) -> anyhow::Result<()> {
             continue;
         }
         let cycle_stamp = pending_stamp;
-        let result = perception.update(cycle_stamp, &pending);
+        let mut result = perception.update(cycle_stamp, &pending);
+        if let Err(PerceptionError::TimeWentBackwards { stamp, previous }) = result {
+            match on_time_backwards(now(), previous) {
+                BackwardsAction::Reset => {
+                    tracing::warn!(stamp, previous, "the clock went back: tracks reset");
+                    perception.reset();
+                    last_primary = f64::NEG_INFINITY;
+                    result = perception.update(cycle_stamp, &pending);
+                }
+                BackwardsAction::Drop => warn_throttled!(
+                    throttle,
+                    "cycle:out_of_order",
+                    "inputs out of order: cycle at {stamp:.3} s is before the previous one at {previous:.3} s, dropped"
+                ),
+            }
+        }
         pending.clear();
         pending_stamp = f64::NEG_INFINITY;
         match result {
@@ -213,20 +286,18 @@ async fn run(mut rt: NodeRuntime<PerceptionParams>) -> anyhow::Result<()> {
                     warn_throttled!(throttle, "~/markers", "~/markers: {e:?}");
                 }
             }
-            Err(PerceptionError::TimeWentBackwards { stamp, previous }) => {
-                tracing::warn!(
-                    stamp,
-                    previous,
-                    "time went backwards ({topic}): tracks reset"
-                );
-                perception.reset();
-                last_primary = f64::NEG_INFINITY;
-            }
+            Err(PerceptionError::TimeWentBackwards { .. }) => {}
             Err(e) => warn_throttled!(throttle, "cycle", "cycle refused: {e}"),
         }
     }
     tracing::info!("perception stopped");
     Ok(())
+}
+
+/// The throttle key of one kind of fault on one topic: each kind is throttled on its own, so
+/// one fault never hides another.
+fn key(topic: &str, kind: &str) -> String {
+    format!("{topic}:{kind}")
 }
 
 /// The sensor's pose in `frame` at `stamp` from tf, or `None` (throttled warning) when the
@@ -248,7 +319,7 @@ fn sensor_pose(
         Err(e) => {
             warn_throttled!(
                 throttle,
-                topic,
+                &key(topic, "tf"),
                 "{topic}: dropped, no transform {frame} ← {sensor_frame:?} at {:.3} s: {e}",
                 stamp.as_seconds()
             );

@@ -55,16 +55,22 @@ pub fn goal(msg: &PoseStamped) -> Result<(String, Vec2), String> {
     Ok((msg.header.frame_id.clone(), Vec2::new(p.x, p.y)))
 }
 
-/// `/obstacles` → the library's obstacles. Refused whole: a frame other than `global_frame`,
-/// any obstacle with a non-finite field or a negative radius.
-pub fn obstacles(msg: &ObstacleArray, global_frame: &str) -> Result<Vec<Obstacle>, String> {
+/// `/obstacles` → the library's obstacles, and why each skipped one was skipped. The whole
+/// message is refused when its frame is not `global_frame`; otherwise an obstacle with a
+/// non-finite field or a negative radius, or repeating an earlier track id, is skipped (the
+/// node warns) and the others are kept.
+pub fn obstacles(
+    msg: &ObstacleArray,
+    global_frame: &str,
+) -> Result<(Vec<Obstacle>, Vec<String>), String> {
     if msg.header.frame_id != global_frame {
         return Err(format!(
             "obstacles frame {:?} is not the global frame {global_frame:?}",
             msg.header.frame_id
         ));
     }
-    let mut out = Vec::with_capacity(msg.obstacles.len());
+    let mut out: Vec<Obstacle> = Vec::with_capacity(msg.obstacles.len());
+    let mut skipped = Vec::new();
     for o in &msg.obstacles {
         let ob = Obstacle {
             id: o.id,
@@ -72,11 +78,15 @@ pub fn obstacles(msg: &ObstacleArray, global_frame: &str) -> Result<Vec<Obstacle
             velocity: Vec2::new(o.velocity.x, o.velocity.y),
             radius: o.radius,
         };
-        ob.validate()
-            .map_err(|e| format!("obstacle {}: {e}", o.id))?;
-        out.push(ob);
+        if let Err(e) = ob.validate() {
+            skipped.push(e.to_string());
+        } else if out.iter().any(|k| k.id == o.id) {
+            skipped.push(format!("obstacle {}: track id repeated", o.id));
+        } else {
+            out.push(ob);
+        }
     }
-    Ok(out)
+    Ok((out, skipped))
 }
 
 /// `/odom` → the forward speed (twist in `base_link`, m/s). Refused: non-finite.
@@ -337,11 +347,20 @@ mod tests {
     }
 
     #[test]
-    fn negative_radius_or_nan_obstacles_are_refused_whole() {
-        assert_eq!(obstacles(&obstacles_msg(0.3, 2.0), "map").unwrap().len(), 2);
-        let e = obstacles(&obstacles_msg(-0.1, 2.0), "map").unwrap_err();
-        assert!(e.contains("obstacle 2"), "{e}");
-        assert!(obstacles(&obstacles_msg(0.3, f64::NAN), "map").is_err());
+    fn negative_radius_nan_or_repeated_obstacles_are_skipped_alone() {
+        let (ok, skipped) = obstacles(&obstacles_msg(0.3, 2.0), "map").unwrap();
+        assert_eq!((ok.len(), skipped.len()), (2, 0));
+        let (ok, skipped) = obstacles(&obstacles_msg(-0.1, 2.0), "map").unwrap();
+        assert_eq!(ok.iter().map(|o| o.id).collect::<Vec<_>>(), [1]);
+        assert_eq!(skipped.len(), 1);
+        assert!(skipped[0].contains("obstacle 2"), "{skipped:?}");
+        let (ok, skipped) = obstacles(&obstacles_msg(0.3, f64::NAN), "map").unwrap();
+        assert_eq!((ok.len(), skipped.len()), (1, 1));
+        let mut m = obstacles_msg(0.3, 2.0);
+        m.obstacles[1].id = 1;
+        let (ok, skipped) = obstacles(&m, "map").unwrap();
+        assert_eq!(ok.len(), 1);
+        assert!(skipped[0].contains("repeated"), "{skipped:?}");
         let mut m = obstacles_msg(0.3, 2.0);
         m.header.frame_id = "base_link".into();
         assert!(obstacles(&m, "map").unwrap_err().contains("frame"));

@@ -1,0 +1,826 @@
+//! The DDS run (`run_scenario` without `--headless`): every node its own process — the
+//! simulated driver, perception, planner, controller and the MCAP recorder — talking over DDS,
+//! started with `params/<node>.yaml` plus the scenario's overrides and `use_sim_time:=true`.
+//!
+//! The runner itself is one more ROS 2 node (`/run_scenario`): it waits until the navigation
+//! nodes are on the graph, starts the simulator, publishes the goal on `/goal_pose` at
+//! [`GOAL_TIME`] of sim time, prints a progress line, injects the faults it was asked for
+//! (kill a node, restart it), and records what the nodes report (`/plan`, the controller's and
+//! the planner's `~/diagnostics`) into the same [`RunLog`] the headless runner fills, so
+//! report.json and the plots are made by the same code. Ground truth (collisions, distances,
+//! time to goal) comes from the simulator's own record, written when its run ends.
+//!
+//! Isolation is the caller's: `launch_scripts/run_scenario` runs this inside
+//! `launch_scripts/netns` (a private network namespace), so all of these processes share a
+//! loopback-only network.
+
+use crate::headless::{Variant, GOAL_TIME};
+use crate::log::{Limits, PlanEvent, RunLog, StepRecord};
+use crate::node_params::{self, RunParams};
+use anyhow::{bail, Context as _};
+use folla_msgs::diagnostic_msgs::{DiagnosticArray, DiagnosticStatus};
+use folla_msgs::folla_msgs::ObstacleArray;
+use folla_msgs::geometry_msgs::{Point, Pose, PoseStamped, Quaternion};
+use folla_msgs::nav_msgs::{Odometry, Path as PathMsg};
+use folla_msgs::std_msgs::Header;
+use folla_ros::ros2_client::qos::{Durability, History, QosProfile, Reliability, WhenFull};
+use folla_ros::{qos, NodeRuntime, NodeSetup};
+use folla_sim::{scenario::Scenario, RunReport, Sample};
+use folla_types::{NodeParameters, ParamError};
+use futures::StreamExt;
+use serde::{Deserialize, Serialize};
+use std::ffi::OsString;
+use std::fs::File;
+use std::io::{IsTerminal, Write as _};
+use std::path::{Path, PathBuf};
+use std::process::{Command, ExitStatus, Stdio};
+use std::time::{Duration, Instant};
+
+/// The runner's node name.
+pub const NODE: &str = "run_scenario";
+
+/// How long the runner waits for the navigation nodes to appear on the graph, wall s.
+const STARTUP_TIMEOUT: Duration = Duration::from_secs(60);
+/// The goal is published again when no `/plan` answered it within this much sim time, s
+/// (`/goal_pose` is volatile: a planner that matched late has not seen it).
+const GOAL_RETRY: f64 = 3.0;
+/// Wall time a node gets to stop after SIGINT before SIGKILL.
+const STOP_GRACE: Duration = Duration::from_secs(5);
+
+/// One of the processes of a run.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Role {
+    Perception,
+    Planner,
+    Controller,
+    Recorder,
+    Sim,
+}
+
+impl Role {
+    /// The executable.
+    pub fn binary(self) -> &'static str {
+        match self {
+            Role::Perception => "folla_perception",
+            Role::Planner => "folla_planner",
+            Role::Controller => "folla_controller",
+            Role::Recorder => "folla_record",
+            Role::Sim => "folla_sim",
+        }
+    }
+
+    /// The ROS node name (and the parameter file's stem).
+    pub fn node(self) -> &'static str {
+        match self {
+            Role::Perception => node_params::PERCEPTION_NODE.0,
+            Role::Planner => node_params::PLANNER_NODE.0,
+            Role::Controller => node_params::CONTROLLER_NODE.0,
+            Role::Recorder => "recorder",
+            Role::Sim => node_params::SIM_NODE.0,
+        }
+    }
+
+    fn params_file(self) -> Option<&'static str> {
+        match self {
+            Role::Perception => Some(node_params::PERCEPTION_NODE.1),
+            Role::Planner => Some(node_params::PLANNER_NODE.1),
+            Role::Controller => Some(node_params::CONTROLLER_NODE.1),
+            Role::Sim => Some(node_params::SIM_NODE.1),
+            Role::Recorder => None,
+        }
+    }
+
+    /// `perception`, `planner`, `controller` (what `--kill` takes).
+    pub fn parse(s: &str) -> Option<Role> {
+        match s {
+            "perception" => Some(Role::Perception),
+            "planner" | "global_planner" => Some(Role::Planner),
+            "controller" | "mpc_controller" => Some(Role::Controller),
+            _ => None,
+        }
+    }
+}
+
+/// A fault to inject: kill a navigation node at a sim time (SIGKILL: it dies, it does not
+/// shut down), and optionally start it again later.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Fault {
+    pub node: Role,
+    /// Sim time of the kill, s.
+    pub kill_at: f64,
+    /// Sim time of the restart, s (None: it stays dead).
+    pub restart_at: Option<f64>,
+}
+
+impl Fault {
+    /// `NODE@T` or `NODE@T:RESTART`, e.g. `planner@8` or `controller@6:8`.
+    pub fn parse(text: &str) -> anyhow::Result<Fault> {
+        let (node, times) = text
+            .split_once('@')
+            .context("a fault is NODE@T or NODE@T:RESTART_T")?;
+        let node = Role::parse(node)
+            .with_context(|| format!("`{node}`: perception, planner or controller"))?;
+        let time = |s: &str| -> anyhow::Result<f64> {
+            s.parse::<f64>()
+                .ok()
+                .filter(|t| t.is_finite() && *t >= 0.0)
+                .with_context(|| format!("`{s}`: a time in s (≥ 0)"))
+        };
+        let (kill_at, restart_at) = match times.split_once(':') {
+            Some((k, r)) => (time(k)?, Some(time(r)?)),
+            None => (time(times)?, None),
+        };
+        if restart_at.is_some_and(|r| r <= kill_at) {
+            bail!("`{text}`: the restart must come after the kill");
+        }
+        Ok(Fault {
+            node,
+            kill_at,
+            restart_at,
+        })
+    }
+}
+
+/// How the progress line is shown.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Progress {
+    Off,
+    /// One line every few seconds (logs, CI).
+    Lines,
+    /// One line rewritten in place (a terminal).
+    Tty,
+}
+
+impl Progress {
+    /// `Tty` when stderr is a terminal, else `Lines`.
+    pub fn auto() -> Self {
+        if std::io::stderr().is_terminal() {
+            Progress::Tty
+        } else {
+            Progress::Lines
+        }
+    }
+}
+
+/// Options of a DDS run.
+#[derive(Debug, Clone)]
+pub struct DdsOptions {
+    /// Where the five executables are.
+    pub bin_dir: PathBuf,
+    /// `params/`.
+    pub params_dir: PathBuf,
+    /// The run's folder (logs, run.mcap, the simulator's record).
+    pub out: PathBuf,
+    /// Write `out/run.mcap`.
+    pub record: bool,
+    pub progress: Progress,
+    pub faults: Vec<Fault>,
+}
+
+/// What a DDS run leaves besides the log.
+#[derive(Debug, Clone, Serialize)]
+pub struct DdsRun {
+    pub log: RunLog,
+    /// `out/run.mcap` when recorded.
+    pub mcap: Option<PathBuf>,
+    /// Every process's exit, in start order: (role, exit code, None when killed by a signal).
+    pub exits: Vec<(Role, Option<i32>)>,
+    /// What the runner did and saw, with sim times ("kill planner", "goal sent", ...).
+    pub events: Vec<(f64, String)>,
+    /// Wall time of the whole run, s.
+    pub wall_s: f64,
+}
+
+/// The runner node's parameters: none of its own (it has `use_sim_time`).
+#[derive(Debug, Clone, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct RunnerParams {}
+
+impl NodeParameters for RunnerParams {
+    fn validate(&self) -> Result<(), ParamError> {
+        Ok(())
+    }
+}
+
+/// One child process, its command line kept for a restart.
+struct Proc {
+    role: Role,
+    argv: Vec<OsString>,
+    log: PathBuf,
+    child: Option<std::process::Child>,
+    exits: Vec<Option<i32>>,
+}
+
+impl Proc {
+    fn spawn(role: Role, argv: Vec<OsString>, log: PathBuf) -> anyhow::Result<Proc> {
+        let mut p = Proc {
+            role,
+            argv,
+            log,
+            child: None,
+            exits: Vec::new(),
+        };
+        p.start()?;
+        Ok(p)
+    }
+
+    fn start(&mut self) -> anyhow::Result<()> {
+        use std::os::unix::process::CommandExt as _;
+        let log = File::options()
+            .create(true)
+            .append(true)
+            .open(&self.log)
+            .with_context(|| format!("opening {}", self.log.display()))?;
+        let (program, args) = self.argv.split_first().context("empty command line")?;
+        let mut cmd = Command::new(program);
+        cmd.args(args)
+            .stdin(Stdio::null())
+            .stdout(log.try_clone()?)
+            .stderr(log)
+            .env("RUST_LOG", std::env::var("FOLLA_NODE_LOG").unwrap_or_else(|_| {
+                "info,rustdds=off,ros2_client=error".into()
+            }));
+        // SAFETY: prctl is async-signal-safe; it only asks the kernel to kill the child when
+        // the runner dies, so no node outlives a crashed or killed runner.
+        unsafe {
+            cmd.pre_exec(|| {
+                if libc::prctl(libc::PR_SET_PDEATHSIG, libc::SIGKILL) != 0 {
+                    return Err(std::io::Error::last_os_error());
+                }
+                Ok(())
+            });
+        }
+        let child = cmd
+            .spawn()
+            .with_context(|| format!("starting {}", Path::new(program).display()))?;
+        self.child = Some(child);
+        Ok(())
+    }
+
+    fn signal(&self, sig: libc::c_int) {
+        if let Some(c) = &self.child {
+            if let Ok(pid) = libc::pid_t::try_from(c.id()) {
+                // SAFETY: kill(2) on our own child's pid.
+                unsafe {
+                    libc::kill(pid, sig);
+                }
+            }
+        }
+    }
+
+    /// Has it exited on its own? Records the exit.
+    fn poll(&mut self) -> Option<ExitStatus> {
+        let status = self.child.as_mut()?.try_wait().ok()??;
+        self.child = None;
+        self.exits.push(status.code());
+        Some(status)
+    }
+
+    fn is_running(&mut self) -> bool {
+        self.poll();
+        self.child.is_some()
+    }
+
+    /// SIGKILL and reap (a fault).
+    fn kill(&mut self) {
+        if let Some(mut c) = self.child.take() {
+            let _ = c.kill();
+            let status = c.wait().ok();
+            self.exits.push(status.and_then(|s| s.code()));
+        }
+    }
+
+    /// SIGINT, wait up to `grace`, then SIGKILL.
+    async fn stop(&mut self, grace: Duration) {
+        if !self.is_running() {
+            return;
+        }
+        self.signal(libc::SIGINT);
+        let until = Instant::now() + grace;
+        while Instant::now() < until {
+            if !self.is_running() {
+                return;
+            }
+            tokio::time::sleep(Duration::from_millis(50)).await;
+        }
+        tracing::warn!("{} did not stop within {grace:?}: killed", self.role.binary());
+        self.kill();
+    }
+}
+
+/// `out/params.yaml`: `use_sim_time` for the nodes the simulator drives, and the scenario's
+/// `parameters:` (with `--set` applied) for every node, in the ROS 2 parameter file format.
+fn write_overrides(scenario: &Scenario, path: &Path) -> anyhow::Result<()> {
+    let mut doc = serde_yaml::Mapping::new();
+    for role in [Role::Perception, Role::Planner, Role::Controller, Role::Sim] {
+        let mut params = serde_yaml::Mapping::new();
+        if role != Role::Sim {
+            params.insert("use_sim_time".into(), true.into());
+        }
+        for (name, value) in scenario.parameters.get(role.node()).into_iter().flatten() {
+            params.insert(name.as_str().into(), value.clone());
+        }
+        let mut section = serde_yaml::Mapping::new();
+        section.insert("ros__parameters".into(), params.into());
+        doc.insert(role.node().into(), section.into());
+    }
+    let text = format!(
+        "# Written by run_scenario: use_sim_time and the scenario's overrides, applied after \
+         params/<node>.yaml.\n{}",
+        serde_yaml::to_string(&doc)?
+    );
+    std::fs::write(path, text).with_context(|| format!("writing {}", path.display()))
+}
+
+/// The command line of one process.
+fn command_line(
+    role: Role,
+    scenario_file: &Path,
+    opts: &DdsOptions,
+    overrides: &Path,
+) -> Vec<OsString> {
+    let mut argv: Vec<OsString> = vec![opts.bin_dir.join(role.binary()).into()];
+    match role {
+        Role::Sim => {
+            argv.push(scenario_file.into());
+            argv.push("--report".into());
+            argv.push(opts.out.join("sim_report.json").into());
+            argv.push("--record".into());
+            argv.push(opts.out.join("ground_truth.json").into());
+        }
+        Role::Recorder => {
+            argv.push("--out".into());
+            argv.push(opts.out.join("run.mcap").into());
+        }
+        _ => {}
+    }
+    argv.push("--ros-args".into());
+    if let Some(f) = role.params_file() {
+        let file = opts.params_dir.join(f);
+        if file.exists() {
+            argv.push("--params-file".into());
+            argv.push(file.into());
+        }
+    }
+    if role == Role::Recorder {
+        argv.push("-p".into());
+        argv.push("use_sim_time:=true".into());
+    } else {
+        argv.push("--params-file".into());
+        argv.push(overrides.into());
+    }
+    argv
+}
+
+/// What the runner hears from the nodes.
+enum Heard {
+    Plan(Box<PathMsg>),
+    ControllerDiag(DiagnosticArray),
+    PlannerDiag(DiagnosticArray),
+    Odom(Box<Odometry>),
+    Pedestrians(ObstacleArray),
+}
+
+fn value<'a>(status: &'a DiagnosticStatus, key: &str) -> Option<&'a str> {
+    status
+        .values
+        .iter()
+        .find(|kv| kv.key == key)
+        .map(|kv| kv.value.as_str())
+}
+
+fn number(status: &DiagnosticStatus, key: &str) -> Option<f64> {
+    value(status, key)
+        .and_then(|v| v.parse::<f64>().ok())
+        .filter(|v| v.is_finite())
+}
+
+/// The live state the progress line shows.
+#[derive(Default)]
+struct Live {
+    t: f64,
+    position: Option<(f64, f64)>,
+    closest: Option<f64>,
+    replans: u64,
+    last_print: Option<Instant>,
+}
+
+impl Live {
+    fn line(&self, goal: (f64, f64)) -> String {
+        let to_goal = self.position.map_or("   ?  ".to_string(), |(x, y)| {
+            format!("{:5.2} m", (goal.0 - x).hypot(goal.1 - y))
+        });
+        let closest = self
+            .closest
+            .map_or("   ?  ".to_string(), |d| format!("{d:5.2} m"));
+        format!(
+            "t {:6.1} s | to goal {to_goal} | closest pedestrian so far {closest} | replans {}",
+            self.t, self.replans
+        )
+    }
+}
+
+/// Runs `scenario` (loaded from `scenario_file`, `--set` already applied) over DDS.
+pub fn run(
+    scenario_file: &Path,
+    scenario: &Scenario,
+    params: &RunParams,
+    opts: &DdsOptions,
+) -> anyhow::Result<DdsRun> {
+    for role in [
+        Role::Perception,
+        Role::Planner,
+        Role::Controller,
+        Role::Sim,
+        Role::Recorder,
+    ] {
+        let bin = opts.bin_dir.join(role.binary());
+        if !bin.is_file() {
+            bail!(
+                "{} not found: build it (cargo build --release -p folla_perception -p \
+                 folla_planner -p folla_controller -p folla_sim -p folla_tools) or pass --bin-dir",
+                bin.display()
+            );
+        }
+    }
+    std::fs::create_dir_all(opts.out.join("logs"))
+        .with_context(|| format!("creating {}", opts.out.display()))?;
+    let rt = tokio::runtime::Builder::new_multi_thread()
+        .worker_threads(2)
+        .enable_all()
+        .build()
+        .context("tokio runtime")?;
+    let result = rt.block_on(run_async(scenario_file, scenario, params, opts));
+    rt.shutdown_timeout(Duration::from_millis(200));
+    result
+}
+
+async fn run_async(
+    scenario_file: &Path,
+    scenario: &Scenario,
+    params: &RunParams,
+    opts: &DdsOptions,
+) -> anyhow::Result<DdsRun> {
+    let started = Instant::now();
+    let overrides = opts.out.join("params.yaml");
+    write_overrides(scenario, &overrides)?;
+    for f in ["sim_report.json", "ground_truth.json", "run.mcap"] {
+        let _ = std::fs::remove_file(opts.out.join(f));
+    }
+
+    let setup = NodeSetup::<RunnerParams>::from_args(
+        NODE,
+        ["--ros-args", "-p", "use_sim_time:=true"],
+    )?;
+    let mut node = NodeRuntime::start(setup)?;
+    let clock = node.clock();
+    let stop = node.shutdown();
+    // The goal: reliable (it matches the planner's best-effort reader too), keep last 1.
+    let goal_pub = node.publisher::<PoseStamped>("/goal_pose", qos::command())?;
+    // What the nodes report: reliable readers, deep enough not to lose a step at 10 Hz.
+    let plan_sub = node.subscription::<PathMsg>("/plan", qos::latched())?;
+    let ctrl_sub = node.subscription::<DiagnosticArray>(
+        "/mpc_controller/diagnostics",
+        diagnostics_reader(),
+    )?;
+    let plan_diag_sub = node.subscription::<DiagnosticArray>(
+        "/global_planner/diagnostics",
+        diagnostics_reader(),
+    )?;
+    let odom_sub = node.subscription::<Odometry>("/odom", qos::sensor_subscriber())?;
+    let peds_sub =
+        node.subscription::<ObstacleArray>("/sim/pedestrians", qos::sensor_subscriber())?;
+    let obstacles_probe =
+        node.subscription::<ObstacleArray>("/obstacles", qos::sensor_subscriber())?;
+
+    let mut procs: Vec<Proc> = Vec::new();
+    let mut events: Vec<(f64, String)> = Vec::new();
+    let log_of = |role: Role| opts.out.join("logs").join(format!("{}.log", role.node()));
+    let mut order = vec![Role::Perception, Role::Planner, Role::Controller];
+    if opts.record {
+        order.insert(0, Role::Recorder);
+    }
+    for role in order {
+        let argv = command_line(role, scenario_file, opts, &overrides);
+        procs.push(Proc::spawn(role, argv, log_of(role))?);
+    }
+
+    // Wait until the navigation nodes are on the graph: the planner reads /goal_pose, the
+    // controller writes its diagnostics, perception writes /obstacles (and the recorder
+    // reads /goal_pose too).
+    let want_goal_readers = if opts.record { 2 } else { 1 };
+    let wait_started = Instant::now();
+    loop {
+        let goal_readers = goal_pub.get_subscription_count(node.node());
+        let ctrl = ctrl_sub.get_publisher_count(node.node());
+        let perc = obstacles_probe.get_publisher_count(node.node());
+        if goal_readers >= want_goal_readers && ctrl >= 1 && perc >= 1 {
+            break;
+        }
+        for p in &mut procs {
+            if !p.is_running() {
+                bail!(
+                    "{} exited during start-up (see {})",
+                    p.role.binary(),
+                    p.log.display()
+                );
+            }
+        }
+        if wait_started.elapsed() > STARTUP_TIMEOUT || stop.is_triggered() {
+            for p in &mut procs {
+                p.stop(STOP_GRACE).await;
+            }
+            bail!(
+                "the nodes did not appear on the graph within {STARTUP_TIMEOUT:?} \
+                 (/goal_pose readers {goal_readers}/{want_goal_readers}, controller \
+                 diagnostics {ctrl}/1, /obstacles {perc}/1); logs in {}",
+                opts.out.join("logs").display()
+            );
+        }
+        tokio::time::sleep(Duration::from_millis(100)).await;
+    }
+    events.push((0.0, format!("nodes up after {:.1} s", wait_started.elapsed().as_secs_f64())));
+    let sim_argv = command_line(Role::Sim, scenario_file, opts, &overrides);
+    procs.push(Proc::spawn(Role::Sim, sim_argv, log_of(Role::Sim))?);
+
+    let limits = Limits {
+        epsilon_max: params.controller.epsilon_max,
+        v_max: params.controller.v_max,
+        wheel_speed_max: params.controller.v_max / params.controller.wheel_radius,
+        robot_radius: params.sim.robot_radius,
+    };
+    let mut log = RunLog::new(scenario, Variant::Full, limits);
+    let goal = (scenario.goal.x, scenario.goal.y);
+    let frame = params.controller.global_frame.clone();
+
+    let mut heard = futures::stream::select_all(vec![
+        plan_sub
+            .async_stream()
+            .filter_map(|m| async move { m.ok().map(|(p, _)| Heard::Plan(Box::new(p))) })
+            .boxed(),
+        ctrl_sub
+            .async_stream()
+            .filter_map(|m| async move { m.ok().map(|(d, _)| Heard::ControllerDiag(d)) })
+            .boxed(),
+        plan_diag_sub
+            .async_stream()
+            .filter_map(|m| async move { m.ok().map(|(d, _)| Heard::PlannerDiag(d)) })
+            .boxed(),
+        odom_sub
+            .async_stream()
+            .filter_map(|m| async move { m.ok().map(|(o, _)| Heard::Odom(Box::new(o))) })
+            .boxed(),
+        peds_sub
+            .async_stream()
+            .filter_map(|m| async move { m.ok().map(|(p, _)| Heard::Pedestrians(p)) })
+            .boxed(),
+    ]);
+
+    let mut live = Live::default();
+    let mut goal_sent_at: Option<f64> = None;
+    let mut goal_sends = 0u32;
+    let mut plans_seen = 0usize;
+    let mut replans_counter = 0u64;
+    let mut faults: Vec<(Fault, bool, bool)> =
+        opts.faults.iter().map(|f| (*f, false, false)).collect();
+    let deadline = Instant::now()
+        + Duration::from_secs_f64(scenario.duration * 2.0 + 60.0);
+    let mut tick = tokio::time::interval(Duration::from_millis(20));
+    tick.set_missed_tick_behavior(tokio::time::MissedTickBehavior::Skip);
+    let mut interrupted = false;
+
+    loop {
+        tokio::select! {
+            _ = stop.wait() => {
+                interrupted = true;
+                events.push((live.t, "interrupted (SIGINT/SIGTERM)".into()));
+                break;
+            }
+            h = heard.next() => {
+                let Some(h) = h else { break };
+                let t = clock.now_secs();
+                match h {
+                    Heard::Plan(p) => {
+                        match folla_controller::ros_convert::trajectory_from_path(&p, &frame) {
+                            Ok(trajectory) => {
+                                let reason = if plans_seen == 0 { "initial" } else { "replan" };
+                                plans_seen += 1;
+                                log.plans.push(PlanEvent { t, reason: reason.into(), trajectory });
+                            }
+                            Err(e) => events.push((t, format!("/plan not readable: {e}"))),
+                        }
+                    }
+                    Heard::ControllerDiag(d) => {
+                        for s in d.status.iter().filter(|s| s.name == "mpc") {
+                            if let Some(r) = controller_step(&d.header, s) {
+                                if let Some(ms) = number(s, "solve_time_ms") {
+                                    log.controller_step_ms.push(ms);
+                                }
+                                let n = number(s, "replans").map_or(0, |n| n as u64);
+                                for _ in replans_counter..n {
+                                    log.replan_times.push(r.t);
+                                }
+                                replans_counter = replans_counter.max(n);
+                                live.replans = replans_counter;
+                                log.steps.push(r);
+                            }
+                        }
+                    }
+                    Heard::PlannerDiag(d) => {
+                        for s in d.status.iter().filter(|s| s.name == "rrtx") {
+                            let event = value(s, "event").unwrap_or("");
+                            if matches!(event, "goal" | "replan") {
+                                if let Some(ms) = number(s, "plan_ms") {
+                                    log.planner_replan_ms.push(ms);
+                                }
+                            }
+                        }
+                    }
+                    Heard::Odom(o) => {
+                        // map → odom is the identity in the simulator.
+                        let p = &o.pose.pose.position;
+                        live.position = Some((p.x, p.y));
+                    }
+                    Heard::Pedestrians(a) => {
+                        if let Some((x, y)) = live.position {
+                            for o in &a.obstacles {
+                                let d = (o.position.x - x).hypot(o.position.y - y);
+                                live.closest = Some(live.closest.map_or(d, |c: f64| c.min(d)));
+                            }
+                        }
+                    }
+                }
+            }
+            _ = tick.tick() => {
+                if !clock.has_time() {
+                    // The simulator has not published /clock yet.
+                } else {
+                    let t = clock.now_secs();
+                    live.t = t;
+                    let want_goal = match goal_sent_at {
+                        None => t >= GOAL_TIME,
+                        Some(at) => plans_seen == 0 && t >= at + GOAL_RETRY && goal_sends < 5,
+                    };
+                    if want_goal {
+                        let msg = goal_message(clock.now(), &frame, goal);
+                        match goal_pub.publish(msg) {
+                            Ok(()) => {
+                                goal_sends += 1;
+                                goal_sent_at = Some(t);
+                                events.push((t, format!("goal ({:.2}, {:.2}) sent", goal.0, goal.1)));
+                            }
+                            Err(e) => events.push((t, format!("/goal_pose: {e:?}"))),
+                        }
+                    }
+                    for (f, killed, restarted) in faults.iter_mut() {
+                        if !*killed && t >= f.kill_at {
+                            if let Some(p) = procs.iter_mut().find(|p| p.role == f.node) {
+                                p.kill();
+                            }
+                            *killed = true;
+                            events.push((t, format!("killed {}", f.node.binary())));
+                        }
+                        if *killed && !*restarted && f.restart_at.is_some_and(|r| t >= r) {
+                            if let Some(p) = procs.iter_mut().find(|p| p.role == f.node) {
+                                p.start()?;
+                            }
+                            *restarted = true;
+                            events.push((t, format!("restarted {}", f.node.binary())));
+                        }
+                    }
+                }
+                print_progress(opts.progress, &mut live, goal);
+                let sim_done = procs
+                    .iter_mut()
+                    .find(|p| p.role == Role::Sim)
+                    .is_some_and(|p| !p.is_running());
+                if sim_done {
+                    events.push((live.t, "simulator finished".into()));
+                    break;
+                }
+                if Instant::now() > deadline {
+                    events.push((live.t, "runner deadline passed".into()));
+                    break;
+                }
+            }
+        }
+    }
+    if opts.progress == Progress::Tty {
+        eprintln!();
+    }
+
+    // Stop everyone: the simulator first (it writes its record), the navigation nodes, then
+    // the recorder, which finishes the MCAP file.
+    for role in [
+        Role::Sim,
+        Role::Controller,
+        Role::Planner,
+        Role::Perception,
+        Role::Recorder,
+    ] {
+        if let Some(p) = procs.iter_mut().find(|p| p.role == role) {
+            let grace = if role == Role::Recorder {
+                STOP_GRACE * 3
+            } else {
+                STOP_GRACE
+            };
+            p.stop(grace).await;
+        }
+    }
+    drop(heard);
+    let exits = procs
+        .iter()
+        .flat_map(|p| p.exits.iter().map(move |c| (p.role, *c)))
+        .collect();
+
+    let report_path = opts.out.join("sim_report.json");
+    let report: RunReport = read_json(&report_path).with_context(|| {
+        format!(
+            "the simulator left no record{} (see {})",
+            if interrupted { " (interrupted)" } else { "" },
+            log_of(Role::Sim).display()
+        )
+    })?;
+    let samples: Vec<Sample> = read_json(&opts.out.join("ground_truth.json"))?;
+    log.finish_with(report, samples);
+    let mcap = opts.out.join("run.mcap");
+    Ok(DdsRun {
+        log,
+        mcap: (opts.record && mcap.exists()).then_some(mcap),
+        exits,
+        events,
+        wall_s: started.elapsed().as_secs_f64(),
+    })
+}
+
+/// Reliable, volatile, keep last 100: every step's diagnostics at 10 Hz, with room for a stall.
+fn diagnostics_reader() -> QosProfile {
+    QosProfile::subscription_default()
+        .reliability(Reliability::Reliable {
+            when_full: WhenFull::DEFAULT,
+        })
+        .durability(Durability::Volatile)
+        .history(History::KeepLast { depth: 100 })
+}
+
+fn read_json<T: serde::de::DeserializeOwned>(path: &Path) -> anyhow::Result<T> {
+    let text =
+        std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
+    serde_json::from_str(&text).with_context(|| format!("parsing {}", path.display()))
+}
+
+/// One controller step from its diagnostics status (None for a status without a stamp).
+fn controller_step(header: &Header, s: &DiagnosticStatus) -> Option<StepRecord> {
+    let t = header.stamp.sec as f64 + header.stamp.nanosec as f64 * 1e-9;
+    let status = value(s, "status")?.to_string();
+    Some(StepRecord {
+        t,
+        tracking_error: number(s, "tracking_error"),
+        v: number(s, "cmd_v").unwrap_or(0.0),
+        omega: number(s, "cmd_omega").unwrap_or(0.0),
+        braking: !matches!(status.as_str(), "Solved" | "Relaxed"),
+        status,
+        slack_personal_space_max: number(s, "slack_personal_space_max").unwrap_or(0.0),
+        constrained_pedestrians: value(s, "constrained_pedestrian_ids")
+            .map_or(0, |v| v.split(',').filter(|x| !x.trim().is_empty()).count()),
+    })
+}
+
+fn goal_message(stamp: folla_msgs::Time, frame: &str, goal: (f64, f64)) -> PoseStamped {
+    PoseStamped {
+        header: Header::new(stamp, frame),
+        pose: Pose {
+            position: Point {
+                x: goal.0,
+                y: goal.1,
+                z: 0.0,
+            },
+            orientation: Quaternion {
+                x: 0.0,
+                y: 0.0,
+                z: 0.0,
+                w: 1.0,
+            },
+        },
+    }
+}
+
+fn print_progress(mode: Progress, live: &mut Live, goal: (f64, f64)) {
+    let every = match mode {
+        Progress::Off => return,
+        Progress::Tty => Duration::from_millis(250),
+        Progress::Lines => Duration::from_secs(5),
+    };
+    if live.last_print.is_some_and(|p| p.elapsed() < every) {
+        return;
+    }
+    live.last_print = Some(Instant::now());
+    let line = live.line(goal);
+    let mut err = std::io::stderr().lock();
+    let _ = match mode {
+        Progress::Tty => write!(err, "\r{line}  "),
+        _ => writeln!(err, "{line}"),
+    };
+    let _ = err.flush();
+}
