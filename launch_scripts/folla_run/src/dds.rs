@@ -238,9 +238,11 @@ impl Proc {
             .stdin(Stdio::null())
             .stdout(log.try_clone()?)
             .stderr(log)
-            .env("RUST_LOG", std::env::var("FOLLA_NODE_LOG").unwrap_or_else(|_| {
-                "info,rustdds=off,ros2_client=error".into()
-            }));
+            .env(
+                "RUST_LOG",
+                std::env::var("FOLLA_NODE_LOG")
+                    .unwrap_or_else(|_| "info,rustdds=off,ros2_client=error".into()),
+            );
         // SAFETY: prctl is async-signal-safe; it only asks the kernel to kill the child when
         // the runner dies, so no node outlives a crashed or killed runner.
         unsafe {
@@ -304,7 +306,10 @@ impl Proc {
             }
             tokio::time::sleep(Duration::from_millis(50)).await;
         }
-        tracing::warn!("{} did not stop within {grace:?}: killed", self.role.binary());
+        tracing::warn!(
+            "{} did not stop within {grace:?}: killed",
+            self.role.binary()
+        );
         self.kill();
     }
 }
@@ -469,10 +474,8 @@ async fn run_async(
         let _ = std::fs::remove_file(opts.out.join(f));
     }
 
-    let setup = NodeSetup::<RunnerParams>::from_args(
-        NODE,
-        ["--ros-args", "-p", "use_sim_time:=true"],
-    )?;
+    let setup =
+        NodeSetup::<RunnerParams>::from_args(NODE, ["--ros-args", "-p", "use_sim_time:=true"])?;
     let mut node = NodeRuntime::start(setup)?;
     let clock = node.clock();
     let stop = node.shutdown();
@@ -480,14 +483,10 @@ async fn run_async(
     let goal_pub = node.publisher::<PoseStamped>("/goal_pose", qos::command())?;
     // What the nodes report: reliable readers, deep enough not to lose a step at 10 Hz.
     let plan_sub = node.subscription::<PathMsg>("/plan", qos::latched())?;
-    let ctrl_sub = node.subscription::<DiagnosticArray>(
-        "/mpc_controller/diagnostics",
-        diagnostics_reader(),
-    )?;
-    let plan_diag_sub = node.subscription::<DiagnosticArray>(
-        "/global_planner/diagnostics",
-        diagnostics_reader(),
-    )?;
+    let ctrl_sub =
+        node.subscription::<DiagnosticArray>("/mpc_controller/diagnostics", diagnostics_reader())?;
+    let plan_diag_sub =
+        node.subscription::<DiagnosticArray>("/global_planner/diagnostics", diagnostics_reader())?;
     let odom_sub = node.subscription::<Odometry>("/odom", qos::sensor_subscriber())?;
     let peds_sub =
         node.subscription::<ObstacleArray>("/sim/pedestrians", qos::sensor_subscriber())?;
@@ -540,7 +539,13 @@ async fn run_async(
         }
         tokio::time::sleep(Duration::from_millis(100)).await;
     }
-    events.push((0.0, format!("nodes up after {:.1} s", wait_started.elapsed().as_secs_f64())));
+    events.push((
+        0.0,
+        format!(
+            "nodes up after {:.1} s",
+            wait_started.elapsed().as_secs_f64()
+        ),
+    ));
     let sim_argv = command_line(Role::Sim, scenario_file, opts, &overrides);
     procs.push(Proc::spawn(Role::Sim, sim_argv, log_of(Role::Sim))?);
 
@@ -584,8 +589,7 @@ async fn run_async(
     let mut replans_counter = 0u64;
     let mut faults: Vec<(Fault, bool, bool)> =
         opts.faults.iter().map(|f| (*f, false, false)).collect();
-    let deadline = Instant::now()
-        + Duration::from_secs_f64(scenario.duration * 2.0 + 60.0);
+    let deadline = Instant::now() + Duration::from_secs_f64(scenario.duration * 2.0 + 60.0);
     let mut tick = tokio::time::interval(Duration::from_millis(20));
     tick.set_missed_tick_behavior(tokio::time::MissedTickBehavior::Skip);
     let mut interrupted = false;

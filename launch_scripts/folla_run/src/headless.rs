@@ -2,14 +2,20 @@
 //! process, with the same inputs the nodes get over DDS (scans moved into `map` through a tf
 //! buffer at their stamps, the rendered `/map`, `/obstacles` at the scan rate, one controller
 //! step every τ, `/replan` answered by the planner). Deterministic for a seed: no wall clock
-//! reaches any decision; wall time is only measured for the timing percentiles.
+//! reaches any decision; wall time is only measured for the timing percentiles and the
+//! per-phase totals logged at `info` ([`PhaseTimes`]).
+//!
+//! Two things differ from the nodes, for speed (≥ 50× real time): the planner's graph repair
+//! for moving pedestrians waits for the next plan or growth (`Planner::defer_obstacles`), and
+//! the controller solves its QP in the positions of P (`Controller::set_positions_form`, the
+//! same QP in other variables).
 
 use crate::log::{Limits, PlanEvent, RunLog, StepRecord};
 use crate::node_params::RunParams;
 use anyhow::{anyhow, Context as _};
 use folla_controller::{Controller, StepOutput};
 use folla_perception::{scan_to_sweep, Perception, RawScan, Sweep};
-use folla_planner::{tvp, PlanOutcome, Planner};
+use folla_planner::{tvp, ObstacleUpdateReport, PlanOutcome, Planner};
 use folla_ros::tf::{LookupTime, TfBuffer, Transform3};
 use folla_sim::{scenario::Scenario, SimOutput, Simulation};
 use folla_types::{Obstacle, Pose2, Trajectory, Vec2};
@@ -52,6 +58,38 @@ fn transform(p: &Pose2) -> Transform3 {
     Transform3::new(Vector3::new(p.x, p.y, 0.0), Vector3::new(0.0, 0.0, p.yaw))
 }
 
+/// Wall time spent in each part of a headless run, s (measured, never used for a decision;
+/// logged at `info` when the run ends, to see where a run's time goes).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct PhaseTimes {
+    /// The simulator: physics, pedestrians, lidar ray casting, ground-truth record.
+    pub sim: f64,
+    /// Scans to sweeps through tf.
+    pub sweeps: f64,
+    /// Perception updates.
+    pub perception: f64,
+    /// Planner obstacle updates.
+    pub planner_obstacles: f64,
+    /// Planner background growth.
+    pub planner_grow: f64,
+    /// Plans (first plan and replans).
+    pub planner_plan: f64,
+    /// Controller steps.
+    pub controller: f64,
+}
+
+impl PhaseTimes {
+    pub fn total(&self) -> f64 {
+        self.sim
+            + self.sweeps
+            + self.perception
+            + self.planner_obstacles
+            + self.planner_grow
+            + self.planner_plan
+            + self.controller
+    }
+}
+
 /// Runs one scenario to its end (goal reached or duration elapsed) and returns its log.
 pub fn run(scenario: &Scenario, params: &RunParams, variant: Variant) -> anyhow::Result<RunLog> {
     let mut sim =
@@ -62,6 +100,9 @@ pub fn run(scenario: &Scenario, params: &RunParams, variant: Variant) -> anyhow:
     let mut planner = Planner::from_grid(params.planner.clone(), &map).context("planner")?;
     let mut controller = Controller::new(params.controller.clone()).context("controller")?;
     controller.set_map(&map);
+    // The same QP solved in the positions of P: 3–4× cheaper per step (see
+    // `Controller::set_positions_form`; the node solves it in the inputs).
+    controller.set_positions_form(true);
 
     let tau = params.controller.tau;
     let mut tf = TfBuffer::new(10.0, 0.05);
@@ -84,11 +125,16 @@ pub fn run(scenario: &Scenario, params: &RunParams, variant: Variant) -> anyhow:
     let mut odom: Option<folla_sim::OdometrySample> = None;
     let mut obstacles: Vec<Obstacle> = Vec::new();
     let mut k: u64 = 0;
+    let mut times = PhaseTimes::default();
     loop {
         let t = k as f64 * tau;
         let mut ended = false;
         let mut sweeps: Vec<(f64, Sweep)> = Vec::new();
-        for out in sim.advance_to(t) {
+        let clock = Instant::now();
+        let outputs = sim.advance_to(t);
+        times.sim += clock.elapsed().as_secs_f64();
+        let clock = Instant::now();
+        for out in outputs {
             match out {
                 SimOutput::Odometry(o) => {
                     tf.insert(
@@ -110,16 +156,24 @@ pub fn run(scenario: &Scenario, params: &RunParams, variant: Variant) -> anyhow:
                 SimOutput::Ended { .. } => ended = true,
             }
         }
+        times.sweeps += clock.elapsed().as_secs_f64();
         // The two lidars scan in sync: scans sharing a stamp make one perception cycle.
         for group in sweeps.chunk_by(|a, b| a.0 == b.0) {
             let cycle: Vec<Sweep> = group.iter().map(|(_, s)| s.clone()).collect();
+            let clock = Instant::now();
             obstacles = perception
                 .update(group[0].0, &cycle)
                 .context("perception update")?;
+            let clock = lap(clock, &mut times.perception);
+            // Deviation from the thesis (and from the node, which repairs the graph at each
+            // `/obstacles`): the repair waits for the next plan or growth (see
+            // `Planner::defer_obstacles`); the plans see the same pedestrians.
             planner
-                .update_obstacles(&obstacles)
+                .defer_obstacles(&obstacles)
                 .context("planner obstacles")?;
+            let clock = lap(clock, &mut times.planner_obstacles);
             planner.grow_cycle();
+            lap(clock, &mut times.planner_grow);
         }
         if ended {
             break;
@@ -132,7 +186,9 @@ pub fn run(scenario: &Scenario, params: &RunParams, variant: Variant) -> anyhow:
             planner
                 .set_goal(goal)
                 .context("goal refused by the planner")?;
+            let clock = Instant::now();
             planner.grow_initial(); // as the node does on a new goal
+            lap(clock, &mut times.planner_grow);
             goal_given = true;
         }
         if goal_given && controller.trajectory().is_none() && !controller.replan_pending() {
@@ -145,6 +201,7 @@ pub fn run(scenario: &Scenario, params: &RunParams, variant: Variant) -> anyhow:
                 goal,
                 &mut log,
                 "initial",
+                &mut times,
             )?;
             if let Some(traj) = traj {
                 controller.set_trajectory(traj);
@@ -156,20 +213,51 @@ pub fn run(scenario: &Scenario, params: &RunParams, variant: Variant) -> anyhow:
         };
         let started = Instant::now();
         let out: StepOutput = controller.step(t, o.pose, o.twist, o.stamp, seen);
-        log.controller_step_ms
-            .push(started.elapsed().as_secs_f64() * 1e3);
+        let step_s = started.elapsed().as_secs_f64();
+        times.controller += step_s;
+        log.controller_step_ms.push(step_s * 1e3);
         sim.set_command(t, out.cmd);
         log.steps.push(StepRecord::of(t, &out));
         if let Some(req) = out.replan_request {
             log.replan_times.push(t);
             let reason = req.reason.as_str();
-            let result = plan(&mut planner, variant, t, &o, params, goal, &mut log, reason)?;
+            let result = plan(
+                &mut planner,
+                variant,
+                t,
+                &o,
+                params,
+                goal,
+                &mut log,
+                reason,
+                &mut times,
+            )?;
             controller.replan_finished(result.ok_or_else(|| "no path".to_string()));
         }
         k += 1;
     }
+    times.planner_plan = log.planner_replan_ms.iter().sum::<f64>() * 1e-3;
+    tracing::info!(
+        "headless phases (wall s): total {:.3}, sim {:.3}, sweeps {:.3}, perception {:.3}, \
+         planner obstacles {:.3}, grow {:.3}, plan {:.3}, controller {:.3}",
+        times.total(),
+        times.sim,
+        times.sweeps,
+        times.perception,
+        times.planner_obstacles,
+        times.planner_grow,
+        times.planner_plan,
+        times.controller
+    );
     log.finish(&sim);
     Ok(log)
+}
+
+/// Adds the time since `clock` to `acc` and returns a new clock.
+fn lap(clock: Instant, acc: &mut f64) -> Instant {
+    let now = Instant::now();
+    *acc += (now - clock).as_secs_f64();
+    now
 }
 
 /// Point P of the wheelchair (the point the trajectory is for), eq. 4.3.
@@ -188,9 +276,16 @@ fn plan(
     goal: Vec2,
     log: &mut RunLog,
     reason: &str,
+    times: &mut PhaseTimes,
 ) -> anyhow::Result<Option<Trajectory>> {
     let p = point_p(&odom.pose, params.controller.epsilon);
     let speed = odom.twist.v.abs();
+    // The deferred graph repair, timed apart: in the node it runs in the background, before
+    // the request comes, so `planner_replan_ms` stays comparable.
+    let clock = Instant::now();
+    let repair = planner.flush_obstacles();
+    log_repair(t, &repair, clock);
+    times.planner_obstacles += clock.elapsed().as_secs_f64();
     let started = Instant::now();
     let traj = match variant {
         Variant::MpcStraightLine => {
@@ -220,6 +315,16 @@ fn plan(
         });
     }
     Ok(traj)
+}
+
+fn log_repair(t: f64, repair: &ObstacleUpdateReport, clock: Instant) {
+    tracing::debug!(
+        t,
+        edges_examined = repair.edges_examined,
+        orphaned_total = repair.orphaned_total,
+        "deferred obstacle repair: {:.3} ms",
+        clock.elapsed().as_secs_f64() * 1e3
+    );
 }
 
 /// A simulated scan moved into the global frame through tf at its stamp, as the node does.

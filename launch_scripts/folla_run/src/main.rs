@@ -168,7 +168,10 @@ fn scenario_cmd(o: Options) -> anyhow::Result<()> {
 /// The directory of the running executable (where cargo puts the other binaries too).
 fn own_bin_dir() -> anyhow::Result<PathBuf> {
     let exe = std::env::current_exe().context("locating folla_run")?;
-    Ok(exe.parent().context("folla_run has no directory")?.to_path_buf())
+    Ok(exe
+        .parent()
+        .context("folla_run has no directory")?
+        .to_path_buf())
 }
 
 fn dds_scenario(
@@ -283,10 +286,9 @@ fn defaults_cmd() -> anyhow::Result<()> {
 fn main() -> ExitCode {
     tracing_subscriber::fmt()
         .with_env_filter(
-            tracing_subscriber::EnvFilter::try_from_default_env()
-                .unwrap_or_else(|_| {
-                    tracing_subscriber::EnvFilter::new("warn,rustdds=off,ros2_client=error")
-                }),
+            tracing_subscriber::EnvFilter::try_from_default_env().unwrap_or_else(|_| {
+                tracing_subscriber::EnvFilter::new("warn,rustdds=off,ros2_client=off")
+            }),
         )
         .with_writer(std::io::stderr)
         .init();

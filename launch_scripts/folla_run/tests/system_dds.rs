@@ -139,7 +139,9 @@ fn thesis(name: &str, epsilon_max: f64, record: bool) -> Run {
         Value::Bool(true),
         "{name} ε_max={epsilon_max}: goal not reached\n{why}"
     );
-    let d = r["min_distance_m"].as_f64().expect("pedestrians in the scenario");
+    let d = r["min_distance_m"]
+        .as_f64()
+        .expect("pedestrians in the scenario");
     assert!(
         d >= 0.75,
         "{name} ε_max={epsilon_max}: min distance {d} m < r_c\n{why}"
@@ -164,7 +166,11 @@ fn thesis_sim1_eps_1_over_dds_with_mcap() {
     let mcap = run.dir.join("run.mcap");
     assert!(mcap.is_file(), "no run.mcap\n{}", run.describe());
     let py = repo().join(".venv/bin/python");
-    assert!(py.exists(), "{} missing: run launch_scripts/setup", py.display());
+    assert!(
+        py.exists(),
+        "{} missing: run launch_scripts/setup",
+        py.display()
+    );
     let out = Command::new(py)
         .arg(repo().join("launch_scripts/folla_tools/tests/read_mcap.py"))
         .arg(&mcap)
@@ -199,10 +205,7 @@ fn thesis_sim1_eps_1_over_dds_with_mcap() {
         "/global_planner/diagnostics",
         "/rosout",
     ] {
-        let n = topics
-            .get(t)
-            .and_then(|v| v["count"].as_u64())
-            .unwrap_or(0);
+        let n = topics.get(t).and_then(|v| v["count"].as_u64()).unwrap_or(0);
         assert!(n > 0, "{t}: nothing recorded; topics: {:?}", topics.keys());
     }
     // A 15 s run at 15 Hz per lidar and 50 Hz odometry: most of it is there.
@@ -338,12 +341,21 @@ fn controller_dies_watchdog_stops_the_wheelchair() {
         .iter()
         .filter(|(t, _, _)| *t > killed - 1.0 && *t < killed)
         .any(|(_, _, v)| *v > 0.1);
-    assert!(moving_before, "the wheelchair was not moving before the kill\n{why}");
+    assert!(
+        moving_before,
+        "the wheelchair was not moving before the kill\n{why}"
+    );
     // The watchdog (0.5 s) zeroes the command; leave 0.5 s more for the runner's reaction.
     let late: Vec<_> = m.iter().filter(|(t, _, _)| *t > killed + 1.0).collect();
-    assert!(!late.is_empty(), "the run ended right after the kill\n{why}");
+    assert!(
+        !late.is_empty(),
+        "the run ended right after the kill\n{why}"
+    );
     for (t, _, v) in &late {
-        assert!(v.abs() < 1e-9, "command {v} m/s at t = {t} s after the kill\n{why}");
+        assert!(
+            v.abs() < 1e-9,
+            "command {v} m/s at t = {t} s after the kill\n{why}"
+        );
     }
     let x_stop = late[0].1;
     let x_end = m.last().unwrap().1;
@@ -371,7 +383,10 @@ fn controller_restarted_mid_run_resumes_navigation() {
         .iter()
         .filter(|(t, _, _)| *t > killed + 1.0 && *t < restarted)
         .all(|(_, _, v)| v.abs() < 1e-9);
-    assert!(stopped, "the wheelchair did not stop while the controller was dead\n{why}");
+    assert!(
+        stopped,
+        "the wheelchair did not stop while the controller was dead\n{why}"
+    );
     assert_eq!(run.report["reached_goal"], Value::Bool(true), "{why}");
     assert!(
         run.report["time_to_goal_s"].as_f64().unwrap() > restarted,

@@ -67,9 +67,16 @@ fn percentile(sorted: &[f64], p: f64) -> f64 {
 }
 
 fn closed_loop_figures() {
-    println!("controller step, closed loop 30 s (150 steps):");
-    for &n in &[0usize, 5, 10, 20] {
-        closed_loop(n, ControllerParams::default());
+    for positions in [false, true] {
+        let form = if positions {
+            "positions form (headless runner)"
+        } else {
+            "inputs form (node default)"
+        };
+        println!("controller step, closed loop 30 s (150 steps), QP in the {form}:");
+        for &n in &[0usize, 5, 10, 20] {
+            closed_loop(n, ControllerParams::default(), positions);
+        }
     }
     // Sensitivity: the thesis's s_p = 1e9 against a better-conditioned 1e5.
     println!("same crowd of 20 with s_p = 1e5:");
@@ -79,12 +86,14 @@ fn closed_loop_figures() {
             s_p: 1e5,
             ..Default::default()
         },
+        false,
     );
 }
 
-fn closed_loop(n: usize, params: ControllerParams) {
+fn closed_loop(n: usize, params: ControllerParams, positions: bool) {
     {
         let mut c = controller_with(params.clone());
+        c.set_positions_form(positions);
         let peds0 = crowd(n);
         let mut pose = Pose2::new(0.5, 4.0, 0.0);
         let mut tw = Twist2::new(0.0, 0.0);
@@ -95,8 +104,11 @@ fn closed_loop(n: usize, params: ControllerParams) {
         let mut statuses = std::collections::BTreeMap::<String, usize>::new();
         // A twin fed the same inputs records each QP, solved again alone for the solve share.
         let mut twin = controller_with(params.clone());
+        twin.set_positions_form(positions);
         twin.set_record_qp(true);
         let mut solver = folla_controller::qp::QpSolver::new(100);
+        let mut solver_u = folla_controller::qp::QpSolver::new(100);
+        let mut solve_u_cpu = Vec::new();
         for k in 0..150 {
             let t = k as f64 * 0.2;
             let peds: Vec<Obstacle> = peds0
@@ -112,9 +124,13 @@ fn closed_loop(n: usize, params: ControllerParams) {
             cpu.push((thread_cpu_time() - c0) * 1e3);
             ms.push(t0.elapsed().as_secs_f64() * 1e3);
             if let Some(rec) = twin.step(t, pose, tw, t, &peds).diagnostics.qp {
+                // The controller solves in the positions of P; the inputs form for comparison.
                 let c1 = thread_cpu_time();
-                let _ = solver.solve(&rec.qp);
+                let _ = solver.solve_in_positions(&rec.qp, params.tau);
                 solve_cpu.push((thread_cpu_time() - c1) * 1e3);
+                let c2 = thread_cpu_time();
+                let _ = solver_u.solve(&rec.qp);
+                solve_u_cpu.push((thread_cpu_time() - c2) * 1e3);
             }
             braking += usize::from(out.status.is_braking());
             let key = format!("{:?}", out.diagnostics.solver_status);
@@ -129,16 +145,22 @@ fn closed_loop(n: usize, params: ControllerParams) {
         ms.sort_by(f64::total_cmp);
         cpu.sort_by(f64::total_cmp);
         solve_cpu.sort_by(f64::total_cmp);
+        solve_u_cpu.sort_by(f64::total_cmp);
         if solve_cpu.is_empty() {
             solve_cpu.push(f64::NAN);
         }
+        if solve_u_cpu.is_empty() {
+            solve_u_cpu.push(f64::NAN);
+        }
         println!(
-            "  {n:2} pedestrians: CPU p50 {:.3} ms p99 {:.3} ms max {:.3} ms | of which QP solve p50 {:.3} ms p99 {:.3} ms | wall p50 {:.3} ms p99 {:.3} ms | braking steps {braking}",
+            "  {n:2} pedestrians: CPU p50 {:.3} ms p99 {:.3} ms max {:.3} ms | of which QP solve p50 {:.3} ms p99 {:.3} ms (in 𝒰: p50 {:.3} p99 {:.3}) | wall p50 {:.3} ms p99 {:.3} ms | braking steps {braking}",
             percentile(&cpu, 0.5),
             percentile(&cpu, 0.99),
             cpu[cpu.len() - 1],
             percentile(&solve_cpu, 0.5),
             percentile(&solve_cpu, 0.99),
+            percentile(&solve_u_cpu, 0.5),
+            percentile(&solve_u_cpu, 0.99),
             percentile(&ms, 0.5),
             percentile(&ms, 0.99),
         );
@@ -159,12 +181,15 @@ fn bench_step(cr: &mut Criterion) {
                 ..*o
             })
             .collect();
-        let mut c = controller();
         let pose = Pose2::new(2.0, 4.0, 0.0);
         let tw = Twist2::new(0.5, 0.0);
-        g.bench_with_input(BenchmarkId::from_parameter(n), &n, |b, _| {
-            b.iter(|| c.step(6.0, pose, tw, 6.0, &peds))
-        });
+        for (form, positions) in [("inputs", false), ("positions", true)] {
+            let mut c = controller();
+            c.set_positions_form(positions);
+            g.bench_with_input(BenchmarkId::new(form, n), &n, |b, _| {
+                b.iter(|| c.step(6.0, pose, tw, 6.0, &peds))
+            });
+        }
     }
     g.finish();
 }

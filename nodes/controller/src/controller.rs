@@ -203,6 +203,7 @@ pub struct Controller {
     last_replan_t: Option<f64>,
     goal_latched: bool,
     record_qp: bool,
+    positions_form: bool,
     scratch: Vec<Vec2>,
 }
 
@@ -224,6 +225,7 @@ impl Controller {
             last_replan_t: None,
             goal_latched: false,
             record_qp: false,
+            positions_form: false,
             scratch: Vec::new(),
         })
     }
@@ -278,6 +280,17 @@ impl Controller {
     /// Keeps each tick's QP and solution in the diagnostics (costly; tests and debugging).
     pub fn set_record_qp(&mut self, on: bool) {
         self.record_qp = on;
+    }
+
+    /// Solve each QP in the positions of P ([`QpSolver::solve_in_positions`]: the same QP in
+    /// other variables, a KKT system 3–4× cheaper to factor) instead of in the inputs 𝒰 as
+    /// built (eq. 5.72, the default). Both end within Clarabel's tolerances of the same
+    /// optimum, but not at the same point: with s_p = 1e9 an active personal-space slack
+    /// leaves 𝒰 loose by up to ~1 cm, and a marginal closed loop (a head-on pedestrian in a
+    /// 3 m corridor, braking on infeasible steps) then takes a different course. The headless
+    /// runner turns it on for speed; the node keeps the default.
+    pub fn set_positions_form(&mut self, on: bool) {
+        self.positions_form = on;
     }
 
     /// True while a replan request awaits [`Controller::replan_finished`].
@@ -490,7 +503,15 @@ impl Controller {
         }
         diag.predicted_c = pred.c.clone();
 
-        let solved = self.solver.solve(qp);
+        let positions_form = self.positions_form;
+        let solve = |solver: &mut QpSolver, qp: &QpData| {
+            if positions_form {
+                solver.solve_in_positions(qp, params.tau)
+            } else {
+                solver.solve(qp)
+            }
+        };
+        let solved = solve(&mut self.solver, qp);
         let mut sol = match solved {
             Ok(s) => s,
             Err(e) => {
@@ -516,7 +537,7 @@ impl Controller {
             rq.q.copy_from(&qp.q);
             rq.a.copy_from(&qp.a);
             rq.b.copy_from(&qp.b);
-            if let Ok(s2) = self.retry_solver.solve(rq) {
+            if let Ok(s2) = solve(&mut self.retry_solver, rq) {
                 diag.solver_retried = true;
                 if matches!(s2.status, SolverStatus::Solved | SolverStatus::AlmostSolved) {
                     sol = s2;

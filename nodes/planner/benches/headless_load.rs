@@ -5,6 +5,9 @@
 //! must stay ≥ 50× faster than real time; this is the planner's share of that budget), with
 //! update p50 / p99.
 //!
+//! Run twice: with the node's immediate repair at each update (`update_obstacles`), and with
+//! the headless runner's deferred repair (`defer_obstacles`, repaired at the next plan).
+//!
 //! `cargo bench -p folla_planner --no-default-features --bench headless_load`
 
 use folla_planner::{Planner, PlannerParams};
@@ -18,6 +21,19 @@ fn percentile(v: &mut [f64], q: f64) -> f64 {
 }
 
 fn main() {
+    run(false);
+    run(true);
+}
+
+fn run(deferred: bool) {
+    println!(
+        "{}:",
+        if deferred {
+            "deferred repair (headless runner)"
+        } else {
+            "repair at every update (node)"
+        }
+    );
     let world = World::new([0.0, 0.0, 10.0, 10.0], vec![]).expect("room");
     let grid = GridMap::from_world(&world, 0.05).expect("grid");
     let params = PlannerParams::default();
@@ -56,7 +72,11 @@ fn main() {
             }
         }
         let u0 = Instant::now();
-        p.update_obstacles(&peds).expect("update");
+        if deferred {
+            p.defer_obstacles(&peds).expect("update");
+        } else {
+            p.update_obstacles(&peds).expect("update");
+        }
         p.grow_cycle();
         upd.push(u0.elapsed().as_secs_f64() * 1e3);
         if k % 7 == 0 {

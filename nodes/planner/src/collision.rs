@@ -201,7 +201,15 @@ pub struct InflatedGrid {
     origin: Vec2,
     bounds: [f64; 4],
     blocked: Vec<bool>,
+    /// Per free cell, how far (in cells) any point of the cell may move and still be in a
+    /// free cell: the distance from its centre to the nearest blocked cell centre or to the
+    /// grid's border, less a cell's diagonal and a margin (≤ 0 when that is not positive).
+    /// Used by [`InflatedGrid::segment_free`] to skip samples that cannot be blocked.
+    reach: Vec<f32>,
 }
+
+/// Margin of [`InflatedGrid`]'s reach beyond the cell diagonal, cells.
+const REACH_MARGIN: f64 = 0.05;
 
 impl InflatedGrid {
     pub fn new(map: &GridMap, radius: f64, threshold: i8, unknown_is_occupied: bool) -> Self {
@@ -214,7 +222,18 @@ impl InflatedGrid {
             .collect();
         let d2 = squared_distance_transform(&occupied, w, h);
         let limit = (radius / res + 0.5).powi(2);
-        let blocked = d2.iter().map(|&d| d < limit).collect();
+        let blocked: Vec<bool> = d2.iter().map(|&d| d < limit).collect();
+        let clear2 = squared_distance_transform(&blocked, w, h);
+        let reach = clear2
+            .iter()
+            .enumerate()
+            .map(|(i, &d2)| {
+                let (c, r) = ((i % w) as f64 + 0.5, (i / w) as f64 + 0.5);
+                let border = c.min(w as f64 - c).min(r).min(h as f64 - r);
+                let d = d2.sqrt().min(border);
+                (d - std::f64::consts::SQRT_2 - REACH_MARGIN).max(0.0) as f32
+            })
+            .collect();
         let origin = map.origin();
         Self {
             resolution: res,
@@ -228,6 +247,7 @@ impl InflatedGrid {
                 origin.y + h as f64 * res,
             ],
             blocked,
+            reach,
         }
     }
 
@@ -245,7 +265,35 @@ impl InflatedGrid {
     }
 
     /// Tests points spaced at most half a cell along the segment, both ends included.
+    ///
+    /// The samples within a free cell's reach of a tested one are free by construction
+    /// (their cells lie closer to it than any blocked cell), so they are skipped: the answer
+    /// is the one of testing every sample, at a few lookups per edge in open space.
     pub fn segment_free(&self, a: Vec2, b: Vec2) -> bool {
+        let len = (b - a).norm();
+        let n = (len / (0.5 * self.resolution)).ceil().max(1.0) as usize;
+        // Sample spacing in cells.
+        let spacing = len / n as f64 / self.resolution;
+        let mut i = 0;
+        while i <= n {
+            let Some(c) = self.cell(a + (b - a) * (i as f64 / n as f64)) else {
+                return false;
+            };
+            if self.blocked[c] {
+                return false;
+            }
+            let skip = if spacing > 0.0 {
+                (f64::from(self.reach[c]) / spacing).floor() as usize
+            } else {
+                n
+            };
+            i += skip + 1;
+        }
+        true
+    }
+
+    /// [`InflatedGrid::segment_free`] testing every sample (the reference of the tests).
+    pub fn segment_free_every_sample(&self, a: Vec2, b: Vec2) -> bool {
         let len = (b - a).norm();
         let n = (len / (0.5 * self.resolution)).ceil().max(1.0) as usize;
         (0..=n).all(|i| self.point_free(a + (b - a) * (i as f64 / n as f64)))
@@ -381,6 +429,41 @@ mod tests {
 
     fn v(x: f64, y: f64) -> Vec2 {
         Vec2::new(x, y)
+    }
+
+    #[test]
+    fn segment_free_with_skips_matches_every_sample() {
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
+        let (w, h, res) = (120u32, 80u32, 0.05);
+        let mut data = vec![0i8; (w * h) as usize];
+        // Scattered occupied cells and a wall piece.
+        for _ in 0..40 {
+            let (c, r) = (rng.gen_range(0..w), rng.gen_range(0..h));
+            data[(r * w + c) as usize] = 100;
+        }
+        for c in 30..70 {
+            data[(40 * w + c) as usize] = 100;
+        }
+        let map = GridMap::new(res, w, h, v(-1.0, 0.5), data).unwrap();
+        let g = InflatedGrid::new(&map, 0.3, 50, true);
+        let (mut free, mut blocked) = (0, 0);
+        for _ in 0..4000 {
+            let a = v(rng.gen_range(-1.2..5.2), rng.gen_range(0.3..4.7));
+            let d = v(rng.gen_range(-1.5..1.5), rng.gen_range(-1.5..1.5));
+            let b = a + d * rng.gen_range(0.0..1.0);
+            let want = g.segment_free_every_sample(a, b);
+            assert_eq!(g.segment_free(a, b), want, "{a:?} → {b:?}");
+            if want {
+                free += 1;
+            } else {
+                blocked += 1;
+            }
+        }
+        assert!(
+            free > 500 && blocked > 500,
+            "{free} free, {blocked} blocked"
+        );
     }
 
     #[test]

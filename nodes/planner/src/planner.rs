@@ -110,6 +110,9 @@ pub struct Planner {
     rrtx: Option<Rrtx>,
     rng: Option<ChaCha8Rng>,
     last_path: Vec<Vec2>,
+    /// True when `peds` holds pedestrians given by [`Planner::defer_obstacles`] that the
+    /// RRTx graph has not seen yet.
+    peds_pending: bool,
 }
 
 impl Planner {
@@ -156,6 +159,7 @@ impl Planner {
             rrtx: None,
             rng: Some(rng),
             last_path: Vec::new(),
+            peds_pending: false,
         })
     }
 
@@ -167,7 +171,8 @@ impl Planner {
         &self.map
     }
 
-    /// The RRTx state (None before the first goal).
+    /// The RRTx state (None before the first goal). After [`Planner::defer_obstacles`] it
+    /// holds the pedestrians applied last until the next repair ([`Planner::obstacles_pending`]).
     pub fn rrtx(&self) -> Option<&Rrtx> {
         self.rrtx.as_ref()
     }
@@ -248,16 +253,35 @@ impl Planner {
             rrtx.replay(old_positions[i]);
         }
         self.rrtx = Some(rrtx);
+        self.peds_pending = false; // the new graph was built with the current pedestrians
         self.last_path.clear();
         Ok(())
     }
 
     /// Replaces the pedestrians (the whole `/obstacles` list). Each is validated (finite,
     /// radius ≥ 0) and ids must be unique; a bad list is refused whole and nothing changes.
+    /// The graph is repaired at once (updateObstacles), as the node does for every message.
     pub fn update_obstacles(
         &mut self,
         obstacles: &[Obstacle],
     ) -> Result<ObstacleUpdateReport, PlannerError> {
+        self.defer_obstacles(obstacles)?;
+        Ok(self.flush_obstacles())
+    }
+
+    /// Like [`Planner::update_obstacles`] (same validation, same refusal of a bad list), but
+    /// the graph repair is postponed to the next call that needs a consistent graph:
+    /// [`Planner::plan`], a growing [`Planner::grow`] (and so `grow_cycle`/`grow_initial`
+    /// while below `max_nodes`) or [`Planner::flush_obstacles`]. Several deferred lists in a
+    /// row cost one repair, from the graph's last pedestrians straight to the newest ones.
+    ///
+    /// Deviation from the thesis: RRTx repairs the tree at every obstacle update. The
+    /// headless runner (which must run ≥ 50× faster than real time) uses this instead: once
+    /// the graph is full, nothing reads the tree between two plans, so the repair at the
+    /// plan gives a tree consistent with the same pedestrians (its cost-to-goal values are
+    /// the same up to `consistency_epsilon`; among equal-cost parents the choice may differ
+    /// from the one the per-message repairs would have made).
+    pub fn defer_obstacles(&mut self, obstacles: &[Obstacle]) -> Result<(), PlannerError> {
         let mut ids = Vec::with_capacity(obstacles.len());
         for o in obstacles {
             o.validate()?;
@@ -276,14 +300,33 @@ impl Planner {
             .map(|o| PedestrianShape::new(o, r, h))
             .collect();
         self.peds.sort_by_key(|p| p.id);
-        Ok(match self.rrtx.as_mut() {
+        self.peds_pending = self.rrtx.is_some();
+        Ok(())
+    }
+
+    /// True when pedestrians given by [`Planner::defer_obstacles`] await the graph repair.
+    pub fn obstacles_pending(&self) -> bool {
+        self.peds_pending
+    }
+
+    /// Applies the pedestrians deferred by [`Planner::defer_obstacles`] to the graph
+    /// (updateObstacles); does nothing (an empty report) when none are pending.
+    pub fn flush_obstacles(&mut self) -> ObstacleUpdateReport {
+        if !std::mem::take(&mut self.peds_pending) {
+            return ObstacleUpdateReport::default();
+        }
+        match self.rrtx.as_mut() {
             Some(rrtx) => rrtx.update_pedestrians(self.peds.clone()),
             None => ObstacleUpdateReport::default(),
-        })
+        }
     }
 
     /// Grows the graph by `iterations` RRTx iterations (nothing before the first goal).
     pub fn grow(&mut self, iterations: u32) -> GrowReport {
+        if iterations > 0 {
+            // New samples are joined with the current edge costs.
+            self.flush_obstacles();
+        }
         match self.rrtx.as_mut() {
             Some(r) => r.grow(iterations),
             None => GrowReport::default(),
@@ -351,6 +394,7 @@ impl Planner {
         if !speed.is_finite() {
             return Err(PlannerError::NonFiniteInput { what: "speed" });
         }
+        self.flush_obstacles();
         let Some(rrtx) = self.rrtx.as_mut() else {
             return Ok(PlanOutcome::NoGoal);
         };
@@ -418,5 +462,82 @@ impl Planner {
             path: self.last_path.clone(),
             goal: self.goal(),
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn room() -> Planner {
+        let world = World::new([0.0, 0.0, 10.0, 5.0], vec![]).unwrap();
+        let grid = GridMap::from_world(&world, 0.05).unwrap();
+        let mut p = Planner::from_grid(PlannerParams::default(), &grid).unwrap();
+        p.set_goal(Vec2::new(8.0, 2.5)).unwrap();
+        p.grow(2000);
+        p
+    }
+
+    fn walker(x: f64) -> Obstacle {
+        Obstacle::new(1, Vec2::new(x, 2.5), Vec2::new(-0.3, 0.0), 0.3)
+    }
+
+    #[test]
+    fn deferred_obstacles_are_applied_before_a_plan() {
+        let mut p = room();
+        let start = Vec2::new(1.0, 2.5);
+        // A pedestrian on the straight line, then walking: several deferred lists.
+        for k in 0..5 {
+            p.defer_obstacles(&[walker(5.0 - 0.02 * k as f64)]).unwrap();
+            assert!(p.obstacles_pending());
+        }
+        // The graph has not seen them yet, and is still consistent with what it has seen.
+        p.rrtx().unwrap().check_invariants().unwrap();
+        let PlanOutcome::Found(path) = p.plan(0.0, start, 0.0).unwrap() else {
+            panic!("no path");
+        };
+        assert!(!p.obstacles_pending());
+        p.rrtx().unwrap().check_invariants().unwrap();
+        let ped = walker(5.0 - 0.02 * 4.0);
+        let min_d = path
+            .waypoints
+            .windows(2)
+            .map(|w| crate::collision::distance_point_segment(ped.position, w[0], w[1]))
+            .fold(f64::INFINITY, f64::min);
+        assert!(min_d >= 0.75, "path passes {min_d} m from the pedestrian");
+        // Nothing pending: a flush is a no-op.
+        assert_eq!(p.flush_obstacles(), ObstacleUpdateReport::default());
+    }
+
+    #[test]
+    fn deferred_and_immediate_updates_give_the_same_plan_cost() {
+        let mut eager = room();
+        let mut lazy = room();
+        let start = Vec2::new(1.0, 2.5);
+        for k in 0..6 {
+            let peds = [walker(5.0 - 0.05 * k as f64)];
+            eager.update_obstacles(&peds).unwrap();
+            lazy.defer_obstacles(&peds).unwrap();
+        }
+        let (PlanOutcome::Found(a), PlanOutcome::Found(b)) = (
+            eager.plan(0.0, start, 0.0).unwrap(),
+            lazy.plan(0.0, start, 0.0).unwrap(),
+        ) else {
+            panic!("no path");
+        };
+        // Both trees are consistent for the same pedestrians (up to ε per node on the way).
+        let tol = 0.01 * a.waypoints.len() as f64;
+        assert!((a.cost - b.cost).abs() <= tol, "{} vs {}", a.cost, b.cost);
+    }
+
+    #[test]
+    fn a_bad_deferred_list_is_refused_whole() {
+        let mut p = room();
+        let good = walker(5.0);
+        p.defer_obstacles(&[good]).unwrap();
+        p.flush_obstacles();
+        let e = p.defer_obstacles(&[good, good]).unwrap_err();
+        assert!(matches!(e, PlannerError::DuplicateObstacleId(1)));
+        assert!(!p.obstacles_pending());
     }
 }
