@@ -205,6 +205,9 @@ pub struct Controller {
     record_qp: bool,
     positions_form: bool,
     scratch: Vec<Vec2>,
+    /// The last command returned: stale or bad odometry brakes from it, not from the
+    /// (frozen) odometry twist.
+    last_cmd: Option<Twist2>,
 }
 
 impl Controller {
@@ -227,6 +230,7 @@ impl Controller {
             record_qp: false,
             positions_form: false,
             scratch: Vec::new(),
+            last_cmd: None,
         })
     }
 
@@ -317,8 +321,16 @@ impl Controller {
         diagnostics: Diagnostics,
     ) -> StepOutput {
         self.prev_u = None;
+        // Stale or non-finite odometry is no news of the speed: brake from the last command,
+        // or repeated stale steps would hold v − a_max τ for ever.
+        let from = match status {
+            StepStatus::StaleOdometry { .. } | StepStatus::BadState => {
+                self.last_cmd.filter(Twist2::is_finite).unwrap_or(*twist)
+            }
+            _ => *twist,
+        };
         StepOutput {
-            cmd: brake_command(twist, self.params.a_max, self.params.tau),
+            cmd: brake_command(&from, self.params.a_max, self.params.tau),
             status,
             replan_request: None,
             goal_reached: status == StepStatus::GoalReached,
@@ -329,6 +341,19 @@ impl Controller {
     /// One control step at time `t` with the pose and twist of odometry stamped `odom_stamp`
     /// and the pedestrians of `/obstacles` (already in the map frame).
     pub fn step(
+        &mut self,
+        t: f64,
+        pose: Pose2,
+        twist: Twist2,
+        odom_stamp: f64,
+        obstacles: &[Obstacle],
+    ) -> StepOutput {
+        let out = self.step_inner(t, pose, twist, odom_stamp, obstacles);
+        self.last_cmd = Some(out.cmd);
+        out
+    }
+
+    fn step_inner(
         &mut self,
         t: f64,
         pose: Pose2,

@@ -71,6 +71,29 @@ fn stale_odometry_brakes_within_a_max() {
 }
 
 #[test]
+fn odometry_that_stays_stale_brakes_to_rest() {
+    // The odometry twist is frozen at its last value: braking must go on from the commands.
+    let mut c = controller();
+    let p = c.params().clone();
+    let frozen = Twist2::new(0.5, 0.0);
+    let mut last = f64::INFINITY;
+    for k in 0..20 {
+        let t = 5.0 + k as f64 * p.tau;
+        let out = c.step(t, Pose2::new(1.0, 0.0, 0.0), frozen, 4.0, &[]);
+        assert!(matches!(out.status, StepStatus::StaleOdometry { .. }));
+        let expected = (0.5 - (k + 1) as f64 * p.a_max * p.tau).max(0.0);
+        assert!(
+            (out.cmd.v - expected).abs() < 1e-12,
+            "step {k}: {}",
+            out.cmd.v
+        );
+        assert!(out.cmd.v <= last);
+        last = out.cmd.v;
+    }
+    assert_eq!(last, 0.0);
+}
+
+#[test]
 fn non_finite_state_brakes_without_nan() {
     let mut c = controller();
     let out = c.step(
@@ -82,14 +105,29 @@ fn non_finite_state_brakes_without_nan() {
     );
     assert_eq!(out.status, StepStatus::BadState);
     assert!(out.cmd.is_finite());
+    let first = out.cmd;
+    let p = c.params().clone();
+    // A NaN twist says nothing of the speed: braking goes on from the last command.
     let out = c.step(
+        1.2,
+        Pose2::new(0.0, 0.0, 0.0),
+        Twist2::new(f64::NAN, 0.0),
+        1.2,
+        &[],
+    );
+    assert_eq!(out.status, StepStatus::BadState);
+    let expected = (first.v - p.a_max * p.tau).max(0.0);
+    assert!((out.cmd.v - expected).abs() < 1e-12, "{:?}", out.cmd);
+    assert_eq!(out.cmd.omega, 0.0);
+    // Without any command before it, a NaN twist brakes to zero.
+    let mut fresh = controller();
+    let out = fresh.step(
         1.0,
         Pose2::new(0.0, 0.0, 0.0),
         Twist2::new(f64::NAN, 0.0),
         1.0,
         &[],
     );
-    assert_eq!(out.status, StepStatus::BadState);
     assert_eq!(out.cmd, Twist2::new(0.0, 0.0));
 }
 
