@@ -586,6 +586,8 @@ async fn run_async(
     let mut goal_sent_at: Option<f64> = None;
     let mut goal_sends = 0u32;
     let mut plans_seen = 0usize;
+    // Plans seen when the goal was last sent: a retry is due while no new one came.
+    let mut plans_at_goal = 0usize;
     let mut replans_counter = 0u64;
     let mut faults: Vec<(Fault, bool, bool)> =
         opts.faults.iter().map(|f| (*f, false, false)).collect();
@@ -663,8 +665,15 @@ async fn run_async(
                     let t = clock.now_secs();
                     live.t = t;
                     let want_goal = match goal_sent_at {
-                        None => t >= GOAL_TIME,
-                        Some(at) => plans_seen == 0 && t >= at + GOAL_RETRY && goal_sends < 5,
+                        // Sent once the planner (and the recorder) read /goal_pose.
+                        None => {
+                            t >= GOAL_TIME
+                                && goal_pub.get_subscription_count(node.node())
+                                    >= want_goal_readers
+                        }
+                        Some(at) => {
+                            plans_seen == plans_at_goal && t >= at + GOAL_RETRY && goal_sends < 5
+                        }
                     };
                     if want_goal {
                         let msg = goal_message(clock.now(), &frame, goal);
@@ -672,6 +681,7 @@ async fn run_async(
                             Ok(()) => {
                                 goal_sends += 1;
                                 goal_sent_at = Some(t);
+                                plans_at_goal = plans_seen;
                                 events.push((t, format!("goal ({:.2}, {:.2}) sent", goal.0, goal.1)));
                             }
                             Err(e) => events.push((t, format!("/goal_pose: {e:?}"))),
@@ -691,6 +701,12 @@ async fn run_async(
                             }
                             *restarted = true;
                             events.push((t, format!("restarted {}", f.node.binary())));
+                            if f.node == Role::Planner {
+                                // A new planner has no goal (/goal_pose is volatile): the
+                                // runner gives it again, as the person at the shell would.
+                                goal_sent_at = None;
+                                goal_sends = 0;
+                            }
                         }
                     }
                 }

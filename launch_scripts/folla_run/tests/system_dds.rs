@@ -7,7 +7,8 @@
 //! - The MCAP of a run decodes completely with the Python `mcap-ros2-support` reader.
 //! - Faults: the planner killed mid-run (the controller keeps to its last trajectory and
 //!   stops at its end), the controller killed (the driver's watchdog stops the wheelchair),
-//!   the controller killed and restarted (navigation resumes).
+//!   the controller killed and restarted (navigation resumes), the planner killed and
+//!   restarted (the runner gives it the goal again; it plans, navigation goes on).
 //!
 //! The runs are real time (sim time follows the wall clock), so they are serialised: two at
 //! once on a 2-core machine would measure the machine, not the system. The node binaries
@@ -392,4 +393,40 @@ fn controller_restarted_mid_run_resumes_navigation() {
         run.report["time_to_goal_s"].as_f64().unwrap() > restarted,
         "{why}"
     );
+}
+
+#[test]
+fn planner_restarted_mid_run_gets_the_goal_again_and_navigation_resumes() {
+    let scenario = corridor("fault_planner_restart", 40.0);
+    let run = dds_run(
+        &scenario,
+        &out_dir("fault_planner_restart"),
+        &["--no-record", "--fault", "planner@2:4"],
+    );
+    let why = run.describe();
+    let restarted = event_time(&run, "restarted folla_planner");
+    let goals: Vec<f64> = run.dds["events"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|e| e[1].as_str().is_some_and(|s| s.starts_with("goal (")))
+        .filter_map(|e| e[0].as_f64())
+        .collect();
+    assert!(
+        goals.iter().any(|t| *t >= restarted),
+        "the goal was not given to the new planner: {goals:?}\n{why}"
+    );
+    let log: Value =
+        serde_json::from_str(&std::fs::read_to_string(run.dir.join("log.json")).unwrap()).unwrap();
+    let plan_times: Vec<f64> = log["plans"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter_map(|p| p["t"].as_f64())
+        .collect();
+    assert!(
+        plan_times.iter().any(|t| *t > restarted),
+        "no plan from the restarted planner: {plan_times:?}\n{why}"
+    );
+    assert_eq!(run.report["reached_goal"], Value::Bool(true), "{why}");
 }
