@@ -111,6 +111,29 @@ impl Marker {
     pub const DELETE: i32 = 2;
     /// Action: delete all markers (of this namespace, in RViz 2).
     pub const DELETEALL: i32 = 3;
+
+    /// An ADD marker of shape `type_`, `ns`/`id`, default pose; the caller sets the rest.
+    pub fn added(header: Header, ns: &str, id: i32, type_: i32) -> Self {
+        Self {
+            header,
+            ns: ns.into(),
+            id,
+            type_,
+            action: Self::ADD,
+            pose: Pose::default(),
+            ..Self::default()
+        }
+    }
+
+    /// DELETEALL for `ns`: sent first, so markers of the previous message vanish.
+    pub fn delete_all(header: Header, ns: &str) -> Self {
+        Self {
+            header,
+            ns: ns.into(),
+            action: Self::DELETEALL,
+            ..Self::default()
+        }
+    }
 }
 
 /// visualization_msgs/msg/MarkerArray.

@@ -38,21 +38,22 @@ import math
 import os
 import sys
 import time
-from dataclasses import dataclass
 
 import numpy as np
 from cyclonedds.core import Policy, Qos
 from cyclonedds.domain import DomainParticipant
-from cyclonedds.idl import IdlStruct
-from cyclonedds.idl import types
 from cyclonedds.pub import DataWriter
 from cyclonedds.sub import DataReader
 from cyclonedds.topic import Topic
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "interop"))
 from ros_types import (  # noqa: E402
+    Clock,
     Header,
     LaserScan,
+    MapMetaData,
+    ObstacleArray,
+    OccupancyGrid,
     Point,
     PointCloud2,
     PointField,
@@ -65,42 +66,6 @@ from ros_types import (  # noqa: E402
     Vector3,
     domain_id,
 )
-
-
-# Types this peer needs beyond tests/interop/ros_types.py.
-@dataclass
-class Clock(IdlStruct, typename="rosgraph_msgs::msg::dds_::Clock_"):
-    clock: Time
-
-
-@dataclass
-class MapMetaData(IdlStruct, typename="nav_msgs::msg::dds_::MapMetaData_"):
-    map_load_time: Time
-    resolution: types.float32
-    width: types.uint32
-    height: types.uint32
-    origin: Pose
-
-
-@dataclass
-class OccupancyGrid(IdlStruct, typename="nav_msgs::msg::dds_::OccupancyGrid_"):
-    header: Header
-    info: MapMetaData
-    data: types.sequence[types.int8]
-
-
-@dataclass
-class Obstacle(IdlStruct, typename="folla_msgs::msg::dds_::Obstacle_"):
-    id: types.uint32
-    position: Point
-    velocity: Vector3
-    radius: types.float64
-
-
-@dataclass
-class ObstacleArray(IdlStruct, typename="folla_msgs::msg::dds_::ObstacleArray_"):
-    header: Header
-    obstacles: types.sequence[Obstacle]
 
 
 RATE = 15.0

@@ -140,3 +140,105 @@ def cloud_points(n):
     z = (i % 10).astype(F) * F(0.5)
     inten = (i % 255).astype(F)
     return np.stack([x, y, z, inten], axis=1)
+
+
+# Types the planner, controller and perception DDS peers use beyond the ones above.
+@dataclass
+class PoseWithCovariance(IdlStruct, typename="geometry_msgs::msg::dds_::PoseWithCovariance_"):
+    pose: Pose
+    covariance: types.array[types.float64, 36]
+
+
+@dataclass
+class Twist(IdlStruct, typename="geometry_msgs::msg::dds_::Twist_"):
+    linear: Vector3
+    angular: Vector3
+
+
+@dataclass
+class TwistWithCovariance(IdlStruct, typename="geometry_msgs::msg::dds_::TwistWithCovariance_"):
+    twist: Twist
+    covariance: types.array[types.float64, 36]
+
+
+@dataclass
+class Odometry(IdlStruct, typename="nav_msgs::msg::dds_::Odometry_"):
+    header: Header
+    child_frame_id: str
+    pose: PoseWithCovariance
+    twist: TwistWithCovariance
+
+
+@dataclass
+class MapMetaData(IdlStruct, typename="nav_msgs::msg::dds_::MapMetaData_"):
+    map_load_time: Time
+    resolution: types.float32
+    width: types.uint32
+    height: types.uint32
+    origin: Pose
+
+
+@dataclass
+class OccupancyGrid(IdlStruct, typename="nav_msgs::msg::dds_::OccupancyGrid_"):
+    header: Header
+    info: MapMetaData
+    data: types.sequence[types.int8]
+
+
+@dataclass
+class Path(IdlStruct, typename="nav_msgs::msg::dds_::Path_"):
+    header: Header
+    poses: types.sequence[PoseStamped]
+
+
+@dataclass
+class Clock(IdlStruct, typename="rosgraph_msgs::msg::dds_::Clock_"):
+    clock: Time
+
+
+@dataclass
+class Obstacle(IdlStruct, typename="folla_msgs::msg::dds_::Obstacle_"):
+    id: types.uint32
+    position: Point
+    velocity: Vector3
+    radius: types.float64
+
+
+@dataclass
+class ObstacleArray(IdlStruct, typename="folla_msgs::msg::dds_::ObstacleArray_"):
+    header: Header
+    obstacles: types.sequence[Obstacle]
+
+
+@dataclass
+class ReplanRequest(IdlStruct, typename="folla_msgs::srv::dds_::Replan_Request_"):
+    reason: str
+    tracking_error: types.float64
+
+
+@dataclass
+class ReplanResponse(IdlStruct, typename="folla_msgs::srv::dds_::Replan_Response_"):
+    success: bool
+    message: str
+    trajectory: Path
+
+
+@dataclass
+class KeyValue(IdlStruct, typename="diagnostic_msgs::msg::dds_::KeyValue_"):
+    key: str
+    value: str
+
+
+@dataclass
+class DiagnosticStatus(IdlStruct, typename="diagnostic_msgs::msg::dds_::DiagnosticStatus_"):
+    level: types.uint8
+    name: str
+    message: str
+    hardware_id: str
+    values: types.sequence[KeyValue]
+
+
+@dataclass
+class DiagnosticArray(IdlStruct, typename="diagnostic_msgs::msg::dds_::DiagnosticArray_"):
+    header: Header
+    status: types.sequence[DiagnosticStatus]

@@ -407,12 +407,11 @@ struct Live {
     t: f64,
     position: Option<(f64, f64)>,
     closest: Option<f64>,
-    replans: u64,
     last_print: Option<Instant>,
 }
 
 impl Live {
-    fn line(&self, goal: (f64, f64)) -> String {
+    fn line(&self, goal: (f64, f64), replans: usize) -> String {
         let to_goal = self.position.map_or("   ?  ".to_string(), |(x, y)| {
             format!("{:5.2} m", (goal.0 - x).hypot(goal.1 - y))
         });
@@ -421,7 +420,7 @@ impl Live {
             .map_or("   ?  ".to_string(), |d| format!("{d:5.2} m"));
         format!(
             "t {:6.1} s | to goal {to_goal} | closest pedestrian so far {closest} | replans {}",
-            self.t, self.replans
+            self.t, replans
         )
     }
 }
@@ -585,10 +584,8 @@ async fn run_async(
     let mut live = Live::default();
     let mut goal_sent_at: Option<f64> = None;
     let mut goal_sends = 0u32;
-    let mut plans_seen = 0usize;
     // Plans seen when the goal was last sent: a retry is due while no new one came.
     let mut plans_at_goal = 0usize;
-    let mut replans_counter = 0u64;
     let mut faults: Vec<(Fault, bool, bool)> =
         opts.faults.iter().map(|f| (*f, false, false)).collect();
     let deadline = Instant::now() + Duration::from_secs_f64(scenario.duration * 2.0 + 60.0);
@@ -610,8 +607,7 @@ async fn run_async(
                     Heard::Plan(p) => {
                         match folla_controller::ros_convert::trajectory_from_path(&p, &frame) {
                             Ok(trajectory) => {
-                                let reason = if plans_seen == 0 { "initial" } else { "replan" };
-                                plans_seen += 1;
+                                let reason = if log.plans.is_empty() { "initial" } else { "replan" };
                                 log.plans.push(PlanEvent { t, reason: reason.into(), trajectory });
                             }
                             Err(e) => events.push((t, format!("/plan not readable: {e}"))),
@@ -623,12 +619,11 @@ async fn run_async(
                                 if let Some(ms) = number(s, "solve_time_ms") {
                                     log.controller_step_ms.push(ms);
                                 }
-                                let n = number(s, "replans").map_or(0, |n| n as u64);
-                                for _ in replans_counter..n {
+                                // "replans" counts the node's calls so far: one time each.
+                                let n = number(s, "replans").map_or(0, |n| n as usize);
+                                while log.replan_times.len() < n {
                                     log.replan_times.push(r.t);
                                 }
-                                replans_counter = replans_counter.max(n);
-                                live.replans = replans_counter;
                                 log.steps.push(r);
                             }
                         }
@@ -672,7 +667,9 @@ async fn run_async(
                                     >= want_goal_readers
                         }
                         Some(at) => {
-                            plans_seen == plans_at_goal && t >= at + GOAL_RETRY && goal_sends < 5
+                            log.plans.len() == plans_at_goal
+                                && t >= at + GOAL_RETRY
+                                && goal_sends < 5
                         }
                     };
                     if want_goal {
@@ -681,7 +678,7 @@ async fn run_async(
                             Ok(()) => {
                                 goal_sends += 1;
                                 goal_sent_at = Some(t);
-                                plans_at_goal = plans_seen;
+                                plans_at_goal = log.plans.len();
                                 events.push((t, format!("goal ({:.2}, {:.2}) sent", goal.0, goal.1)));
                             }
                             Err(e) => events.push((t, format!("/goal_pose: {e:?}"))),
@@ -710,7 +707,7 @@ async fn run_async(
                         }
                     }
                 }
-                print_progress(opts.progress, &mut live, goal);
+                print_progress(opts.progress, &mut live, goal, log.replan_times.len());
                 let sim_done = procs
                     .iter_mut()
                     .find(|p| p.role == Role::Sim)
@@ -826,7 +823,7 @@ fn goal_message(stamp: folla_msgs::Time, frame: &str, goal: (f64, f64)) -> PoseS
     }
 }
 
-fn print_progress(mode: Progress, live: &mut Live, goal: (f64, f64)) {
+fn print_progress(mode: Progress, live: &mut Live, goal: (f64, f64), replans: usize) {
     let every = match mode {
         Progress::Off => return,
         Progress::Tty => Duration::from_millis(250),
@@ -836,7 +833,7 @@ fn print_progress(mode: Progress, live: &mut Live, goal: (f64, f64)) {
         return;
     }
     live.last_print = Some(Instant::now());
-    let line = live.line(goal);
+    let line = live.line(goal, replans);
     let mut err = std::io::stderr().lock();
     let _ = match mode {
         Progress::Tty => write!(err, "\r{line}  "),

@@ -145,16 +145,8 @@ fn scenario_cmd(o: Options) -> anyhow::Result<()> {
     let files = report::write_run(&log, &out)?;
     let r = log.report.as_ref().context("no report")?;
     println!(
-        "{}: reached_goal={} time_to_goal={} min_distance={} collisions={} replans={} \
-         ({:.1} s simulated in {:.2} s, {:.0}× real time)",
-        r.scenario,
-        r.reached_goal,
-        r.time_to_goal_s
-            .map_or("null".into(), |t| format!("{t:.1} s")),
-        r.min_distance_m
-            .map_or("null".into(), |d| format!("{d:.2} m")),
-        r.collisions,
-        r.replans.unwrap_or(0),
+        "{} ({:.1} s simulated in {:.2} s, {:.0}× real time)",
+        outcome(r),
         r.sim_time_s,
         wall,
         r.sim_time_s / wall.max(1e-9),
@@ -163,6 +155,21 @@ fn scenario_cmd(o: Options) -> anyhow::Result<()> {
         println!("  wrote {}", f.display());
     }
     Ok(())
+}
+
+/// The one-line outcome both modes print first.
+fn outcome(r: &folla_sim::RunReport) -> String {
+    format!(
+        "{}: reached_goal={} time_to_goal={} min_distance={} collisions={} replans={}",
+        r.scenario,
+        r.reached_goal,
+        r.time_to_goal_s
+            .map_or("null".into(), |t| format!("{t:.1} s")),
+        r.min_distance_m
+            .map_or("null".into(), |d| format!("{d:.2} m")),
+        r.collisions,
+        r.replans.unwrap_or(0),
+    )
 }
 
 /// The directory of the running executable (where cargo puts the other binaries too).
@@ -214,16 +221,8 @@ fn dds_scenario(
     }
     let r = run.log.report.as_ref().context("no report")?;
     println!(
-        "{}: reached_goal={} time_to_goal={} min_distance={} collisions={} replans={} \
-         (over DDS, {:.1} s simulated in {:.1} s)",
-        r.scenario,
-        r.reached_goal,
-        r.time_to_goal_s
-            .map_or("null".into(), |t| format!("{t:.1} s")),
-        r.min_distance_m
-            .map_or("null".into(), |d| format!("{d:.2} m")),
-        r.collisions,
-        r.replans.unwrap_or(0),
+        "{} (over DDS, {:.1} s simulated in {:.1} s)",
+        outcome(r),
         r.sim_time_s,
         run.wall_s,
     );

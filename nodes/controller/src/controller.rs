@@ -338,6 +338,19 @@ impl Controller {
         }
     }
 
+    /// The command for a tick without any state to step on (no pose or no odometry yet):
+    /// braking within a_max from the last command, which repeated reaches zero.
+    pub fn brake_without_state(&mut self) -> Twist2 {
+        self.prev_u = None;
+        let from = self
+            .last_cmd
+            .filter(Twist2::is_finite)
+            .unwrap_or(Twist2::new(0.0, 0.0));
+        let cmd = brake_command(&from, self.params.a_max, self.params.tau);
+        self.last_cmd = Some(cmd);
+        cmd
+    }
+
     /// One control step at time `t` with the pose and twist of odometry stamped `odom_stamp`
     /// and the pedestrians of `/obstacles` (already in the map frame).
     pub fn step(

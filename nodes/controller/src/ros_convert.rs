@@ -5,9 +5,8 @@
 use folla_msgs::builtin_interfaces::Time;
 use folla_msgs::diagnostic_msgs::{DiagnosticArray, DiagnosticStatus, KeyValue};
 use folla_msgs::folla_msgs::ObstacleArray;
-use folla_msgs::geometry_msgs::{Point, Pose, Twist, TwistStamped, Vector3};
+use folla_msgs::geometry_msgs::{Point, Twist, TwistStamped, Vector3};
 use folla_msgs::nav_msgs::{OccupancyGrid, Odometry, Path};
-use folla_msgs::quaternion;
 use folla_msgs::std_msgs::{ColorRGBA, Header};
 use folla_msgs::visualization_msgs::{Marker, MarkerArray};
 use folla_types::{GridMap, Obstacle, Trajectory, TrajectoryPoint, Twist2, Vec2};
@@ -117,24 +116,10 @@ pub fn obstacles(msg: &ObstacleArray, frame: &str) -> Result<Vec<Obstacle>, Conv
         .collect())
 }
 
-/// `/map` as a grid. Refused: wrong frame, a rotated origin (not supported), a bad shape.
+/// `/map` as a grid. Refused: wrong frame, and what [`folla_ros::occupancy::grid_map`] refuses.
 pub fn grid_map(msg: &OccupancyGrid, frame: &str) -> Result<GridMap, ConvertError> {
     check_frame(&msg.header.frame_id, frame)?;
-    let o = &msg.info.origin;
-    let yaw = quaternion::to_yaw(&o.orientation);
-    if yaw.is_nan() || yaw.abs() >= 1e-6 {
-        return Err(ConvertError::Invalid(format!(
-            "map origin is rotated (yaw {yaw} rad): not supported"
-        )));
-    }
-    GridMap::new(
-        f64::from(msg.info.resolution),
-        msg.info.width,
-        msg.info.height,
-        Vec2::new(o.position.x, o.position.y),
-        msg.data.clone(),
-    )
-    .map_err(|e| ConvertError::Invalid(e.to_string()))
+    folla_ros::occupancy::grid_map(msg).map_err(|e| ConvertError::Invalid(e.to_string()))
 }
 
 /// The command as geometry_msgs/Twist; a non-finite command (never produced by the library)
@@ -298,20 +283,8 @@ const OUTLINE_POINTS: usize = 48;
 /// `personal_space` (the outline of each personal space, two half-ellipses or a circle).
 pub fn markers(stamp: Time, frame: &str, d: &Diagnostics) -> MarkerArray {
     let header = Header::new(stamp, frame);
-    let base = |ns: &str, id: i32, type_: i32| Marker {
-        header: header.clone(),
-        ns: ns.into(),
-        id,
-        type_,
-        action: Marker::ADD,
-        pose: Pose::default(),
-        ..Marker::default()
-    };
-    let mut out = vec![Marker {
-        header: header.clone(),
-        action: Marker::DELETEALL,
-        ..Marker::default()
-    }];
+    let base = |ns: &str, id: i32, type_: i32| Marker::added(header.clone(), ns, id, type_);
+    let mut out = vec![Marker::delete_all(header.clone(), "")];
     if let Some(r) = d.reference {
         let mut m = base("reference", 0, Marker::SPHERE);
         m.pose.position = point(r);

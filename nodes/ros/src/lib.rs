@@ -7,6 +7,7 @@
 //!   reason; no DDS ([`merge_parameters`] is what the headless runner calls).
 //!   [`param_server`] serves the values (read-only) to `ros2 param`.
 //! - [`qos`]: the contract's QoS presets.
+//! - [`occupancy`]: `/map` (OccupancyGrid) → `GridMap`, the one conversion all nodes use.
 //! - [`Clock`]: wall or `/clock` time; [`tf`]: the tf buffer (pure) and its listener.
 //! - [`logging`]: `tracing` to stderr and `/rosout`, [`Throttle`]/[`warn_throttled!`].
 //! - [`Shutdown`]: SIGINT/SIGTERM → one cancellation signal.
@@ -61,6 +62,7 @@ pub mod clock;
 #[cfg(feature = "dds")]
 pub mod logging;
 pub mod names;
+pub mod occupancy;
 #[cfg(feature = "dds")]
 pub mod param_server;
 pub mod params;

@@ -16,7 +16,7 @@
 //! reaches zero within v / a_max); on shutdown a zero command is published.
 
 use folla_controller::ros_convert::{self, NodeFigures};
-use folla_controller::{brake_command, Controller, ControllerParams, StepOutput, StepStatus};
+use folla_controller::{Controller, ControllerParams, StepOutput};
 use folla_msgs::diagnostic_msgs::{DiagnosticArray, DiagnosticStatus, KeyValue};
 use folla_msgs::folla_msgs::{ObstacleArray, Replan, ReplanRequest, ReplanResponse};
 use folla_msgs::geometry_msgs::{Twist, TwistStamped};
@@ -171,8 +171,6 @@ async fn run(mut rt: NodeRuntime<ControllerParams>) -> anyhow::Result<()> {
     );
 
     let mut odom: Option<(Twist2, f64)> = None;
-    // The last command published: what braking starts from when the state is unknown.
-    let mut last_cmd = Twist2::new(0.0, 0.0);
     let mut obstacles: Vec<Obstacle> = Vec::new();
     let mut next_step: Option<f64> = None;
     let mut last_t = f64::NEG_INFINITY;
@@ -232,16 +230,14 @@ async fn run(mut rt: NodeRuntime<ControllerParams>) -> anyhow::Result<()> {
                         Some(out)
                     }
                     (pose, odom) => {
-                        // No pose or no odometry yet: brake (from the last known twist).
+                        // No pose or no odometry yet: brake.
                         let why = match (&pose, &odom) {
                             (Err(e), _) => format!("no pose of base_link in {frame}: {e}"),
                             _ => "no odometry yet".to_string(),
                         };
                         warn_throttled!(throttle, "no-state", "{why}: braking");
-                        // Without a state, brake from the last command: it is the velocity
-                        // the wheelchair was told to have, and repeated it reaches zero.
-                        let cmd = brake_command(&last_cmd, params.a_max, params.tau);
-                        last_cmd = cmd;
+                        // Without a state, brake from the last command (the library keeps it).
+                        let cmd = controller.brake_without_state();
                         summary.braking += 1;
                         if let Err(e) = cmd_pub.publish(stamp, &cmd) {
                             warn_throttled!(throttle, "/cmd_vel", "/cmd_vel: {e}");
@@ -250,14 +246,7 @@ async fn run(mut rt: NodeRuntime<ControllerParams>) -> anyhow::Result<()> {
                         None
                     }
                 };
-                let Some(mut out) = out else { continue };
-                if matches!(out.status, StepStatus::StaleOdometry { .. }) {
-                    // The library brakes from the twist it is given; stale odometry freezes
-                    // that twist, so its brake would hold v − a_max τ forever. Brake from the
-                    // last command instead: zero within v / a_max.
-                    out.cmd = brake_command(&last_cmd, params.a_max, params.tau);
-                }
-                last_cmd = out.cmd;
+                let Some(out) = out else { continue };
                 let solve_time_ms = summary.step_ms.last().copied().unwrap_or(0.0);
                 if out.status.is_braking() {
                     summary.braking += 1;

@@ -6,12 +6,11 @@ use folla_msgs::folla_msgs::{Obstacle as ObstacleMsg, ObstacleArray};
 use folla_msgs::geometry_msgs::{Point, Pose, Vector3};
 use folla_msgs::nav_msgs::OccupancyGrid;
 use folla_msgs::point_cloud::PointCloudError;
-use folla_msgs::quaternion;
 use folla_msgs::sensor_msgs::LaserScan;
 use folla_msgs::std_msgs::{ColorRGBA, Header};
 use folla_msgs::visualization_msgs::{Marker, MarkerArray};
 use folla_perception::{RawScan, Track};
-use folla_types::{GridMap, Obstacle, Vec2};
+use folla_types::{GridMap, Obstacle};
 
 /// The library's view of a LaserScan.
 pub fn raw_scan(msg: &LaserScan) -> RawScan<'_> {
@@ -38,23 +37,9 @@ pub fn cloud_error_kind(e: &PointCloudError) -> &'static str {
     }
 }
 
-/// `/map` as a grid. Refused: a rotated origin (not supported), a bad shape.
+/// `/map` as a grid: [`folla_ros::occupancy::grid_map`].
 pub fn grid_map(msg: &OccupancyGrid) -> Result<GridMap, String> {
-    let o = &msg.info.origin;
-    let yaw = quaternion::to_yaw(&o.orientation);
-    if yaw.is_nan() || yaw.abs() >= 1e-6 {
-        return Err(format!(
-            "map origin is rotated (yaw {yaw} rad): not supported"
-        ));
-    }
-    GridMap::new(
-        f64::from(msg.info.resolution),
-        msg.info.width,
-        msg.info.height,
-        Vec2::new(o.position.x, o.position.y),
-        msg.data.clone(),
-    )
-    .map_err(|e| e.to_string())
+    folla_ros::occupancy::grid_map(msg).map_err(|e| e.to_string())
 }
 
 /// `/obstacles`.
@@ -89,12 +74,7 @@ fn color(r: f32, g: f32, b: f32, a: f32) -> ColorRGBA {
 /// velocity arrow and its id; tentative or coasting tracks in grey.
 pub fn markers(stamp: Time, frame: &str, tracks: &[Track], published: &[Obstacle]) -> MarkerArray {
     let header = Header::new(stamp, frame);
-    let mut out = vec![Marker {
-        header: header.clone(),
-        ns: "perception".into(),
-        action: Marker::DELETEALL,
-        ..Marker::default()
-    }];
+    let mut out = vec![Marker::delete_all(header.clone(), "perception")];
     for (k, t) in tracks.iter().enumerate() {
         let shown = t.id.is_some_and(|id| published.iter().any(|o| o.id == id));
         let c = if shown {
@@ -174,7 +154,9 @@ pub fn markers(stamp: Time, frame: &str, tracks: &[Track], published: &[Obstacle
 mod tests {
     use super::*;
     use folla_msgs::nav_msgs::MapMetaData;
+    use folla_msgs::quaternion;
     use folla_perception::{Perception, PerceptionParams, Sweep};
+    use folla_types::Vec2;
 
     fn grid(yaw: f64, cells: usize) -> OccupancyGrid {
         OccupancyGrid {

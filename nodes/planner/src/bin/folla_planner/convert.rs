@@ -12,11 +12,8 @@ use folla_msgs::visualization_msgs::{Marker, MarkerArray};
 use folla_planner::Markers;
 use folla_types::{GridMap, Obstacle, Trajectory, Vec2};
 
-/// Largest |yaw| of a map origin still taken as "not rotated", rad.
-const ORIGIN_YAW_TOLERANCE: f64 = 1e-6;
-
-/// `/map` → a validated grid. Refused: a frame other than `global_frame`, a rotated origin
-/// (not supported), a non-finite origin, and whatever [`GridMap::new`] refuses (zero or
+/// `/map` → a validated grid. Refused: a frame other than `global_frame`, and what
+/// [`folla_ros::occupancy::grid_map`] refuses (rotated or non-finite origin, zero or
 /// non-finite resolution, data size ≠ width × height).
 pub fn grid_map(msg: &OccupancyGrid, global_frame: &str) -> Result<GridMap, String> {
     if msg.header.frame_id != global_frame {
@@ -25,24 +22,7 @@ pub fn grid_map(msg: &OccupancyGrid, global_frame: &str) -> Result<GridMap, Stri
             msg.header.frame_id
         ));
     }
-    let o = &msg.info.origin;
-    if !(o.position.x.is_finite() && o.position.y.is_finite()) {
-        return Err("map origin is not finite".into());
-    }
-    let yaw = quaternion::to_yaw(&o.orientation);
-    if !yaw.is_finite() || yaw.abs() >= ORIGIN_YAW_TOLERANCE {
-        return Err(format!(
-            "map origin is rotated (yaw {yaw} rad): not supported"
-        ));
-    }
-    GridMap::new(
-        f64::from(msg.info.resolution),
-        msg.info.width,
-        msg.info.height,
-        Vec2::new(o.position.x, o.position.y),
-        msg.data.clone(),
-    )
-    .map_err(|e| e.to_string())
+    folla_ros::occupancy::grid_map(msg).map_err(|e| e.to_string())
 }
 
 /// `/goal_pose` → (frame, position). Only the shape is checked here (finite position); the
@@ -171,21 +151,8 @@ fn circle(c: Vec2, r: f64, z: f64, n: usize, out: &mut Vec<Point>) {
 /// (LINE_STRIP) and the goal (sphere).
 pub fn markers(stamp: Time, frame: &str, m: &Markers) -> MarkerArray {
     let header = Header::new(stamp, frame);
-    let base = |ns: &str, id: i32, type_: i32| Marker {
-        header: header.clone(),
-        ns: ns.into(),
-        id,
-        type_,
-        action: Marker::ADD,
-        pose: Pose::default(),
-        ..Marker::default()
-    };
-    let mut out = vec![Marker {
-        header: header.clone(),
-        ns: "global_planner".into(),
-        action: Marker::DELETEALL,
-        ..Marker::default()
-    }];
+    let base = |ns: &str, id: i32, type_: i32| Marker::added(header.clone(), ns, id, type_);
+    let mut out = vec![Marker::delete_all(header.clone(), "global_planner")];
     if !m.tree_edges.is_empty() {
         let mut e = base("tree", 0, Marker::LINE_LIST);
         e.scale = Vector3::new(0.01, 0.0, 0.0);
