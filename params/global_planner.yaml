@@ -38,7 +38,7 @@ global_planner:
     # Iterations grown after a new goal before the first /plan (fig. 3.1), count.
     # Default 3000; range [0, 1000000].
     initial_iterations: 3000
-    # Most graph nodes background growth adds (update cost grows with nodes: ≈ 64 ms CPU per
+    # Most graph nodes background growth adds (update cost grows with nodes: ≈ 40 ms CPU per
     # 10-pedestrian update at 10 000 nodes; 3000 nodes ≈ one per 0.18 m in 10 × 10 m), count.
     # Default 3000; range [2, 1000000].
     max_nodes: 3000

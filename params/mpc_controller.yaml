@@ -14,7 +14,7 @@ mpc_controller:
     s: 9.67                         # terminal weight, S = s I; (0, 1e6]; eq. 5.16, 6.3, 6.7
     track_reference_velocity: true  # bool; penalise ‖u − u_ref‖²_R instead of ‖u‖²_R; deviation from eq. 5.16
     s_p: 1.0e9                      # personal-space slack weight s_p; (0, 1e12]; eq. 5.69, 6.13
-    s_p_retry: 1.0e5                # s_p of the one retry after a non-Solved solve, 0 disables; [0, 1e12]; deviation
+    s_c: 1.0e12                     # 1/m; linear weight of the virtual-box slack σ (soft r_c), 0 = hard (thesis); [0, 1e15]; deviation
     s_a: 1.0e3                      # acceleration slack weight s_a; (0, 1e12]; eq. 5.69, 6.13
     a_sl_max: 0.3                   # m/s²; extra acceleration of the slacks, Δv_sl,max = a_sl_max τ; [0, 5]; eq. 5.74–5.75
     epsilon_max: 1.0                # m; tracking error ε_max that triggers /replan; (0, 100]; ch. 2, 6.3

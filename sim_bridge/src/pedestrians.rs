@@ -153,8 +153,9 @@ impl Crowd {
                 }
             }
             PedestrianModel::SocialForce => {
+                let pairs = self.pair_terms();
                 let forces: Vec<Vec2> = (0..self.peds.len())
-                    .map(|i| self.social_force(i, robot))
+                    .map(|i| self.social_force(i, robot, &pairs))
                     .collect();
                 for (p, f) in self.peds.iter_mut().zip(forces) {
                     let mut v = p.velocity + f * dt;
@@ -202,7 +203,29 @@ impl Crowd {
         (dir, w)
     }
 
-    fn social_force(&self, i: usize, robot: &RobotDisc) -> Vec2 {
+    /// The pedestrian–pedestrian terms that do not depend on who pushes whom, once per pair
+    /// `i < j` (row-major, `i * n + j`), seen from `i`: from `j`'s side every vector is the
+    /// exact negation (IEEE arithmetic is symmetric under sign change), and the distances,
+    /// the exponential and the body force are the same numbers. Halves the square roots,
+    /// divisions and exponentials of a step without changing any result.
+    fn pair_terms(&self) -> Vec<Option<PairTerm>> {
+        let n = self.peds.len();
+        let mut pairs = vec![None; n * n];
+        for (i, p) in self.peds.iter().enumerate() {
+            for (j, q) in self.peds.iter().enumerate().skip(i + 1) {
+                pairs[i * n + j] = pair_term(
+                    &self.sf,
+                    p.position - q.position,
+                    p.velocity - q.velocity,
+                    p.radius + q.radius,
+                    self.sf.b_ped,
+                );
+            }
+        }
+        pairs
+    }
+
+    fn social_force(&self, i: usize, robot: &RobotDisc, pairs: &[Option<PairTerm>]) -> Vec2 {
         let sf = &self.sf;
         let p = &self.peds[i];
         let v0 = self.desired_velocity(p);
@@ -217,37 +240,32 @@ impl Crowd {
                                                 // Collision prediction (Zanlungo, Ikeda & Kanda, EPL 93, 2011): the repulsion acts at
                                                 // the relative position of closest approach within the anticipation horizon, so people
                                                 // start avoiding before they are close. Body compression uses the current distance.
-        let body = |other: Vec2, other_v: Vec2, r_sum: f64, a: f64, b: f64| -> Vec2 {
-            let diff = p.position - other;
-            let d = diff.norm();
-            if d > sf.cutoff || d < 1e-9 {
-                return Vec2::zeros();
+        let push = |term: Option<PairTerm>, a: f64| -> Vec2 {
+            match term {
+                None => Vec2::zeros(),
+                Some(t) => {
+                    let (dir, w) = self.steer(t.n_star, heading);
+                    dir * (w * a * t.repulsion) + t.n * t.body
+                }
             }
-            let n = diff / d;
-            let u = p.velocity - other_v;
-            let uu = u.norm_squared();
-            let t_star = if uu > 1e-12 {
-                (-diff.dot(&u) / uu).clamp(0.0, sf.anticipation)
-            } else {
-                0.0
-            };
-            let x_star = diff + u * t_star;
-            let d_star = x_star.norm();
-            let n_star = if d_star > 1e-6 { x_star / d_star } else { n };
-            let (dir, w) = self.steer(n_star, heading);
-            dir * (w * a * ((r_sum - d_star) / b).exp()) + n * (sf.k_body * (r_sum - d).max(0.0))
         };
-        for (j, q) in self.peds.iter().enumerate() {
+        let n = self.peds.len();
+        for j in 0..n {
             if j != i {
-                f += body(
-                    q.position,
-                    q.velocity,
-                    p.radius + q.radius,
-                    sf.a_ped,
-                    sf.b_ped,
-                );
+                let term = if i < j {
+                    pairs[i * n + j]
+                } else {
+                    pairs[j * n + i].map(PairTerm::reversed)
+                };
+                f += push(term, sf.a_ped);
             }
         }
+        let body = |other: Vec2, other_v: Vec2, r_sum: f64, a: f64, b: f64| -> Vec2 {
+            push(
+                pair_term(sf, p.position - other, p.velocity - other_v, r_sum, b),
+                a,
+            )
+        };
         f += body(
             robot.position,
             robot.velocity,
@@ -269,6 +287,54 @@ impl Crowd {
         }
         f
     }
+}
+
+/// The direction-free part of one interaction of the social force, seen from the pushed
+/// body: unit normal `n` (from the other toward it), unit normal at the predicted closest
+/// approach `n_star`, the exponential repulsion `exp((r_sum − d*)/B)` and the body
+/// compression `k (r_sum − d)⁺`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct PairTerm {
+    n: Vec2,
+    n_star: Vec2,
+    repulsion: f64,
+    body: f64,
+}
+
+impl PairTerm {
+    /// The same interaction seen from the other body.
+    fn reversed(self) -> Self {
+        Self {
+            n: -self.n,
+            n_star: -self.n_star,
+            ..self
+        }
+    }
+}
+
+/// [`PairTerm`] for relative position `diff` (pushed − other), relative velocity `u` and
+/// radius sum `r_sum`, with range `b`; `None` beyond the interaction cutoff or at contact.
+fn pair_term(sf: &SocialForce, diff: Vec2, u: Vec2, r_sum: f64, b: f64) -> Option<PairTerm> {
+    let d = diff.norm();
+    if d > sf.cutoff || d < 1e-9 {
+        return None;
+    }
+    let n = diff / d;
+    let uu = u.norm_squared();
+    let t_star = if uu > 1e-12 {
+        (-diff.dot(&u) / uu).clamp(0.0, sf.anticipation)
+    } else {
+        0.0
+    };
+    let x_star = diff + u * t_star;
+    let d_star = x_star.norm();
+    let n_star = if d_star > 1e-6 { x_star / d_star } else { n };
+    Some(PairTerm {
+        n,
+        n_star,
+        repulsion: ((r_sum - d_star) / b).exp(),
+        body: sf.k_body * (r_sum - d).max(0.0),
+    })
 }
 
 #[cfg(test)]

@@ -16,6 +16,14 @@
 //!   intimate distance 0.45 m by default, is what every pedestrian is owed at least).
 //! - `path_length_m`: length of C's path; `time_to_goal_s`: first time point P is within
 //!   `goal_tolerance` of the goal.
+//!
+//! Extra fields (CONTRACT.md: "extra fields welcome"; `collisions` keeps its definition):
+//! - `contacts`: every collision and wall-collision episode, with the speeds at its entry;
+//! - `collisions_by_wheelchair` / `collisions_by_pedestrian`: `collisions` split by who closed
+//!   the gap at the entry. The wheelchair "drove in" when its own velocity toward the
+//!   pedestrian exceeded [`CLOSING_SPEED_MIN`]; otherwise it stood, moved away or sideways, and
+//!   the pedestrian walked into it (a `constant_velocity` pedestrian walks through everything,
+//!   a standing wheelchair included). The two always add up to `collisions`.
 
 use folla_types::{Obstacle, Pose2, Twist2, Vec2, World};
 use serde::{Deserialize, Serialize};
@@ -79,6 +87,49 @@ pub struct RunReport {
     pub min_wall_clearance_m: f64,
     /// Extra: the seed of the run.
     pub seed: u64,
+    /// Extra: collisions the wheelchair drove into (its closing speed above
+    /// [`CLOSING_SPEED_MIN`] at the entry).
+    #[serde(default)]
+    pub collisions_by_wheelchair: u32,
+    /// Extra: collisions a pedestrian walked into (the rest of `collisions`).
+    #[serde(default)]
+    pub collisions_by_pedestrian: u32,
+    /// Extra: every collision and wall-collision episode, in time order.
+    #[serde(default)]
+    pub contacts: Vec<Contact>,
+}
+
+/// Speed toward the other body, m/s, above which the wheelchair counts as closing in.
+pub const CLOSING_SPEED_MIN: f64 = 0.05;
+
+/// One collision episode (pedestrian or wall), measured at the simulator's full rate.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Contact {
+    /// Entry time, s.
+    pub t: f64,
+    /// How long it lasted, s (until the end of the run when it never ended).
+    pub duration_s: f64,
+    /// The pedestrian's id; None for a wall or static polygon.
+    pub pedestrian_id: Option<u32>,
+    /// Least centre distance to the pedestrian, or least wall clearance of C, during the
+    /// episode, m.
+    pub min_distance_m: f64,
+    /// Position of C at the entry (x, y), m.
+    pub position: [f64; 2],
+    /// Speed of C at the entry, m/s (from its displacement over the last step).
+    pub wheelchair_speed: f64,
+    /// Component of C's velocity toward the pedestrian (or the nearest wall point) at the
+    /// entry, m/s; positive when closing in.
+    pub wheelchair_closing_speed: f64,
+    /// Component of the pedestrian's velocity toward C at the entry, m/s (0 for walls).
+    pub pedestrian_closing_speed: f64,
+}
+
+impl Contact {
+    /// The wheelchair closed in faster than [`CLOSING_SPEED_MIN`] at the entry.
+    pub fn by_wheelchair(&self) -> bool {
+        self.wheelchair_closing_speed > CLOSING_SPEED_MIN
+    }
 }
 
 impl RunReport {
@@ -112,10 +163,14 @@ pub struct RunRecord {
     rules: RecordRules,
     samples: Vec<Sample>,
     min_distance: Option<f64>,
-    in_collision: Vec<(u32, bool)>,
+    /// Per pedestrian id: the index in `contacts` of its open collision episode.
+    in_collision: Vec<(u32, Option<usize>)>,
     collisions: u32,
-    in_wall: bool,
+    collisions_by_wheelchair: u32,
+    /// Index in `contacts` of the open wall episode.
+    in_wall: Option<usize>,
     wall_collisions: u32,
+    contacts: Vec<Contact>,
     min_clearance: f64,
     intrusion_s: f64,
     path_length: f64,
@@ -136,8 +191,10 @@ impl RunRecord {
             min_distance: None,
             in_collision: Vec::new(),
             collisions: 0,
-            in_wall: false,
+            collisions_by_wheelchair: 0,
+            in_wall: None,
             wall_collisions: 0,
+            contacts: Vec::new(),
             min_clearance: f64::INFINITY,
             intrusion_s: 0.0,
             path_length: 0.0,
@@ -165,18 +222,57 @@ impl RunRecord {
     ) -> bool {
         let c = pose.position();
         self.last_t = t;
+        // C's velocity over the last step (zero at the first observation).
+        let mut v_c = Vec2::zeros();
         if let Some(prev) = self.last_c {
             self.path_length += (c - prev).norm();
+            if dt > 0.0 {
+                v_c = (c - prev) / dt;
+            }
         }
         self.last_c = Some(c);
+        let entry = |pedestrian_id, d: f64, toward: Vec2, other_v: Vec2| {
+            let n = if toward.norm() > 1e-12 {
+                toward / toward.norm()
+            } else {
+                Vec2::zeros()
+            };
+            Contact {
+                t,
+                duration_s: 0.0,
+                pedestrian_id,
+                min_distance_m: d,
+                position: [c.x, c.y],
+                wheelchair_speed: v_c.norm(),
+                wheelchair_closing_speed: v_c.dot(&n),
+                pedestrian_closing_speed: -other_v.dot(&n),
+            }
+        };
 
         let clearance = world.clearance(c);
         self.min_clearance = self.min_clearance.min(clearance);
         let hit_wall = clearance < self.rules.robot_radius;
-        if hit_wall && !self.in_wall {
-            self.wall_collisions += 1;
-        }
-        self.in_wall = hit_wall;
+        self.in_wall = match (hit_wall, self.in_wall) {
+            (true, None) => {
+                self.wall_collisions += 1;
+                let nearest = world
+                    .segments()
+                    .iter()
+                    .map(|s| s.closest_point(c))
+                    .min_by(|a, b| (a - c).norm().total_cmp(&(b - c).norm()))
+                    .unwrap_or(c);
+                self.contacts
+                    .push(entry(None, clearance, nearest - c, Vec2::zeros()));
+                Some(self.contacts.len() - 1)
+            }
+            (true, Some(i)) => {
+                let k = &mut self.contacts[i];
+                k.min_distance_m = k.min_distance_m.min(clearance);
+                k.duration_s = t - k.t;
+                Some(i)
+            }
+            (false, _) => None,
+        };
 
         let mut intruding = false;
         for o in pedestrians {
@@ -188,14 +284,28 @@ impl RunRecord {
             let slot = match self.in_collision.iter().position(|(id, _)| *id == o.id) {
                 Some(i) => i,
                 None => {
-                    self.in_collision.push((o.id, false));
+                    self.in_collision.push((o.id, None));
                     self.in_collision.len() - 1
                 }
             };
-            if colliding && !self.in_collision[slot].1 {
-                self.collisions += 1;
-            }
-            self.in_collision[slot].1 = colliding;
+            self.in_collision[slot].1 = match (colliding, self.in_collision[slot].1) {
+                (true, None) => {
+                    self.collisions += 1;
+                    let k = entry(Some(o.id), d, o.position - c, o.velocity);
+                    if k.by_wheelchair() {
+                        self.collisions_by_wheelchair += 1;
+                    }
+                    self.contacts.push(k);
+                    Some(self.contacts.len() - 1)
+                }
+                (true, Some(i)) => {
+                    let k = &mut self.contacts[i];
+                    k.min_distance_m = k.min_distance_m.min(d);
+                    k.duration_s = t - k.t;
+                    Some(i)
+                }
+                (false, _) => None,
+            };
         }
         if intruding {
             self.intrusion_s += dt;
@@ -278,6 +388,9 @@ impl RunRecord {
             sim_time_s: self.end.map_or(self.last_t, |e| e.0),
             min_wall_clearance_m: self.min_clearance,
             seed: self.seed,
+            collisions_by_wheelchair: self.collisions_by_wheelchair,
+            collisions_by_pedestrian: self.collisions - self.collisions_by_wheelchair,
+            contacts: self.contacts.clone(),
         }
     }
 }
@@ -314,6 +427,23 @@ mod tests {
         }
         let rep = r.report();
         assert_eq!(rep.collisions, 2);
+        // C drove into the standing person first; the second time the person stepped back
+        // in (at x = 3) just behind C (at x = 3.05), which was driving away from them.
+        assert_eq!(rep.collisions_by_wheelchair, 1);
+        assert_eq!(rep.collisions_by_pedestrian, 1);
+        assert_eq!(rep.contacts.len(), 2);
+        for k in &rep.contacts {
+            assert_eq!(k.pedestrian_id, Some(7));
+            assert!((k.wheelchair_speed - 1.0).abs() < 1e-9, "{k:?}");
+        }
+        assert!((rep.contacts[0].wheelchair_closing_speed - 1.0).abs() < 1e-9);
+        assert!((rep.contacts[1].wheelchair_closing_speed + 1.0).abs() < 1e-9);
+        // First entry: C at x = 1 + t within 0.75 of x = 3, i.e. t = 1.3.
+        assert!(
+            (rep.contacts[0].t - 1.3).abs() < 1e-9,
+            "{:?}",
+            rep.contacts[0]
+        );
         // Closest: t = 2.1, C at x = 3.1, 0.1 m from the pedestrian.
         assert!((rep.min_distance_m.unwrap() - 0.1).abs() < 1e-9);
         assert_eq!(rep.wall_collisions, 0);
@@ -348,6 +478,52 @@ mod tests {
     }
 
     #[test]
+    fn a_pedestrian_walking_into_a_standing_wheelchair_is_counted_apart() {
+        let world = World::new([0.0, 0.0, 10.0, 5.0], vec![]).unwrap();
+        let mut r = RunRecord::new("t", 1, Vec2::new(9.0, 4.0), rules());
+        let dt = 0.01;
+        let pose = Pose2::new(5.0, 2.5, 0.0);
+        // A pedestrian walks at 0.5 m/s from x = 2 through the standing wheelchair at x = 5,
+        // then the wheelchair drives at 0.4 m/s into a second, standing one at (8, 2.5).
+        for k in 0..=1500 {
+            let t = k as f64 * dt;
+            let pose = if t < 8.0 {
+                pose
+            } else {
+                Pose2::new(5.0 + 0.4 * (t - 8.0), 2.5, 0.0)
+            };
+            let walker = Obstacle::new(1, Vec2::new(2.0 + 0.5 * t, 2.5), Vec2::new(0.5, 0.0), 0.3);
+            let stander = Obstacle::new(2, Vec2::new(8.0, 2.5), Vec2::zeros(), 0.3);
+            r.observe(
+                t,
+                if k == 0 { 0.0 } else { dt },
+                &pose,
+                &world,
+                &[walker, stander],
+            );
+        }
+        let rep = r.report();
+        assert_eq!(rep.collisions, 2, "{:?}", rep.contacts);
+        assert_eq!(rep.collisions_by_pedestrian, 1);
+        assert_eq!(rep.collisions_by_wheelchair, 1);
+        let walked = &rep.contacts[0];
+        assert_eq!(walked.pedestrian_id, Some(1));
+        assert!(walked.wheelchair_speed < 1e-9 && walked.wheelchair_closing_speed.abs() < 1e-9);
+        assert!((walked.pedestrian_closing_speed - 0.5).abs() < 1e-9);
+        // Entered at x_ped = 5 − 0.75, i.e. t = 4.5; left at x_ped = 5.75, t = 7.5.
+        assert!((walked.t - 4.5).abs() < 0.011, "{walked:?}");
+        assert!((walked.duration_s - 3.0).abs() < 0.03, "{walked:?}");
+        assert!(walked.min_distance_m < 0.01);
+        let driven = &rep.contacts[1];
+        assert_eq!(driven.pedestrian_id, Some(2));
+        assert!(
+            (driven.wheelchair_closing_speed - 0.4).abs() < 1e-6,
+            "{driven:?}"
+        );
+        assert_eq!(driven.pedestrian_closing_speed, 0.0);
+    }
+
+    #[test]
     fn wall_episodes_count_entries() {
         let world = World::new([0.0, 0.0, 10.0, 5.0], vec![]).unwrap();
         let mut r = RunRecord::new("t", 1, Vec2::new(9.0, 9.0), rules());
@@ -356,6 +532,19 @@ mod tests {
         }
         let rep = r.report();
         assert_eq!(rep.wall_collisions, 2);
+        assert_eq!(rep.contacts.len(), 2);
+        let [bottom, top] = [&rep.contacts[0], &rep.contacts[1]];
+        assert_eq!(bottom.pedestrian_id, None);
+        // y 2.5 → 0.3 in 1 s: 2.2 m/s toward the bottom wall; then 0.2 (deepest), 1 s long.
+        assert!(
+            (bottom.wheelchair_closing_speed - 2.2).abs() < 1e-9,
+            "{bottom:?}"
+        );
+        assert!((bottom.min_distance_m - 0.2).abs() < 1e-12);
+        assert!((bottom.duration_s - 1.0).abs() < 1e-12);
+        // y 2.0 → 4.8 toward the top wall (clearance 0.2).
+        assert!((top.wheelchair_closing_speed - 2.8).abs() < 1e-9, "{top:?}");
+        assert!((top.t - 4.0).abs() < 1e-12);
         assert!((rep.min_wall_clearance_m - 0.2).abs() < 1e-12);
         assert_eq!(rep.min_distance_m, None);
         assert!(!rep.reached_goal && rep.time_to_goal_s.is_none());

@@ -2,11 +2,16 @@
 //! `summary.json` and a table per variant.
 
 use crate::headless::{self, Variant};
+use crate::log::RunLog;
 use crate::node_params::RunParams;
 use anyhow::Context as _;
+use folla_controller::constraints::walls::{wall_constraints, WallMap, WallSelection};
+use folla_sim::record::Contact;
 use folla_sim::scenario::{parse_random_spec, random_scenarios, Scenario};
 use folla_sim::RunReport;
+use folla_types::{GridMap, Vec2};
 use serde::Serialize;
+use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 /// A scenario and where it came from (for messages).
@@ -71,6 +76,10 @@ pub struct VariantSummary {
     pub min_distance_m: Option<[f64; 4]>,
     pub mean_personal_space_intrusion_s: f64,
     pub mean_replans: f64,
+    /// Extra: runs with a collision the wheelchair drove into (`collisions_by_wheelchair`).
+    pub collision_rate_by_wheelchair: f64,
+    /// Extra: every incident of the variant's runs, counted per cause.
+    pub incident_causes: BTreeMap<IncidentCause, usize>,
 }
 
 /// One run in summary.json.
@@ -79,6 +88,131 @@ pub struct RunEntry {
     pub origin: String,
     pub variant: Variant,
     pub report: RunReport,
+    /// Every contact of the report, with what the controller was doing (see [`incidents`]).
+    pub incidents: Vec<Incident>,
+    /// Controller steps per status (`Mpc(Solved)`, `Mpc(Infeasible)`, `GoalReached`, …).
+    pub controller_statuses: BTreeMap<String, usize>,
+}
+
+/// Why a contact happened, as far as the run's log tells.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum IncidentCause {
+    /// The wheelchair stood, backed off or moved sideways; the pedestrian closed the gap.
+    PedestrianWalkedIn,
+    /// The wheelchair closed in while the MPC was solving.
+    WheelchairDroveIn,
+    /// The wheelchair closed in while braking (no MPC command) during the last second.
+    WheelchairDroveInBraking,
+    /// Wall: the controller was braking during the last second before the entry (the brake
+    /// keeps the heading and needs up to v / a_max to stop).
+    WallWhileBraking,
+    /// Wall: the MPC was solving, and the wall half-planes one step before the entry did not
+    /// exclude the entry point (a selection gap).
+    WallPlanesMissed,
+    /// Wall: the MPC was solving and its wall half-planes excluded the entry point, yet the
+    /// wheelchair got there (the motion differed from the prediction the rows were built on).
+    WallPlanesViolated,
+}
+
+/// One contact (collision or wall collision) of a run, classified.
+#[derive(Debug, Clone, Serialize)]
+pub struct Incident {
+    pub contact: Contact,
+    /// Controller status of the last step at or before the entry.
+    pub status: String,
+    /// Braking steps among the controller steps of the 2 s before the entry.
+    pub braking_steps_before: usize,
+    pub steps_before: usize,
+    /// Walls only: half-planes the controller's wall selection gives at C one step before
+    /// the entry, and whether one of them excludes the entry point.
+    pub wall_planes: Option<usize>,
+    pub planes_exclude_entry: Option<bool>,
+    pub cause: IncidentCause,
+}
+
+/// Window before an entry in which a braking step makes the brake the cause, s.
+const BRAKING_WINDOW_S: f64 = 1.0;
+/// Window of `braking_steps_before`, s.
+const STATUS_WINDOW_S: f64 = 2.0;
+
+/// The contacts of a finished run, each with the controller's status before it and, for
+/// walls, what the wall half-planes said one step earlier.
+pub fn incidents(log: &RunLog, params: &RunParams) -> Vec<Incident> {
+    let Some(report) = &log.report else {
+        return Vec::new();
+    };
+    let c = &params.controller;
+    let walls = if report.contacts.iter().any(|k| k.pedestrian_id.is_none()) {
+        GridMap::from_world(&log.scenario.world, params.sim.map_resolution)
+            .ok()
+            .map(|g| WallMap::from_grid(&g, c.map_occupied_threshold, c.wall_radius.max(0.5)))
+    } else {
+        None
+    };
+    let sel = WallSelection {
+        radius: c.wall_radius,
+        sectors: c.wall_sectors,
+        per_step: c.wall_constraints_per_step,
+        wheelchair_radius: c.wheelchair_radius,
+    };
+    let mut scratch = Vec::new();
+    report
+        .contacts
+        .iter()
+        .map(|k| {
+            let before: Vec<_> = log
+                .steps
+                .iter()
+                .filter(|s| s.t <= k.t + 1e-9 && s.t > k.t - STATUS_WINDOW_S)
+                .collect();
+            let status = before
+                .last()
+                .map_or("none".to_string(), |s| s.status.clone());
+            let braking_recently = before
+                .iter()
+                .any(|s| s.braking && s.t > k.t - BRAKING_WINDOW_S);
+            let (wall_planes, planes_exclude_entry) = match (&walls, k.pedestrian_id) {
+                (Some(map), None) => {
+                    // C one controller step before the entry (ground-truth samples).
+                    let t_prev = k.t - c.tau;
+                    let c_prev = log
+                        .samples
+                        .iter()
+                        .take_while(|s| s.t <= t_prev + 1e-9)
+                        .last()
+                        .map(|s| Vec2::new(s.pose[0], s.pose[1]));
+                    match c_prev {
+                        Some(cp) => {
+                            let planes = wall_constraints(map, &sel, cp, cp, &mut scratch);
+                            let entry = Vec2::new(k.position[0], k.position[1]);
+                            let excluded = planes.iter().any(|p| p.plane.residual(entry) > 0.0);
+                            (Some(planes.len()), Some(excluded))
+                        }
+                        None => (None, None),
+                    }
+                }
+                _ => (None, None),
+            };
+            let cause = match k.pedestrian_id {
+                Some(_) if !k.by_wheelchair() => IncidentCause::PedestrianWalkedIn,
+                Some(_) if braking_recently => IncidentCause::WheelchairDroveInBraking,
+                Some(_) => IncidentCause::WheelchairDroveIn,
+                None if braking_recently => IncidentCause::WallWhileBraking,
+                None if planes_exclude_entry == Some(true) => IncidentCause::WallPlanesViolated,
+                None => IncidentCause::WallPlanesMissed,
+            };
+            Incident {
+                contact: k.clone(),
+                status,
+                braking_steps_before: before.iter().filter(|s| s.braking).count(),
+                steps_before: before.len(),
+                wall_planes,
+                planes_exclude_entry,
+                cause,
+            }
+        })
+        .collect()
 }
 
 #[derive(Debug, Clone, Serialize)]
@@ -108,8 +242,15 @@ pub fn evaluate(
                 };
                 let src = &sources[i];
                 let r = RunParams::load(params_dir, &src.scenario, &src.origin)
-                    .and_then(|p| headless::run(&src.scenario, &p, variant))
-                    .map(|log| log.report)
+                    .and_then(|p| {
+                        let log = headless::run(&src.scenario, &p, variant)?;
+                        let inc = incidents(&log, &p);
+                        let mut statuses = BTreeMap::new();
+                        for st in &log.steps {
+                            *statuses.entry(st.status.clone()).or_insert(0) += 1;
+                        }
+                        Ok(log.report.map(|r| (r, inc, statuses)))
+                    })
                     .map_err(|e| format!("{}: {e:#}", src.origin));
                 if let Ok(mut g) = results.lock() {
                     g[w] = Some(r);
@@ -122,7 +263,7 @@ pub fn evaluate(
         .map_err(|_| anyhow::anyhow!("a worker panicked"))?;
     let mut runs = Vec::new();
     for ((i, variant), r) in work.iter().zip(results) {
-        let report = r
+        let (report, incidents, controller_statuses) = r
             .ok_or_else(|| anyhow::anyhow!("run {i} missing"))?
             .map_err(anyhow::Error::msg)?
             .ok_or_else(|| anyhow::anyhow!("run {i} has no report"))?;
@@ -130,6 +271,8 @@ pub fn evaluate(
             origin: sources[*i].origin.clone(),
             variant: *variant,
             report,
+            incidents,
+            controller_statuses,
         });
     }
     let variants = variants.iter().map(|v| summarize(*v, &runs)).collect();
@@ -141,6 +284,12 @@ fn mean(v: &[f64]) -> Option<f64> {
 }
 
 fn summarize(variant: Variant, runs: &[RunEntry]) -> VariantSummary {
+    let mut incident_causes = BTreeMap::new();
+    for r in runs.iter().filter(|r| r.variant == variant) {
+        for i in &r.incidents {
+            *incident_causes.entry(i.cause).or_insert(0) += 1;
+        }
+    }
     let rs: Vec<&RunReport> = runs
         .iter()
         .filter(|r| r.variant == variant)
@@ -156,6 +305,10 @@ fn summarize(variant: Variant, runs: &[RunEntry]) -> VariantSummary {
         runs: rs.len(),
         success_rate: reached.len() as f64 / n,
         collision_rate: rs.iter().filter(|r| r.collisions > 0).count() as f64 / n,
+        collision_rate_by_wheelchair: rs.iter().filter(|r| r.collisions_by_wheelchair > 0).count()
+            as f64
+            / n,
+        incident_causes,
         wall_collision_rate: rs.iter().filter(|r| r.wall_collisions > 0).count() as f64 / n,
         timeouts: rs.iter().filter(|r| !r.reached_goal).count(),
         mean_time_to_goal_s: mean(
@@ -188,18 +341,19 @@ fn opt(v: Option<f64>, unit: &str) -> String {
 /// The summary as a Markdown table (printed, and pasted into the README).
 pub fn table(summary: &Summary) -> String {
     let mut s = String::from(
-        "| variant | runs | success | collisions | wall coll. | timeouts | mean time to goal | mean path | min dist p5 / p50 / min | intrusion (mean) | replans (mean) |\n|---|---|---|---|---|---|---|---|---|---|---|\n",
+        "| variant | runs | success | collisions | by the chair | wall coll. | timeouts | mean time to goal | mean path | min dist p5 / p50 / min | intrusion (mean) | replans (mean) |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n",
     );
     for v in &summary.variants {
         let md = v.min_distance_m.map_or("—".to_string(), |m| {
             format!("{:.2} / {:.2} / {:.2} m", m[0], m[1], m[3])
         });
         s += &format!(
-            "| {} | {} | {:.1} % | {:.1} % | {:.1} % | {} | {} | {} | {} | {:.2} s | {:.2} |\n",
+            "| {} | {} | {:.1} % | {:.1} % | {:.1} % | {:.1} % | {} | {} | {} | {} | {:.2} s | {:.2} |\n",
             v.variant.name(),
             v.runs,
             100.0 * v.success_rate,
             100.0 * v.collision_rate,
+            100.0 * v.collision_rate_by_wheelchair,
             100.0 * v.wall_collision_rate,
             v.timeouts,
             opt(v.mean_time_to_goal_s, " s"),
@@ -209,5 +363,165 @@ pub fn table(summary: &Summary) -> String {
             v.mean_replans,
         );
     }
+    s += &format!(
+        "\nNotes: `collisions` as CONTRACT.md defines it (runs with a centre distance below \
+         r_c); `by the chair`: runs with a collision the wheelchair closed in on (its own speed \
+         toward the person above {} m/s at the entry), the rest were pedestrians walking into a \
+         standing or retreating chair. `random:N:SEED` redraws pedestrians that would start \
+         within {} m of the wheelchair's goal or, with social_force, walk to it and stand there \
+         (unsolvable runs). Per-contact causes: `incidents` in summary.json.\n",
+        folla_sim::record::CLOSING_SPEED_MIN,
+        folla_sim::scenario::GOAL_CLEARANCE,
+    );
     s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::log::{Limits, StepRecord};
+    use folla_sim::record::{RecordRules, RunRecord};
+    use folla_types::{Obstacle, Pose2, Twist2};
+
+    const ROOM: &str = "name: room\nworld: {bounds: [0, 0, 10, 5]}\n\
+                        wheelchair: {start: [5.0, 2.5, 0.0], goal: [9.0, 4.0]}\n\
+                        duration: 10.0\nseed: 1\n";
+
+    /// A log of C moving along `path(t)` for 6 s past `peds(t)`, with the controller status
+    /// `status(t)` every 0.2 s (the record at 100 Hz, samples at 10 Hz).
+    fn log_of(
+        path: impl Fn(f64) -> Pose2,
+        peds: impl Fn(f64) -> Vec<Obstacle>,
+        status: impl Fn(f64) -> &'static str,
+    ) -> (RunLog, RunParams) {
+        let scenario = Scenario::from_yaml_str(ROOM, "room.yaml").unwrap();
+        let params = RunParams::load(Path::new("no-such-dir"), &scenario, "test").unwrap();
+        let limits = Limits {
+            epsilon_max: 1.0,
+            v_max: 0.6,
+            wheel_speed_max: 3.5,
+            robot_radius: 0.45,
+        };
+        let mut log = RunLog::new(&scenario, Variant::Full, limits);
+        let rules = RecordRules {
+            robot_radius: 0.45,
+            epsilon: 0.25,
+            personal_space_floor: 0.45,
+            goal_tolerance: 0.15,
+        };
+        let mut rec = RunRecord::new("room", 1, scenario.goal, rules);
+        for k in 0..=600 {
+            let t = k as f64 * 0.01;
+            let pose = path(t);
+            let ps = peds(t);
+            rec.observe(
+                t,
+                if k == 0 { 0.0 } else { 0.01 },
+                &pose,
+                &scenario.world,
+                &ps,
+            );
+            if k % 10 == 0 {
+                rec.sample(t, &pose, Twist2::new(0.0, 0.0), (0.0, 0.0), &ps);
+            }
+            if k % 20 == 0 {
+                let s = status(t);
+                log.steps.push(StepRecord {
+                    t,
+                    tracking_error: None,
+                    v: 0.0,
+                    omega: 0.0,
+                    braking: !matches!(s, "Mpc(Solved)" | "Mpc(Relaxed)"),
+                    status: s.to_string(),
+                    slack_personal_space_max: 0.0,
+                    constrained_pedestrians: 0,
+                });
+            }
+        }
+        log.finish_with(rec.report(), rec.samples().to_vec());
+        (log, params)
+    }
+
+    /// C drives from y = 2.5 down at 0.5 m/s: clearance 0.45 (contact) at t = 4.1 s.
+    fn down(t: f64) -> Pose2 {
+        Pose2::new(5.0, 2.5 - 0.5 * t, -std::f64::consts::FRAC_PI_2)
+    }
+
+    #[test]
+    fn a_wall_contact_after_braking_is_the_brakes() {
+        let (log, params) = log_of(
+            down,
+            |_| vec![],
+            |t| {
+                if t > 3.5 {
+                    "Mpc(Infeasible)"
+                } else {
+                    "Mpc(Solved)"
+                }
+            },
+        );
+        let inc = incidents(&log, &params);
+        assert_eq!(inc.len(), 1, "{inc:?}");
+        let i = &inc[0];
+        assert!((i.contact.t - 4.11).abs() < 0.011, "{i:?}");
+        assert!((i.contact.wheelchair_closing_speed - 0.5).abs() < 1e-6);
+        assert_eq!(i.cause, IncidentCause::WallWhileBraking);
+        assert_eq!(i.status, "Mpc(Infeasible)");
+        // Steps in (2.11, 4.11]: 2.2 … 4.0, of which 3.6, 3.8, 4.0 braked.
+        assert_eq!((i.braking_steps_before, i.steps_before), (3, 10));
+    }
+
+    #[test]
+    fn a_wall_contact_while_solving_tells_whether_the_planes_held() {
+        let solved = |_: f64| "Mpc(Solved)";
+        let (log, params) = log_of(down, |_| vec![], solved);
+        let inc = incidents(&log, &params);
+        assert_eq!(inc.len(), 1, "{inc:?}");
+        // The planes at C 0.2 s earlier (clearance 0.55) stood at ≈ 0.56 above the wall.
+        assert_eq!(inc[0].planes_exclude_entry, Some(true));
+        assert!(inc[0].wall_planes.is_some_and(|n| n >= 1));
+        assert_eq!(inc[0].cause, IncidentCause::WallPlanesViolated);
+        // Walls looked for only within 0.3 m of C: no plane one step before the entry.
+        let mut narrow = params.clone();
+        narrow.controller.wall_radius = 0.3;
+        let inc = incidents(&log, &narrow);
+        assert_eq!(inc[0].wall_planes, Some(0));
+        assert_eq!(inc[0].cause, IncidentCause::WallPlanesMissed);
+    }
+
+    #[test]
+    fn pedestrians_walking_into_a_standing_chair_are_told_apart() {
+        let still = |_: f64| Pose2::new(5.0, 2.5, 0.0);
+        // Walks at 0.6 m/s from x = 2 through the chair at x = 5: contact at x = 4.25 (1.25 s).
+        let walker = |t: f64| {
+            vec![Obstacle::new(
+                3,
+                Vec2::new(2.0 + 0.6 * t, 2.5),
+                Vec2::new(0.6, 0.0),
+                0.3,
+            )]
+        };
+        let (log, params) = log_of(still, walker, |_| "Mpc(Infeasible)");
+        let inc = incidents(&log, &params);
+        assert_eq!(inc.len(), 1, "{inc:?}");
+        assert_eq!(inc[0].contact.pedestrian_id, Some(3));
+        assert_eq!(inc[0].cause, IncidentCause::PedestrianWalkedIn);
+        assert_eq!(log.report.as_ref().unwrap().collisions_by_pedestrian, 1);
+        // The chair driving at 0.5 m/s into a standing one.
+        let drive = |t: f64| Pose2::new(2.0 + 0.5 * t, 2.5, 0.0);
+        let stander = |_: f64| vec![Obstacle::new(4, Vec2::new(4.0, 2.5), Vec2::zeros(), 0.3)];
+        let (log, params) = log_of(drive, stander, |_| "Mpc(Relaxed)");
+        let inc = incidents(&log, &params);
+        assert_eq!(inc[0].cause, IncidentCause::WheelchairDroveIn);
+        let runs = vec![RunEntry {
+            origin: "t".into(),
+            variant: Variant::Full,
+            report: log.report.clone().unwrap(),
+            incidents: inc,
+            controller_statuses: BTreeMap::new(),
+        }];
+        let s = summarize(Variant::Full, &runs);
+        assert_eq!(s.collision_rate_by_wheelchair, 1.0);
+        assert_eq!(s.incident_causes[&IncidentCause::WheelchairDroveIn], 1);
+    }
 }

@@ -1,14 +1,13 @@
 //! The headless run: the simulator and the three navigation cores stepped in lockstep in one
 //! process, with the same inputs the nodes get over DDS (scans moved into `map` through a tf
 //! buffer at their stamps, the rendered `/map`, `/obstacles` at the scan rate, one controller
-//! step every τ, `/replan` answered by the planner). Deterministic for a seed: no wall clock
-//! reaches any decision; wall time is only measured for the timing percentiles and the
-//! per-phase totals logged at `info` ([`PhaseTimes`]).
+//! step every τ, `/replan` answered by the planner). Deterministic for a seed: no clock
+//! reaches any decision; wall time is only measured for the timing percentiles, and the
+//! thread's CPU time for the per-phase totals logged at `info` ([`PhaseTimes`], returned by
+//! [`run_timed`]).
 //!
-//! Two things differ from the nodes, for speed (≥ 50× real time): the planner's graph repair
-//! for moving pedestrians waits for the next plan or growth (`Planner::defer_obstacles`), and
-//! the controller solves its QP in the positions of P (`Controller::set_positions_form`, the
-//! same QP in other variables).
+//! One thing differs from the nodes, for speed (≥ 50× real time): the planner's graph repair
+//! for moving pedestrians waits for the next plan or growth (`Planner::defer_obstacles`).
 
 use crate::log::{Limits, PlanEvent, RunLog, StepRecord};
 use crate::node_params::RunParams;
@@ -21,6 +20,21 @@ use folla_sim::{scenario::Scenario, SimOutput, Simulation};
 use folla_types::{Obstacle, Pose2, Trajectory, Vec2};
 use nalgebra::Vector3;
 use std::time::Instant;
+
+/// CPU time consumed by the calling thread so far, s (0 if the clock is unavailable). Robust
+/// to other processes sharing the machine, unlike wall time.
+pub fn thread_cpu_s() -> f64 {
+    let mut ts = libc::timespec {
+        tv_sec: 0,
+        tv_nsec: 0,
+    };
+    // SAFETY: clock_gettime only writes into the timespec we own.
+    let rc = unsafe { libc::clock_gettime(libc::CLOCK_THREAD_CPUTIME_ID, &mut ts) };
+    if rc != 0 {
+        return 0.0;
+    }
+    ts.tv_sec as f64 + ts.tv_nsec as f64 * 1e-9
+}
 
 /// Which layers run: the full system, or one of the two baselines of `evaluate`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
@@ -58,10 +72,14 @@ fn transform(p: &Pose2) -> Transform3 {
     Transform3::new(Vector3::new(p.x, p.y, 0.0), Vector3::new(0.0, 0.0, p.yaw))
 }
 
-/// Wall time spent in each part of a headless run, s (measured, never used for a decision;
-/// logged at `info` when the run ends, to see where a run's time goes).
+/// CPU time (of the thread running it) spent in each part of a headless run, s (measured,
+/// never used for a decision; logged at `info` when the run ends and returned by
+/// [`run_timed`], to see where a run's time goes).
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct PhaseTimes {
+    /// Building the cores before the first step: simulator and its `/map`, the planner's
+    /// inflated grid, perception's and the controller's maps.
+    pub setup: f64,
     /// The simulator: physics, pedestrians, lidar ray casting, ground-truth record.
     pub sim: f64,
     /// Scans to sweeps through tf.
@@ -76,11 +94,16 @@ pub struct PhaseTimes {
     pub planner_plan: f64,
     /// Controller steps.
     pub controller: f64,
+    /// The runner's own work between the phases (tf buffer, logs, the final report).
+    pub runner: f64,
 }
 
 impl PhaseTimes {
+    /// The phases' sum: the run's whole CPU time.
     pub fn total(&self) -> f64 {
-        self.sim
+        self.setup
+            + self.runner
+            + self.sim
             + self.sweeps
             + self.perception
             + self.planner_obstacles
@@ -92,6 +115,16 @@ impl PhaseTimes {
 
 /// Runs one scenario to its end (goal reached or duration elapsed) and returns its log.
 pub fn run(scenario: &Scenario, params: &RunParams, variant: Variant) -> anyhow::Result<RunLog> {
+    run_timed(scenario, params, variant).map(|(log, _)| log)
+}
+
+/// [`run`], also returning where the CPU time went.
+pub fn run_timed(
+    scenario: &Scenario,
+    params: &RunParams,
+    variant: Variant,
+) -> anyhow::Result<(RunLog, PhaseTimes)> {
+    let started_cpu = thread_cpu_s();
     let mut sim =
         Simulation::with_seed(scenario, params.sim.clone(), scenario.seed).context("simulator")?;
     let map = sim.map().clone();
@@ -100,9 +133,6 @@ pub fn run(scenario: &Scenario, params: &RunParams, variant: Variant) -> anyhow:
     let mut planner = Planner::from_grid(params.planner.clone(), &map).context("planner")?;
     let mut controller = Controller::new(params.controller.clone()).context("controller")?;
     controller.set_map(&map);
-    // The same QP solved in the positions of P: 3–4× cheaper per step (see
-    // `Controller::set_positions_form`; the node solves it in the inputs).
-    controller.set_positions_form(true);
 
     let tau = params.controller.tau;
     let mut tf = TfBuffer::new(10.0, 0.05);
@@ -125,15 +155,17 @@ pub fn run(scenario: &Scenario, params: &RunParams, variant: Variant) -> anyhow:
     let mut odom: Option<folla_sim::OdometrySample> = None;
     let mut obstacles: Vec<Obstacle> = Vec::new();
     let mut k: u64 = 0;
-    let mut times = PhaseTimes::default();
+    let mut times = PhaseTimes {
+        setup: thread_cpu_s() - started_cpu,
+        ..PhaseTimes::default()
+    };
     loop {
         let t = k as f64 * tau;
         let mut ended = false;
         let mut sweeps: Vec<(f64, Sweep)> = Vec::new();
-        let clock = Instant::now();
+        let clock = thread_cpu_s();
         let outputs = sim.advance_to(t);
-        times.sim += clock.elapsed().as_secs_f64();
-        let clock = Instant::now();
+        let clock = lap(clock, &mut times.sim);
         for out in outputs {
             match out {
                 SimOutput::Odometry(o) => {
@@ -156,11 +188,11 @@ pub fn run(scenario: &Scenario, params: &RunParams, variant: Variant) -> anyhow:
                 SimOutput::Ended { .. } => ended = true,
             }
         }
-        times.sweeps += clock.elapsed().as_secs_f64();
+        lap(clock, &mut times.sweeps);
         // The two lidars scan in sync: scans sharing a stamp make one perception cycle.
         for group in sweeps.chunk_by(|a, b| a.0 == b.0) {
             let cycle: Vec<Sweep> = group.iter().map(|(_, s)| s.clone()).collect();
-            let clock = Instant::now();
+            let clock = thread_cpu_s();
             obstacles = perception
                 .update(group[0].0, &cycle)
                 .context("perception update")?;
@@ -186,7 +218,7 @@ pub fn run(scenario: &Scenario, params: &RunParams, variant: Variant) -> anyhow:
             planner
                 .set_goal(goal)
                 .context("goal refused by the planner")?;
-            let clock = Instant::now();
+            let clock = thread_cpu_s();
             planner.grow_initial(); // as the node does on a new goal
             lap(clock, &mut times.planner_grow);
             goal_given = true;
@@ -211,10 +243,10 @@ pub fn run(scenario: &Scenario, params: &RunParams, variant: Variant) -> anyhow:
             Variant::RrtxNoPedestrianConstraints => &[],
             _ => &obstacles,
         };
-        let started = Instant::now();
+        let (started, clock) = (Instant::now(), thread_cpu_s());
         let out: StepOutput = controller.step(t, o.pose, o.twist, o.stamp, seen);
         let step_s = started.elapsed().as_secs_f64();
-        times.controller += step_s;
+        lap(clock, &mut times.controller);
         log.controller_step_ms.push(step_s * 1e3);
         sim.set_command(t, out.cmd);
         log.steps.push(StepRecord::of(t, &out));
@@ -236,11 +268,16 @@ pub fn run(scenario: &Scenario, params: &RunParams, variant: Variant) -> anyhow:
         }
         k += 1;
     }
-    times.planner_plan = log.planner_replan_ms.iter().sum::<f64>() * 1e-3;
+    log.finish(&sim);
+    let phases = times.total();
+    times.runner = (thread_cpu_s() - started_cpu - phases).max(0.0);
     tracing::info!(
-        "headless phases (wall s): total {:.3}, sim {:.3}, sweeps {:.3}, perception {:.3}, \
-         planner obstacles {:.3}, grow {:.3}, plan {:.3}, controller {:.3}",
+        "headless phases (CPU s): total {:.3}, setup {:.3}, runner {:.3}, sim {:.3}, \
+         sweeps {:.3}, perception {:.3}, planner obstacles {:.3}, grow {:.3}, plan {:.3}, \
+         controller {:.3}",
         times.total(),
+        times.setup,
+        times.runner,
         times.sim,
         times.sweeps,
         times.perception,
@@ -249,14 +286,13 @@ pub fn run(scenario: &Scenario, params: &RunParams, variant: Variant) -> anyhow:
         times.planner_plan,
         times.controller
     );
-    log.finish(&sim);
-    Ok(log)
+    Ok((log, times))
 }
 
-/// Adds the time since `clock` to `acc` and returns a new clock.
-fn lap(clock: Instant, acc: &mut f64) -> Instant {
-    let now = Instant::now();
-    *acc += (now - clock).as_secs_f64();
+/// Adds the CPU time since `clock` ([`thread_cpu_s`]) to `acc` and returns a new clock.
+fn lap(clock: f64, acc: &mut f64) -> f64 {
+    let now = thread_cpu_s();
+    *acc += now - clock;
     now
 }
 
@@ -282,10 +318,10 @@ fn plan(
     let speed = odom.twist.v.abs();
     // The deferred graph repair, timed apart: in the node it runs in the background, before
     // the request comes, so `planner_replan_ms` stays comparable.
-    let clock = Instant::now();
+    let clock = thread_cpu_s();
     let repair = planner.flush_obstacles();
-    log_repair(t, &repair, clock);
-    times.planner_obstacles += clock.elapsed().as_secs_f64();
+    let clock = lap(clock, &mut times.planner_obstacles);
+    log_repair(t, &repair);
     let started = Instant::now();
     let traj = match variant {
         Variant::MpcStraightLine => {
@@ -307,6 +343,7 @@ fn plan(
     };
     log.planner_replan_ms
         .push(started.elapsed().as_secs_f64() * 1e3);
+    lap(clock, &mut times.planner_plan);
     if let Some(tr) = &traj {
         log.plans.push(PlanEvent {
             t,
@@ -317,13 +354,12 @@ fn plan(
     Ok(traj)
 }
 
-fn log_repair(t: f64, repair: &ObstacleUpdateReport, clock: Instant) {
+fn log_repair(t: f64, repair: &ObstacleUpdateReport) {
     tracing::debug!(
         t,
         edges_examined = repair.edges_examined,
         orphaned_total = repair.orphaned_total,
-        "deferred obstacle repair: {:.3} ms",
-        clock.elapsed().as_secs_f64() * 1e3
+        "deferred obstacle repair"
     );
 }
 

@@ -4,7 +4,7 @@
 //! figures the report quotes), then criterion measures one step on a fixed state.
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
-use folla_controller::{Controller, ControllerParams};
+use folla_controller::{Controller, ControllerParams, MpcOutcome, StepStatus};
 use folla_types::{Obstacle, Pose2, Trajectory, TrajectoryPoint, Twist2, Vec2, World};
 use std::time::Instant;
 
@@ -67,105 +67,82 @@ fn percentile(sorted: &[f64], p: f64) -> f64 {
 }
 
 fn closed_loop_figures() {
-    for positions in [false, true] {
-        let form = if positions {
-            "positions form (headless runner)"
-        } else {
-            "inputs form (node default)"
-        };
-        println!("controller step, closed loop 30 s (150 steps), QP in the {form}:");
-        for &n in &[0usize, 5, 10, 20] {
-            closed_loop(n, ControllerParams::default(), positions);
-        }
+    println!("controller step, closed loop 30 s (150 steps), per-thread CPU:");
+    for &n in &[0usize, 5, 10, 20] {
+        closed_loop(n, ControllerParams::default());
     }
-    // Sensitivity: the thesis's s_p = 1e9 against a better-conditioned 1e5.
-    println!("same crowd of 20 with s_p = 1e5:");
-    closed_loop(
-        20,
-        ControllerParams {
-            s_p: 1e5,
-            ..Default::default()
-        },
-        false,
-    );
+    // Sensitivity: the thesis's hard r_c (no virtual-box slacks).
+    println!("same crowds with the thesis's hard r_c (s_c = 0):");
+    for &n in &[10usize, 20] {
+        closed_loop(
+            n,
+            ControllerParams {
+                s_c: 0.0,
+                ..Default::default()
+            },
+        );
+    }
 }
 
-fn closed_loop(n: usize, params: ControllerParams, positions: bool) {
-    {
-        let mut c = controller_with(params.clone());
-        c.set_positions_form(positions);
-        let peds0 = crowd(n);
-        let mut pose = Pose2::new(0.5, 4.0, 0.0);
-        let mut tw = Twist2::new(0.0, 0.0);
-        let mut ms = Vec::new();
-        let mut cpu = Vec::new();
-        let mut solve_cpu = Vec::new();
-        let mut braking = 0;
-        let mut statuses = std::collections::BTreeMap::<String, usize>::new();
-        // A twin fed the same inputs records each QP, solved again alone for the solve share.
-        let mut twin = controller_with(params.clone());
-        twin.set_positions_form(positions);
-        twin.set_record_qp(true);
-        let mut solver = folla_controller::qp::QpSolver::new(100);
-        let mut solver_u = folla_controller::qp::QpSolver::new(100);
-        let mut solve_u_cpu = Vec::new();
-        for k in 0..150 {
-            let t = k as f64 * 0.2;
-            let peds: Vec<Obstacle> = peds0
-                .iter()
-                .map(|o| Obstacle {
-                    position: o.predict(t),
-                    ..*o
-                })
-                .collect();
-            let t0 = Instant::now();
-            let c0 = thread_cpu_time();
-            let out = c.step(t, pose, tw, t, &peds);
-            cpu.push((thread_cpu_time() - c0) * 1e3);
-            ms.push(t0.elapsed().as_secs_f64() * 1e3);
-            if let Some(rec) = twin.step(t, pose, tw, t, &peds).diagnostics.qp {
-                // The controller solves in the positions of P; the inputs form for comparison.
-                let c1 = thread_cpu_time();
-                let _ = solver.solve_in_positions(&rec.qp, params.tau);
-                solve_cpu.push((thread_cpu_time() - c1) * 1e3);
-                let c2 = thread_cpu_time();
-                let _ = solver_u.solve(&rec.qp);
-                solve_u_cpu.push((thread_cpu_time() - c2) * 1e3);
-            }
-            braking += usize::from(out.status.is_braking());
-            let key = format!("{:?}", out.diagnostics.solver_status);
-            *statuses.entry(key).or_default() += 1;
-            tw = out.cmd;
-            for _ in 0..20 {
-                pose.x += tw.v * pose.yaw.cos() * 0.01;
-                pose.y += tw.v * pose.yaw.sin() * 0.01;
-                pose.yaw += tw.omega * 0.01;
-            }
+fn closed_loop(n: usize, params: ControllerParams) {
+    let mut c = controller_with(params);
+    let peds0 = crowd(n);
+    let mut pose = Pose2::new(0.5, 4.0, 0.0);
+    let mut tw = Twist2::new(0.0, 0.0);
+    let mut ms = Vec::new();
+    let mut cpu = Vec::new();
+    let (mut braking, mut relaxed, mut rebuilt, mut soft_rc) = (0, 0, 0, 0);
+    let (mut iters, mut rows) = (Vec::new(), Vec::new());
+    let mut statuses = std::collections::BTreeMap::<String, usize>::new();
+    for k in 0..150 {
+        let t = k as f64 * 0.2;
+        let peds: Vec<Obstacle> = peds0
+            .iter()
+            .map(|o| Obstacle {
+                position: o.predict(t),
+                ..*o
+            })
+            .collect();
+        let t0 = Instant::now();
+        let c0 = thread_cpu_time();
+        let out = c.step(t, pose, tw, t, &peds);
+        cpu.push((thread_cpu_time() - c0) * 1e3);
+        ms.push(t0.elapsed().as_secs_f64() * 1e3);
+        let d = &out.diagnostics;
+        braking += usize::from(out.status.is_braking());
+        relaxed += usize::from(out.status == StepStatus::Mpc(MpcOutcome::Relaxed));
+        rebuilt += usize::from(d.solver_rebuilt);
+        soft_rc += usize::from(d.slack_virtual_box.iter().any(|s| s.1 > 1e-4));
+        iters.push(d.solver_iterations as f64);
+        rows.push(d.qp_rows as f64);
+        let key = format!("{:?}", d.solver_status);
+        *statuses.entry(key).or_default() += 1;
+        tw = out.cmd;
+        for _ in 0..20 {
+            pose.x += tw.v * pose.yaw.cos() * 0.01;
+            pose.y += tw.v * pose.yaw.sin() * 0.01;
+            pose.yaw += tw.omega * 0.01;
         }
-        ms.sort_by(f64::total_cmp);
-        cpu.sort_by(f64::total_cmp);
-        solve_cpu.sort_by(f64::total_cmp);
-        solve_u_cpu.sort_by(f64::total_cmp);
-        if solve_cpu.is_empty() {
-            solve_cpu.push(f64::NAN);
-        }
-        if solve_u_cpu.is_empty() {
-            solve_u_cpu.push(f64::NAN);
-        }
-        println!(
-            "  {n:2} pedestrians: CPU p50 {:.3} ms p99 {:.3} ms max {:.3} ms | of which QP solve p50 {:.3} ms p99 {:.3} ms (in 𝒰: p50 {:.3} p99 {:.3}) | wall p50 {:.3} ms p99 {:.3} ms | braking steps {braking}",
-            percentile(&cpu, 0.5),
-            percentile(&cpu, 0.99),
-            cpu[cpu.len() - 1],
-            percentile(&solve_cpu, 0.5),
-            percentile(&solve_cpu, 0.99),
-            percentile(&solve_u_cpu, 0.5),
-            percentile(&solve_u_cpu, 0.99),
-            percentile(&ms, 0.5),
-            percentile(&ms, 0.99),
-        );
-        println!("      solver statuses: {statuses:?}");
     }
+    ms.sort_by(f64::total_cmp);
+    cpu.sort_by(f64::total_cmp);
+    let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len().max(1) as f64;
+    let max = |v: &[f64]| v.iter().copied().fold(0.0, f64::max);
+    println!(
+        "  {n:2} pedestrians: CPU p50 {:.3} ms p99 {:.3} ms max {:.3} ms | wall p50 {:.3} ms \
+         p99 {:.3} ms | iterations mean {:.1} max {} | rows mean {:.0} max {} | solver built \
+         {rebuilt} times | relaxed {relaxed} (σ > 0: {soft_rc}) | braking {braking}",
+        percentile(&cpu, 0.5),
+        percentile(&cpu, 0.99),
+        cpu[cpu.len() - 1],
+        percentile(&ms, 0.5),
+        percentile(&ms, 0.99),
+        mean(&iters),
+        max(&iters),
+        mean(&rows),
+        max(&rows),
+    );
+    println!("      solver statuses: {statuses:?}");
 }
 
 fn bench_step(cr: &mut Criterion) {
@@ -183,13 +160,10 @@ fn bench_step(cr: &mut Criterion) {
             .collect();
         let pose = Pose2::new(2.0, 4.0, 0.0);
         let tw = Twist2::new(0.5, 0.0);
-        for (form, positions) in [("inputs", false), ("positions", true)] {
-            let mut c = controller();
-            c.set_positions_form(positions);
-            g.bench_with_input(BenchmarkId::new(form, n), &n, |b, _| {
-                b.iter(|| c.step(6.0, pose, tw, 6.0, &peds))
-            });
-        }
+        let mut c = controller();
+        g.bench_with_input(BenchmarkId::new("step", n), &n, |b, _| {
+            b.iter(|| c.step(6.0, pose, tw, 6.0, &peds))
+        });
     }
     g.finish();
 }

@@ -7,10 +7,10 @@ use crate::constraints::walls::{wall_constraints, WallMap, WallSelection};
 use crate::constraints::PositionConstraint;
 use crate::error::ControllerError;
 use crate::feedback_linearization::{point_c, point_p, unicycle_command, velocity_of_p};
-use crate::mpc::{assemble, predict, shift_solution, CostModel, MpcInputs};
+use crate::mpc::{assemble, predict, shift_solution, MpcInputs};
 use crate::params::ControllerParams;
 use crate::personal_space::PersonalSpace;
-use crate::qp::{check_solution, QpData, QpLayout, QpSolver};
+use crate::qp::{check_solution, QpData, QpLayout, QpSolver, RowBuilder};
 use clarabel::solver::SolverStatus;
 use folla_types::{
     GridMap, NodeParameters, Obstacle, Pose2, Trajectory, TrajectoryPoint, Twist2, Vec2, World,
@@ -24,9 +24,12 @@ use tracing::{info, warn};
 pub enum MpcOutcome {
     /// Solved with every slack at zero (below `slack_active_threshold`).
     Solved,
-    /// Solved, but the personal-space or acceleration slacks are in use.
+    /// Solved, but the personal-space, acceleration or virtual-box slacks are in use (a
+    /// virtual-box slack σ > 0 means a pedestrian's hard margin r_c could not be kept: the
+    /// command is the best evasion the limits allow).
     Relaxed,
-    /// The QP has no solution (hard constraints contradict): braking.
+    /// The QP has no solution (hard constraints contradict: walls, or a hard r_c with
+    /// `s_c = 0`): braking.
     Infeasible,
     /// The solver failed (iterations, numerics, a non-finite result): braking.
     Failed,
@@ -101,6 +104,7 @@ pub struct ConstraintLine {
 #[derive(Debug, Clone, PartialEq)]
 pub struct QpRecord {
     pub qp: QpData,
+    /// The solver's solution in the QP's variables (positions and scaled slacks).
     pub z: Vec<f64>,
     pub status: SolverStatus,
 }
@@ -118,14 +122,17 @@ pub struct Diagnostics {
     pub slack_personal_space: Vec<(u32, f64)>,
     /// Acceleration slacks Δv_sl (x, y), m/s.
     pub slack_acceleration: [f64; 2],
+    /// Virtual-box slack σ per constrained pedestrian (id, m): how far the hard margin r_c
+    /// had to give (soft r_c, [`ControllerParams::s_c`]).
+    pub slack_virtual_box: Vec<(u32, f64)>,
     /// Clarabel's status of this tick's solve.
     pub solver_status: Option<SolverStatus>,
     pub solver_iterations: u32,
-    /// True when the solve was repeated with `s_p_retry` (and the retry's result is used when
-    /// it solved).
-    pub solver_retried: bool,
-    /// True when the solve needed a new solver (a new QP shape) instead of a data update.
+    /// True when the solve needed a new solver (a new sparsity pattern) instead of a data
+    /// update.
     pub solver_rebuilt: bool,
+    /// Rows of this tick's QP.
+    pub qp_rows: usize,
     /// Pedestrians with at least one active constraint row, and the number of such rows.
     pub constrained_pedestrians: Vec<u32>,
     pub active_pedestrian_rows: usize,
@@ -180,22 +187,66 @@ pub fn limit_wheel_speeds(cmd: Twist2, params: &ControllerParams) -> Twist2 {
     }
 }
 
-/// Shape buckets for the pedestrian slots, so a changing crowd reuses a few solvers.
-fn ped_bucket(n: usize, max: usize) -> usize {
-    const B: [usize; 8] = [0, 1, 2, 4, 8, 16, 32, 64];
-    let b = B.iter().copied().find(|&b| b >= n).unwrap_or(64);
-    b.min(max)
+/// Warnings of the per-step path, throttled by sim time: the first of each kind is logged,
+/// then at most one every [`WARN_PERIOD`] of sim time with the number suppressed in between.
+#[derive(Debug, Default)]
+struct WarnThrottle {
+    /// kind → (time of the last logged warning, warnings suppressed since).
+    kinds: BTreeMap<&'static str, (f64, u64)>,
+    /// The last finite time seen (a step with a non-finite `t` is throttled by it).
+    last_t: f64,
+}
+
+/// Least sim time between two logged warnings of one kind, s.
+const WARN_PERIOD: f64 = 5.0;
+
+impl WarnThrottle {
+    /// `Some(suppressed)` when a warning of `kind` at `t` is to be logged now.
+    fn admit(&mut self, kind: &'static str, t: f64) -> Option<u64> {
+        if t.is_finite() {
+            self.last_t = t;
+        }
+        let t = self.last_t;
+        match self.kinds.get_mut(kind) {
+            None => {
+                self.kinds.insert(kind, (t, 0));
+                Some(0)
+            }
+            Some((last, suppressed)) => {
+                if t - *last >= WARN_PERIOD || t < *last {
+                    let n = *suppressed;
+                    *last = t;
+                    *suppressed = 0;
+                    Some(n)
+                } else {
+                    *suppressed += 1;
+                    None
+                }
+            }
+        }
+    }
+}
+
+/// Logs `$msg` through `warn!` unless the throttle suppresses warnings of `$kind` at `$t`.
+macro_rules! throttled_warn {
+    ($throttle:expr, $kind:literal, $t:expr, $($arg:tt)+) => {
+        if let Some(suppressed) = $throttle.admit($kind, $t) {
+            if suppressed > 0 {
+                warn!("{} ({suppressed} more like it since the last report)", format!($($arg)+));
+            } else {
+                warn!($($arg)+);
+            }
+        }
+    };
 }
 
 /// The MPC controller.
 #[derive(Debug)]
 pub struct Controller {
     params: ControllerParams,
-    cost: CostModel,
     solver: QpSolver,
-    qps: BTreeMap<QpLayout, QpData>,
-    retry_solver: QpSolver,
-    retry_qps: BTreeMap<QpLayout, QpData>,
+    rows: RowBuilder,
+    warnings: WarnThrottle,
     trajectory: Option<Trajectory>,
     walls: Option<WallMap>,
     prev_u: Option<Vec<Vec2>>,
@@ -203,7 +254,6 @@ pub struct Controller {
     last_replan_t: Option<f64>,
     goal_latched: bool,
     record_qp: bool,
-    positions_form: bool,
     scratch: Vec<Vec2>,
     /// The last command returned: stale or bad odometry brakes from it, not from the
     /// (frozen) odometry twist.
@@ -215,12 +265,10 @@ impl Controller {
     pub fn new(params: ControllerParams) -> Result<Self, ControllerError> {
         params.validate()?;
         Ok(Self {
-            cost: CostModel::new(&params),
             solver: QpSolver::new(params.max_iterations),
-            retry_solver: QpSolver::new(params.max_iterations),
+            rows: RowBuilder::default(),
+            warnings: WarnThrottle::default(),
             params,
-            qps: BTreeMap::new(),
-            retry_qps: BTreeMap::new(),
             trajectory: None,
             walls: None,
             prev_u: None,
@@ -228,7 +276,6 @@ impl Controller {
             last_replan_t: None,
             goal_latched: false,
             record_qp: false,
-            positions_form: false,
             scratch: Vec::new(),
             last_cmd: None,
         })
@@ -284,17 +331,6 @@ impl Controller {
     /// Keeps each tick's QP and solution in the diagnostics (costly; tests and debugging).
     pub fn set_record_qp(&mut self, on: bool) {
         self.record_qp = on;
-    }
-
-    /// Solve each QP in the positions of P ([`QpSolver::solve_in_positions`]: the same QP in
-    /// other variables, a KKT system 3–4× cheaper to factor) instead of in the inputs 𝒰 as
-    /// built (eq. 5.72, the default). Both end within Clarabel's tolerances of the same
-    /// optimum, but not at the same point: with s_p = 1e9 an active personal-space slack
-    /// leaves 𝒰 loose by up to ~1 cm, and a marginal closed loop (a head-on pedestrian in a
-    /// 3 m corridor, braking on infeasible steps) then takes a different course. The headless
-    /// runner turns it on for speed; the node keeps the default.
-    pub fn set_positions_form(&mut self, on: bool) {
-        self.positions_form = on;
     }
 
     /// True while a replan request awaits [`Controller::replan_finished`].
@@ -377,12 +413,20 @@ impl Controller {
         let params = self.params.clone();
         let mut diag = Diagnostics::default();
         if !(t.is_finite() && odom_stamp.is_finite() && pose.is_finite() && twist.is_finite()) {
-            warn!("non-finite time, pose or twist: braking");
+            throttled_warn!(
+                self.warnings,
+                "bad_state",
+                t,
+                "non-finite time, pose or twist: braking"
+            );
             return self.brake(StepStatus::BadState, &twist, diag);
         }
         let age = t - odom_stamp;
         if age > params.odom_timeout {
-            warn!(
+            throttled_warn!(
+                self.warnings,
+                "stale_odometry",
+                t,
                 "odometry is {age:.3} s old (> {} s): braking",
                 params.odom_timeout
             );
@@ -412,8 +456,13 @@ impl Controller {
             traj.sample(t + i as f64 * params.tau).position[r % 2]
         });
 
-        // Goal.
-        if self.goal_latched || (xi - goal).norm() <= params.goal_tolerance {
+        // Goal: P within the tolerance, and the time law there too (the reference at its
+        // end, or itself within the tolerance of the goal), so that passing near the goal
+        // ahead of the schedule does not stop the chair early.
+        let at_goal = (xi - goal).norm() <= params.goal_tolerance;
+        let schedule_done =
+            t >= traj.end_time() || (reference.position - goal).norm() <= params.goal_tolerance;
+        if self.goal_latched || (at_goal && schedule_done) {
             if !self.goal_latched {
                 info!("goal reached at t = {t:.2} s");
             }
@@ -442,14 +491,23 @@ impl Controller {
         // Pedestrians: skip bad ones, keep the nearest max_pedestrians.
         let c_now = point_c(xi, pose.yaw, eps);
         let mut peds: Vec<&Obstacle> = Vec::with_capacity(obstacles.len());
+        let mut refused = Vec::new();
         for o in obstacles {
             match o.validate() {
                 Ok(()) => peds.push(o),
-                Err(e) => {
-                    warn!("skipping obstacle: {e}");
-                    diag.skipped_obstacles += 1;
-                }
+                Err(e) => refused.push(e.to_string()),
             }
+        }
+        if !refused.is_empty() {
+            diag.skipped_obstacles = refused.len();
+            throttled_warn!(
+                self.warnings,
+                "bad_obstacle",
+                t,
+                "skipping {} obstacle(s): {}",
+                refused.len(),
+                refused.join("; ")
+            );
         }
         peds.sort_by(|a, b| {
             let da = (a.position - c_now).norm() - a.radius;
@@ -487,18 +545,13 @@ impl Controller {
         };
         let layout = QpLayout {
             horizon: n,
-            ped_slots: ped_bucket(ped_cs.len(), params.max_pedestrians),
-            wall_slots: if self.walls.is_some() {
-                params.wall_constraints_per_step
+            ped_slots: ped_cs.len(),
+            virtual_box_slacks: if params.s_c > 0.0 {
+                ped_cs.iter().map(PedestrianConstraints::active_steps).sum()
             } else {
                 0
             },
         };
-        let cost = &self.cost;
-        let qp = self
-            .qps
-            .entry(layout)
-            .or_insert_with(|| QpData::new(layout, cost.clarabel_p(&layout, &params)));
         let inputs = MpcInputs {
             xi,
             v0,
@@ -508,7 +561,8 @@ impl Controller {
             pedestrians: &ped_cs,
             walls: &walls,
         };
-        assemble(qp, cost, &params, &inputs);
+        let qp: QpData = assemble(layout, &params, &inputs, &mut self.rows);
+        diag.qp_rows = qp.b.len();
 
         // Diagnostics of the constraints.
         for pc in &ped_cs {
@@ -529,7 +583,7 @@ impl Controller {
             }
         }
         for (k, ws) in walls.iter().enumerate() {
-            for w in ws.iter().take(layout.wall_slots) {
+            for w in ws.iter().take(params.wall_constraints_per_step) {
                 diag.active_wall_rows += 1;
                 diag.constraint_lines.push(ConstraintLine {
                     source: LineSource::Wall,
@@ -541,65 +595,39 @@ impl Controller {
         }
         diag.predicted_c = pred.c.clone();
 
-        let positions_form = self.positions_form;
-        let solve = |solver: &mut QpSolver, qp: &QpData| {
-            if positions_form {
-                solver.solve_in_positions(qp, params.tau)
-            } else {
-                solver.solve(qp)
-            }
-        };
-        let solved = solve(&mut self.solver, qp);
-        let mut sol = match solved {
+        let sol = match self.solver.solve(&qp) {
             Ok(s) => s,
             Err(e) => {
-                warn!("QP solver error: {e}: braking");
+                throttled_warn!(
+                    self.warnings,
+                    "solver_error",
+                    t,
+                    "QP solver error: {e}: braking"
+                );
                 diag.predicted_p = pred.p.clone();
                 return self.finish_brake(MpcOutcome::Failed, &twist, diag, replan_request);
             }
         };
-        // Deviation from the thesis: with s_p = 1e9 the interior-point solver often stalls
-        // (InsufficientProgress, spurious PrimalInfeasible) once personal-space rows are
-        // present; such a solve is repeated once with the better-conditioned `s_p_retry`.
-        let mut qp: &QpData = qp;
-        let retry =
-            params.s_p_retry > 0.0 && layout.ped_slots > 0 && sol.status != SolverStatus::Solved;
-        if retry {
-            let rq = self.retry_qps.entry(layout).or_insert_with(|| {
-                let p = ControllerParams {
-                    s_p: params.s_p_retry,
-                    ..params.clone()
-                };
-                QpData::new(layout, cost.clarabel_p(&layout, &p))
-            });
-            rq.q.copy_from(&qp.q);
-            rq.a.copy_from(&qp.a);
-            rq.b.copy_from(&qp.b);
-            if let Ok(s2) = solve(&mut self.retry_solver, rq) {
-                diag.solver_retried = true;
-                if matches!(s2.status, SolverStatus::Solved | SolverStatus::AlmostSolved) {
-                    sol = s2;
-                    qp = rq;
-                }
-            }
-        }
         diag.solver_status = Some(sol.status);
         diag.solver_iterations = sol.iterations;
         diag.solver_rebuilt = sol.rebuilt;
-        if self.record_qp {
-            diag.qp = Some(Box::new(QpRecord {
-                qp: qp.clone(),
-                z: sol.z.clone(),
-                status: sol.status,
-            }));
-        }
         let outcome = match sol.status {
             SolverStatus::Solved | SolverStatus::AlmostSolved => {
-                let violations = check_solution(qp, &sol.z, params.solution_tolerance);
-                if sol.z.iter().all(|v| v.is_finite()) && violations.is_empty() {
+                let violations = check_solution(&qp, &sol.y, params.solution_tolerance);
+                if sol.y.iter().all(|v| v.is_finite()) && violations.is_empty() {
                     MpcOutcome::Solved
                 } else {
-                    warn!("solution violates {} rows", violations.len());
+                    let worst = violations
+                        .iter()
+                        .max_by(|a, b| a.excess.total_cmp(&b.excess));
+                    throttled_warn!(
+                        self.warnings,
+                        "violated_rows",
+                        t,
+                        "solution violates {} rows (worst: {:?})",
+                        violations.len(),
+                        worst.map(|v| (v.kind, v.excess))
+                    );
                     MpcOutcome::Failed
                 }
             }
@@ -609,22 +637,46 @@ impl Controller {
             | SolverStatus::AlmostDualInfeasible => MpcOutcome::Infeasible,
             _ => MpcOutcome::Failed,
         };
+        if self.record_qp {
+            diag.qp = Some(Box::new(QpRecord {
+                qp: qp.clone(),
+                z: sol.y.clone(),
+                status: sol.status,
+            }));
+        }
         if outcome != MpcOutcome::Solved {
-            warn!("MPC {:?} ({:?}): braking", outcome, sol.status);
+            throttled_warn!(
+                self.warnings,
+                "mpc_braking",
+                t,
+                "MPC {:?} ({:?}): braking",
+                outcome,
+                sol.status
+            );
             diag.predicted_p = pred.p.clone();
             return self.finish_brake(outcome, &twist, diag, replan_request);
         }
-        let u: Vec<Vec2> = (0..n)
-            .map(|i| Vec2::new(sol.z[layout.u(i, 0)], sol.z[layout.u(i, 1)]))
+        let u: Vec<Vec2> = qp
+            .inputs(&sol.y)
+            .iter()
+            .map(|u| Vec2::new(u[0], u[1]))
             .collect();
-        for (slot, pc) in ped_cs.iter().enumerate().take(layout.ped_slots) {
+        for (slot, pc) in ped_cs.iter().enumerate() {
             diag.slack_personal_space
-                .push((pc.id, sol.z[layout.slack_p(slot)]));
+                .push((pc.id, qp.slack_personal_space(&sol.y, slot)));
+            if layout.virtual_box_slacks > 0 {
+                diag.slack_virtual_box
+                    .push((pc.id, qp.slack_virtual_box(&sol.y, slot)));
+            }
         }
-        diag.slack_acceleration = [sol.z[layout.slack_a(0)], sol.z[layout.slack_a(1)]];
+        diag.slack_acceleration = [
+            qp.slack_acceleration(&sol.y, 0),
+            qp.slack_acceleration(&sol.y, 1),
+        ];
         let relaxed = diag
             .slack_personal_space
             .iter()
+            .chain(&diag.slack_virtual_box)
             .map(|s| s.1)
             .chain(diag.slack_acceleration)
             .any(|s| s > params.slack_active_threshold);

@@ -11,11 +11,15 @@
 //! - for each pedestrian and step, the collision-cone test and a half-plane on the enlarged
 //!   virtual box, with the personal-space margin softened by u_sl_p ∈ [0, 1] and the
 //!   constraint memory of Algorithm 2 ([`constraints::pedestrian`], [`collision_cone`],
-//!   [`personal_space`], eq. 5.3–5.11, 5.79–5.82);
+//!   [`personal_space`], eq. 5.3–5.11, 5.79–5.82); beyond the thesis, the hard part r_c is
+//!   itself softened by an exact linear penalty ([`ControllerParams::s_c`]), so a pedestrian
+//!   never makes the QP infeasible;
 //! - wall half-planes from the map ([`constraints::walls`], beyond the thesis);
 //!
-//! and solved by Clarabel with one solver per QP shape updated in place ([`qp`]). The
-//! [`Controller`] wraps it with tracking-error replanning, goal detection and a braking
+//! and solved by Clarabel in the positions of P with only this tick's rows ([`qp`]: the same
+//! optimum as the thesis's condensed form in 𝒰, a banded KKT system), the solver updated in
+//! place while the sparsity pattern stays. The [`Controller`] wraps it with tracking-error
+//! replanning, goal detection (P at the goal and the time law at its end) and a braking
 //! fallback; it never returns a non-finite command.
 //!
 //! ```

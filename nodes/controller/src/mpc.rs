@@ -1,12 +1,17 @@
-//! The condensed MPC problem of chapter 5: prediction matrices (eq. 5.19–5.22), cost (eq.
-//! 5.16, 5.23–5.26, 5.68–5.71), the prediction from the previous solution (eq. 5.58–5.61) and
-//! the assembly of all constraint rows into one [`QpData`].
+//! The MPC problem of chapter 5: the condensed prediction (eq. 5.19–5.22) and cost (eq. 5.16,
+//! 5.23–5.26), the same cost in the positions of P that the solver uses (eq. 5.68–5.71 with
+//! the change of variables of [`crate::qp`]), the prediction from the previous solution (eq.
+//! 5.58–5.61) and the assembly of all constraint rows into one [`QpData`].
+//!
+//! The condensed matrices 𝒜, ℬ, 𝒬, ℛ are not used to build the QP; they are the thesis's
+//! form, against which the tests check the positions form (same objective, same inputs).
 
 use crate::constraints::PositionConstraint;
 use crate::constraints::{pedestrian::PedestrianConstraints, velocity_variation, wheel_speed};
 use crate::feedback_linearization::{point_c, unicycle_command};
 use crate::params::ControllerParams;
-use crate::qp::{QpData, QpLayout};
+use crate::qp::{QpData, QpLayout, RowBuilder, RowKind, SlackScales};
+use clarabel::algebra::CscMatrix;
 use folla_types::{Pose2, Vec2};
 use nalgebra::{DMatrix, DVector};
 
@@ -43,55 +48,78 @@ pub fn weight_matrices(params: &ControllerParams) -> (DMatrix<f64>, DMatrix<f64>
     (Q, R)
 }
 
-/// The fixed parts of the cost: ℬ, 𝒜, 𝒬 and Clarabel's P for a layout.
-#[derive(Debug, Clone, PartialEq)]
-#[allow(non_snake_case)]
-pub struct CostModel {
-    pub cal_a: DMatrix<f64>,
-    pub cal_b: DMatrix<f64>,
-    pub Q: DMatrix<f64>,
-    /// H = ℬᵀ𝒬ℬ + ℛ (eq. 5.26).
-    pub H: DMatrix<f64>,
-    /// ℬᵀ𝒬, cached for the gradient.
-    pub btq: DMatrix<f64>,
+/// Clarabel's P = ∇²J in the positions (module doc of [`crate::qp`]), upper triangle.
+///
+/// With `u(k+i) = (X_{i+1} − X_i)/τ`, `J = Σ_i w_i‖X_i − (ξ_ref,i − ξ)‖² + r Σ_i ‖u(k+i) −
+/// u_ref,i‖² + …` (eq. 5.16, w_i = q for i < N and s for i = N, eq. 5.24) has the
+/// block-tridiagonal Hessian `2 𝒬 + 2 Tᵀℛ T`: diagonal `2 w_i + 2r/τ² (2 for i < N, 1 for
+/// i = N)`, next-step coupling `−2r/τ²`. The slack diagonals are `2 s_p / k_p²` and `2 s_a /
+/// k_a²` ([`SlackScales`]); σ has a linear cost only.
+pub fn position_hessian(layout: &QpLayout, params: &ControllerParams) -> CscMatrix<f64> {
+    let n = layout.horizon;
+    let nv = layout.n_vars();
+    let rt = 2.0 * params.r / (params.tau * params.tau);
+    let mut colptr = Vec::with_capacity(nv + 1);
+    let mut rowval = Vec::with_capacity(3 * nv);
+    let mut nzval = Vec::with_capacity(3 * nv);
+    colptr.push(0);
+    for step in 1..=n {
+        let w = if step == n { params.s } else { params.q };
+        let uses = if step == n { 1.0 } else { 2.0 };
+        for axis in 0..2 {
+            if step >= 2 {
+                rowval.push(layout.x(step - 1, axis));
+                nzval.push(-rt);
+            }
+            rowval.push(layout.x(step, axis));
+            nzval.push(2.0 * w + uses * rt);
+            colptr.push(rowval.len());
+        }
+    }
+    let k = SlackScales::new(params.s_p, params.s_c, params.s_a);
+    for c in 2 * n..nv {
+        if c < layout.slack_c(0) {
+            rowval.push(c);
+            nzval.push(2.0 * params.s_p / (k.p * k.p)); // s_p u_sl² = (s_p / k_p²) w_p²
+        } else if c >= layout.slack_a(0) {
+            rowval.push(c);
+            nzval.push(2.0 * params.s_a / (k.a * k.a));
+        }
+        colptr.push(rowval.len());
+    }
+    CscMatrix::new(nv, nv, colptr, rowval, nzval)
 }
 
-impl CostModel {
-    #[allow(non_snake_case)]
-    pub fn new(params: &ControllerParams) -> Self {
-        let (cal_a, cal_b) = prediction_matrices(params.horizon, params.tau);
-        let (Q, R) = weight_matrices(params);
-        let btq = cal_b.transpose() * &Q;
-        let H = &btq * &cal_b + R; // eq. 5.26
-        Self {
-            cal_a,
-            cal_b,
-            Q,
-            H,
-            btq,
-        }
-    }
-
-    /// f = ℬᵀ𝒬(𝒜ξ(k) − Ξ_ref) (eq. 5.26, transposed).
-    pub fn gradient(&self, xi: Vec2, xi_ref: &DVector<f64>) -> DVector<f64> {
-        let x0 = DVector::from_column_slice(&[xi.x, xi.y]);
-        &self.btq * (&self.cal_a * x0 - xi_ref)
-    }
-
-    /// Clarabel's P = 2 blkdiag(H, S_p, S_a) (eq. 5.71 with our scaling).
-    pub fn clarabel_p(&self, layout: &QpLayout, params: &ControllerParams) -> DMatrix<f64> {
-        let n2 = 2 * layout.horizon;
-        let nv = layout.n_vars();
-        let mut p = DMatrix::zeros(nv, nv);
-        p.view_mut((0, 0), (n2, n2)).copy_from(&(&self.H * 2.0));
-        for j in 0..layout.ped_slots {
-            p[(layout.slack_p(j), layout.slack_p(j))] = 2.0 * params.s_p;
-        }
+/// Clarabel's q: the gradient of J at y = 0. From `w_i‖X_i − e_i‖²` with `e_i = ξ_ref,i −
+/// ξ`: `−2 w_i e_i`; from `r‖(X_{i+1} − X_i)/τ − u_ref,i‖²`: `−2r u_ref,i/τ` on X_{i+1} and
+/// `+2r u_ref,i/τ` on X_i; σ: `s_c / k_c`.
+pub fn position_gradient(
+    layout: &QpLayout,
+    params: &ControllerParams,
+    xi: Vec2,
+    xi_ref: &DVector<f64>,
+    u_ref: &DVector<f64>,
+) -> Vec<f64> {
+    let n = layout.horizon;
+    let mut q = vec![0.0; layout.n_vars()];
+    let ru = 2.0 * params.r / params.tau;
+    for step in 1..=n {
+        let w = if step == n { params.s } else { params.q };
         for axis in 0..2 {
-            p[(layout.slack_a(axis), layout.slack_a(axis))] = 2.0 * params.s_a;
+            let e = xi_ref[2 * (step - 1) + axis] - xi[axis];
+            q[layout.x(step, axis)] -= 2.0 * w * e;
+            // u(k+step−1) = (X_step − X_{step−1}) / τ
+            q[layout.x(step, axis)] -= ru * u_ref[2 * (step - 1) + axis];
+            if step < n {
+                q[layout.x(step, axis)] += ru * u_ref[2 * step + axis];
+            }
         }
-        p
     }
+    let k_c = SlackScales::new(params.s_p, params.s_c, params.s_a).c;
+    for k in 0..layout.virtual_box_slacks {
+        q[layout.slack_c(k)] = params.s_c / k_c; // s_c σ = (s_c / k_c) t_c
+    }
+    q
 }
 
 /// The previous optimal sequence shifted by one step, its last input repeated (eq. 5.59–5.61).
@@ -169,91 +197,105 @@ pub struct MpcInputs<'a> {
     pub u_ref: DVector<f64>,
     /// Prediction from the previous solution.
     pub prediction: &'a Prediction,
-    /// Pedestrian constraints in slot order (len ≤ layout.ped_slots).
+    /// Pedestrian constraints in slot order (len = layout.ped_slots).
     pub pedestrians: &'a [PedestrianConstraints],
-    /// Wall constraints per step i = 1..N (index i−1), each ≤ layout.wall_slots long.
+    /// Wall constraints per step i = 1..N (index i−1), the first `wall_constraints_per_step`
+    /// of each used.
     pub walls: &'a [Vec<PositionConstraint>],
 }
 
-/// Fills a position row on C at step i: `h·C_i ≤ l − Δl (1 − u_sl)` with C_i = P_i − ε e(θ̂_i)
-/// and P_i = 𝒜_i ξ + ℬ_i 𝒰 (eq. 5.63–5.66, 5.79, 5.88–5.89).
+/// The coefficients and bound of a position row on C at step i,
+/// `h·C_i ≤ l − Δl (1 − u_sl) + σ` with `C_i = ξ + X_i − ε e(θ̂_i)` (eq. 5.63–5.66, 5.79,
+/// 5.88–5.89), i.e. `h·X_i − Δl u_sl − σ ≤ l − Δl − h·ξ + ε h·e(θ̂_i)`, the slacks in their
+/// scaled variables. Walls have no slacks; σ (soft r_c) only when `s_c > 0`.
 ///
 /// Deviation from the thesis: the thesis constrains ξ = P while computing the lines for the
 /// centre; here the row constrains the centre itself using the predicted heading, so that the
 /// distance C ↔ pedestrian (what r_c protects) is what the QP bounds.
 #[allow(clippy::too_many_arguments)]
-fn fill_position_row(
-    qp: &mut QpData,
-    cost: &CostModel,
-    row: usize,
+fn position_row(
+    layout: &QpLayout,
+    scales: &SlackScales,
     step: usize,
     pc: &PositionConstraint,
-    slack_col: Option<usize>,
+    slot: Option<(usize, Option<usize>)>,
     inputs: &MpcInputs<'_>,
     epsilon: f64,
-) {
+    coefs: &mut Vec<(usize, f64)>,
+) -> f64 {
     let h = pc.plane.h;
-    let r0 = 2 * (step - 1);
-    for col in 0..2 * step {
-        qp.a[(row, col)] = h.x * cost.cal_b[(r0, col)] + h.y * cost.cal_b[(r0 + 1, col)];
+    coefs.clear();
+    coefs.push((layout.x(step, 0), h.x));
+    coefs.push((layout.x(step, 1), h.y));
+    if let Some((j, vb)) = slot {
+        if pc.delta_l != 0.0 {
+            coefs.push((layout.slack_p(j), -pc.delta_l / scales.p)); // E^(j) (eq. 5.81)
+        }
+        if let Some(k) = vb {
+            // Deviation from the thesis: soft r_c. The hard part `h·C ≤ l` of eq. 5.79 gets
+            // its own σ ≥ 0 at the exact linear penalty s_c σ (ControllerParams::s_c), so a
+            // pedestrian never makes the QP infeasible; where the thesis's QP is feasible
+            // (multipliers below s_c) the optimum is unchanged and σ = 0.
+            coefs.push((layout.slack_c(k), -1.0 / scales.c));
+        }
     }
     let th = inputs.prediction.theta[step];
     let heading = Vec2::new(th.cos(), th.sin());
-    let a_xi = Vec2::new(
-        cost.cal_a[(r0, 0)] * inputs.xi.x + cost.cal_a[(r0, 1)] * inputs.xi.y,
-        cost.cal_a[(r0 + 1, 0)] * inputs.xi.x + cost.cal_a[(r0 + 1, 1)] * inputs.xi.y,
-    );
-    let mut b = pc.plane.l - h.dot(&a_xi) + epsilon * h.dot(&heading);
-    b -= pc.delta_l; // L̄_obs (eq. 5.86)
-    if let Some(sc) = slack_col {
-        qp.a[(row, sc)] = -pc.delta_l; // E^(j) (eq. 5.81)
-    }
-    qp.b[row] = b;
+    // L̄_obs (eq. 5.86): the personal-space margin moves to the right-hand side.
+    pc.plane.l - pc.delta_l - h.dot(&inputs.xi) + epsilon * h.dot(&heading)
 }
 
-/// Assembles the QP of one tick into `qp` (whose layout and P are already set): every row is
-/// rewritten, so a reused instance keeps its pattern.
+/// Assembles the QP of one tick (all rows rebuilt; `rows` is scratch).
 pub fn assemble(
-    qp: &mut QpData,
-    cost: &CostModel,
+    layout: QpLayout,
     params: &ControllerParams,
     inputs: &MpcInputs<'_>,
-) {
-    let l = qp.layout;
-    qp.a.fill(0.0);
-    qp.b.fill(1.0);
-    // ‖u − u_ref‖²_R adds −ℛ u_ref to f (ℛ = r I).
-    let f = cost.gradient(inputs.xi, &inputs.xi_ref) - &inputs.u_ref * params.r;
-    qp.q.fill(0.0);
-    for i in 0..2 * l.horizon {
-        qp.q[i] = 2.0 * f[i]; // 2 f̄ (eq. 5.71)
-    }
-    wheel_speed::fill(qp, params, &inputs.prediction.theta);
-    velocity_variation::fill(qp, params, inputs.v0);
-    velocity_variation::fill_slack_bounds(qp, params);
-    for (slot, ped) in inputs.pedestrians.iter().enumerate().take(l.ped_slots) {
+    rows: &mut RowBuilder,
+) -> QpData {
+    let scales = SlackScales::new(params.s_p, params.s_c, params.s_a);
+    rows.clear();
+    wheel_speed::push_rows(rows, &layout, params, &inputs.prediction.theta);
+    velocity_variation::push_rows(rows, &layout, &scales, params, inputs.v0);
+    velocity_variation::push_slack_bounds(rows, &layout, &scales, params);
+    let mut coefs = Vec::with_capacity(4);
+    let mut vb = 0; // σ of the next pedestrian row
+    for (slot, ped) in inputs.pedestrians.iter().enumerate().take(layout.ped_slots) {
         for (k, step) in ped.steps.iter().enumerate() {
             if let Some(pc) = step {
-                let row = l.ped_row(slot, k + 1);
-                fill_position_row(
-                    qp,
-                    cost,
-                    row,
+                let soft = (vb < layout.virtual_box_slacks).then_some(vb);
+                vb += 1;
+                let b = position_row(
+                    &layout,
+                    &scales,
                     k + 1,
                     pc,
-                    Some(l.slack_p(slot)),
+                    Some((slot, soft)),
                     inputs,
                     params.epsilon,
+                    &mut coefs,
                 );
+                rows.push(RowKind::Pedestrian { slot, step: k + 1 }, &coefs, b);
             }
         }
     }
-    for (k, walls) in inputs.walls.iter().enumerate().take(l.horizon) {
-        for (slot, pc) in walls.iter().enumerate().take(l.wall_slots) {
-            let row = l.wall_row(slot, k + 1);
-            fill_position_row(qp, cost, row, k + 1, pc, None, inputs, params.epsilon);
+    for (k, walls) in inputs.walls.iter().enumerate().take(layout.horizon) {
+        for pc in walls.iter().take(params.wall_constraints_per_step) {
+            let b = position_row(
+                &layout,
+                &scales,
+                k + 1,
+                pc,
+                None,
+                inputs,
+                params.epsilon,
+                &mut coefs,
+            );
+            rows.push(RowKind::Wall { step: k + 1 }, &coefs, b);
         }
     }
+    let p = position_hessian(&layout, params);
+    let q = position_gradient(&layout, params, inputs.xi, &inputs.xi_ref, &inputs.u_ref);
+    rows.finish(layout, scales, params.tau, p, q)
 }
 
 #[cfg(test)]
@@ -281,38 +323,65 @@ mod tests {
     }
 
     #[test]
-    fn cost_matches_direct_evaluation() {
-        // 𝒰ᵀH𝒰 + 2fᵀ𝒰 + const = Σ‖ξ − ξ_ref‖²_{Q,S} + ‖u‖²_R (eq. 5.16 vs 5.26).
-        let params = ControllerParams {
-            horizon: 20,
-            ..Default::default()
-        };
-        let cost = CostModel::new(&params);
+    fn positions_cost_is_the_condensed_cost() {
+        // ½ XᵀP X + qᵀX (positions) = 𝒰ᵀH𝒰 + 2fᵀ𝒰 (eq. 5.26, H = ℬᵀ𝒬ℬ + ℛ) for 𝒰 = T X,
+        // and both equal the direct sum of eq. 5.16 up to one constant.
+        let params = ControllerParams::default();
         let n = params.horizon;
+        let layout = QpLayout {
+            horizon: n,
+            ped_slots: 0,
+            virtual_box_slacks: 0,
+        };
+        let (ca, cb) = prediction_matrices(n, params.tau);
+        let (qm, rm) = weight_matrices(&params);
+        let h = cb.transpose() * &qm * &cb + &rm;
         let xi = Vec2::new(1.0, 2.0);
         let xi_ref = DVector::from_fn(2 * n, |i, _| 1.0 + 0.05 * i as f64);
-        let f = cost.gradient(xi, &xi_ref);
+        let u_ref = DVector::from_fn(2 * n, |i, _| 0.3 * ((i % 2) as f64));
+        let x0 = DVector::from_column_slice(&[xi.x, xi.y]);
+        let f = cb.transpose() * &qm * (&ca * x0 - &xi_ref) - &rm * &u_ref;
+        let p = position_hessian(&layout, &params);
+        let q = position_gradient(&layout, &params, xi, &xi_ref, &u_ref);
+        let qp =
+            RowBuilder::default().finish(layout, SlackScales::new(1.0, 1.0, 1.0), params.tau, p, q);
         let direct = |u: &DVector<f64>| {
             let mut x = xi;
             let mut j = 0.0;
             for i in 0..n {
                 let ui = Vec2::new(u[2 * i], u[2 * i + 1]);
+                let ur = Vec2::new(u_ref[2 * i], u_ref[2 * i + 1]);
                 x += ui * params.tau;
                 let e = x - Vec2::new(xi_ref[2 * i], xi_ref[2 * i + 1]);
                 let w = if i == n - 1 { params.s } else { params.q };
-                j += w * e.norm_squared() + params.r * ui.norm_squared();
+                j += w * e.norm_squared() + params.r * (ui - ur).norm_squared();
             }
             j
         };
-        let u0 = DVector::zeros(2 * n);
-        let c = direct(&u0);
-        let u1 = DVector::from_fn(2 * n, |i, _| (i as f64 * 0.37).sin() * 0.4);
-        let quad = (u1.transpose() * &cost.H * &u1)[(0, 0)] + 2.0 * f.dot(&u1) + c;
-        assert!(
-            (quad - direct(&u1)).abs() < 1e-9,
-            "{quad} vs {}",
-            direct(&u1)
-        );
+        let mut offsets = Vec::new();
+        for trial in 0..4 {
+            let u = DVector::from_fn(2 * n, |i, _| ((i + 3 * trial) as f64 * 0.37).sin() * 0.4);
+            // X = ℬ 𝒰 (eq. 5.22 relative to ξ), plus the slack entries.
+            let x = &cb * &u;
+            let mut y: Vec<f64> = x.iter().copied().collect();
+            y.extend([0.0, 0.0]);
+            let condensed = (u.transpose() * &h * &u)[(0, 0)] + 2.0 * f.dot(&u);
+            let positions = qp.objective(&y);
+            assert!(
+                (condensed - positions).abs() < 1e-9 * (1.0 + condensed.abs()),
+                "{condensed} vs {positions}"
+            );
+            offsets.push(direct(&u) - positions);
+            // The inputs recovered from the positions are 𝒰.
+            let back = qp.inputs(&y);
+            for i in 0..n {
+                assert!((back[i][0] - u[2 * i]).abs() < 1e-12);
+                assert!((back[i][1] - u[2 * i + 1]).abs() < 1e-12);
+            }
+        }
+        for o in &offsets {
+            assert!((o - offsets[0]).abs() < 1e-9, "{offsets:?}");
+        }
     }
 
     #[test]

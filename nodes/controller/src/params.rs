@@ -36,11 +36,15 @@ pub struct ControllerParams {
     /// Weight s_p of each pedestrian's personal-space slack u_sl_p (eq. 5.69, 6.13). Range
     /// (0, 1e12].
     pub s_p: f64,
-    /// Deviation from the thesis: a solve that does not end `Solved` while pedestrian rows are
-    /// present is repeated once with this s_p (better conditioned than 1e9; the bench's crowd
-    /// of 20 brakes on 74 of 150 steps with 1e9 alone, on 1 with 1e5). 0 disables. Range
-    /// [0, 1e12].
-    pub s_p_retry: f64,
+    /// Deviation from the thesis (soft r_c): weight of the virtual-box slack σ_j ≥ 0 of each
+    /// pedestrian, per metre, linear, `h·C ≤ l − Δl (1 − u_sl_p) + σ_j`. An exact penalty:
+    /// whenever the thesis's QP is feasible with multipliers below s_c its solution is
+    /// unchanged; otherwise (a pedestrian already inside the hard margin, or closing faster
+    /// than the wheel and acceleration limits allow) the QP still solves, the chair evades as
+    /// well as it can and the step reports `Relaxed`, instead of braking blindly. 1 mm of σ
+    /// costs as much as a whole personal-space slack (s_p · 1²). 0 = the thesis's hard
+    /// constraint. Range [0, 1e15].
+    pub s_c: f64,
     /// Weight s_a of the two acceleration slacks Δv_sl (eq. 5.69, 6.13). Range (0, 1e12].
     pub s_a: f64,
     /// Extra acceleration ā_sl,max the slacks may add, m/s²; Δv_sl,max = ā_sl,max τ (eq.
@@ -117,7 +121,7 @@ impl Default for ControllerParams {
             s: 9.67,
             track_reference_velocity: true,
             s_p: 1e9,
-            s_p_retry: 1e5,
+            s_c: 1e12,
             s_a: 1e3,
             a_sl_max: 0.3,
             epsilon_max: 1.0,
@@ -186,7 +190,7 @@ impl NodeParameters for ControllerParams {
         check_range("r", self.r, 1e-9, 1e6)?;
         check_range("s", self.s, 1e-9, 1e6)?;
         check_range("s_p", self.s_p, 1e-9, 1e12)?;
-        check_range("s_p_retry", self.s_p_retry, 0.0, 1e12)?;
+        check_range("s_c", self.s_c, 0.0, 1e15)?;
         check_range("s_a", self.s_a, 1e-9, 1e12)?;
         check_range("a_sl_max", self.a_sl_max, 0.0, 5.0)?;
         check_range("epsilon_max", self.epsilon_max, 1e-6, 100.0)?;

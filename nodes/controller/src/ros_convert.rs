@@ -202,6 +202,12 @@ pub fn diagnostics(stamp: Time, out: &StepOutput, node: &NodeFigures) -> Diagnos
         .map(|(id, s)| format!("{id}:{s:.6}"))
         .collect::<Vec<_>>()
         .join(",");
+    let vb_list = d
+        .slack_virtual_box
+        .iter()
+        .map(|(id, s)| format!("{id}:{s:.6}"))
+        .collect::<Vec<_>>()
+        .join(",");
     let peds = d
         .constrained_pedestrians
         .iter()
@@ -217,6 +223,8 @@ pub fn diagnostics(stamp: Time, out: &StepOutput, node: &NodeFigures) -> Diagnos
         KeyValue::new("tracking_error", fmt_opt(d.tracking_error)),
         KeyValue::new("slack_personal_space_max", format!("{ps_max:.6}")),
         KeyValue::new("slack_personal_space", ps_list),
+        // Soft r_c: how far each pedestrian's hard margin had to give, m (0 normally).
+        KeyValue::new("slack_virtual_box", vb_list),
         KeyValue::new(
             "slack_acceleration",
             format!(
@@ -231,7 +239,8 @@ pub fn diagnostics(stamp: Time, out: &StepOutput, node: &NodeFigures) -> Diagnos
                 .map_or_else(|| "none".to_string(), |s| format!("{s:?}")),
         ),
         KeyValue::new("solver_iterations", d.solver_iterations.to_string()),
-        KeyValue::new("solver_retried", d.solver_retried.to_string()),
+        KeyValue::new("solver_rebuilt", d.solver_rebuilt.to_string()),
+        KeyValue::new("qp_rows", d.qp_rows.to_string()),
         KeyValue::new(
             "constrained_pedestrians",
             d.constrained_pedestrians.len().to_string(),

@@ -131,11 +131,20 @@ fn non_finite_state_brakes_without_nan() {
     assert_eq!(out.cmd, Twist2::new(0.0, 0.0));
 }
 
+/// The thesis's hard r_c (`s_c = 0`).
+fn hard_r_c() -> ControllerParams {
+    ControllerParams {
+        s_c: 0.0,
+        ..Default::default()
+    }
+}
+
 #[test]
 fn infeasible_problem_brakes_along_the_heading() {
     // Full speed towards a standing pedestrian 0.9 m ahead (r_c = 0.75): stopping before the
-    // hard half-plane needs more than a_max + a_sl_max.
-    let mut c = Controller::new(ControllerParams::default()).unwrap();
+    // hard half-plane needs more than a_max + a_sl_max. With the thesis's hard r_c the QP is
+    // infeasible and the step brakes.
+    let mut c = Controller::new(hard_r_c()).unwrap();
     c.set_trajectory(straight(Vec2::new(0.25, 0.0), 8.0, 0.5));
     c.set_record_qp(true);
     let ped = Obstacle::new(9, Vec2::new(0.9, 0.0), Vec2::zeros(), 0.3);
@@ -159,7 +168,7 @@ fn infeasible_problem_brakes_along_the_heading() {
     );
     assert!(out.status.is_braking());
     // The same pedestrian 2 m ahead: solvable, and the solution meets every row.
-    let mut c = Controller::new(ControllerParams::default()).unwrap();
+    let mut c = Controller::new(hard_r_c()).unwrap();
     c.set_trajectory(straight(Vec2::new(0.25, 0.0), 8.0, 0.5));
     c.set_record_qp(true);
     let ped = Obstacle::new(9, Vec2::new(2.0, 0.0), Vec2::zeros(), 0.3);
@@ -174,6 +183,74 @@ fn infeasible_problem_brakes_along_the_heading() {
     assert!(out.diagnostics.active_pedestrian_rows > 0);
     let rec = out.diagnostics.qp.unwrap();
     assert!(check_solution(&rec.qp, &rec.z, 1e-6).is_empty());
+}
+
+#[test]
+fn soft_r_c_solves_what_was_infeasible_and_brakes_harder() {
+    // The infeasible case above with the default soft r_c: the QP solves, reports the
+    // virtual-box slack (the unavoidable intrusion) and decelerates by all that a_max +
+    // a_sl_max allow instead of the fallback's a_max.
+    let mut c = controller();
+    c.set_record_qp(true);
+    let p = c.params().clone();
+    let ped = Obstacle::new(9, Vec2::new(0.9, 0.0), Vec2::zeros(), 0.3);
+    let out = c.step(
+        3.0,
+        Pose2::new(0.0, 0.0, 0.0),
+        Twist2::new(0.6, 0.0),
+        3.0,
+        &[ped],
+    );
+    assert_eq!(out.status, StepStatus::Mpc(MpcOutcome::Relaxed));
+    let sigma = out.diagnostics.slack_virtual_box[0];
+    assert_eq!(sigma.0, 9);
+    // Stopping from 0.6 m/s at 0.12 m/s per step travels at least 0.24 m; the hard line is
+    // at x = 0.15: about 0.09 m must give.
+    assert!(sigma.1 > 0.05 && sigma.1 < 0.15, "σ = {}", sigma.1);
+    let dv = (p.a_max + p.a_sl_max) * p.tau;
+    assert!((out.cmd.v - (0.6 - dv)).abs() < 1e-3, "{:?}", out.cmd);
+    let rec = out.diagnostics.qp.unwrap();
+    assert!(check_solution(&rec.qp, &rec.z, 1e-6).is_empty());
+}
+
+#[test]
+fn pedestrian_inside_the_hard_margin_is_evaded() {
+    // A pedestrian already inside r_c (0.6 m beside the chair, standing): the thesis's QP is
+    // infeasible (the hard line through the chair's own position cannot be met after a step
+    // of drift); soft r_c solves it and the chair moves away, the distance growing.
+    let ped = Obstacle::new(4, Vec2::new(0.3, 0.6), Vec2::zeros(), 0.3);
+    let mut hard = Controller::new(hard_r_c()).unwrap();
+    hard.set_trajectory(straight(Vec2::new(0.25, 0.0), 8.0, 0.5));
+    let out = hard.step(
+        3.0,
+        Pose2::new(0.0, 0.0, 0.0),
+        Twist2::new(0.3, 0.0),
+        3.0,
+        &[ped],
+    );
+    let hard_brakes = out.status.is_braking();
+    // The trajectory (along y = 0) passes 0.6 m from the pedestrian: inside r_c as well.
+    let mut c = controller();
+    let log = run(&mut c, Pose2::new(0.0, 0.0, 0.0), &[ped], 6.0, 0.01);
+    let d0 = (ped.position - log[0].pose_at_step.position()).norm();
+    assert!(d0 < 0.75, "starts inside r_c: {d0}");
+    for l in &log {
+        assert!(
+            !l.out.status.is_braking(),
+            "t = {}: {:?}",
+            l.t,
+            l.out.status
+        );
+    }
+    let d_end = (ped.position - log.last().unwrap().pose.position()).norm();
+    let d_min = log
+        .iter()
+        .map(|l| l.min_ped_distance)
+        .fold(f64::INFINITY, f64::min);
+    println!("inside r_c: hard r_c braking {hard_brakes}; distance {d0:.3} → {d_end:.3} m (least {d_min:.3})");
+    assert!(hard_brakes, "the thesis's QP was expected infeasible here");
+    assert!(d_end > 0.75, "still inside r_c after 6 s: {d_end}");
+    assert!(d_min >= d0 - 0.02, "came closer: {d_min} < {d0}");
 }
 
 #[test]
@@ -224,6 +301,85 @@ fn goal_reached_stops_and_latches() {
 }
 
 #[test]
+fn goal_waits_for_the_time_law() {
+    // P already at the goal while the reference is still far behind it (t = 5 s of a 20 s
+    // trajectory): no latch, the MPC runs. At the end of the time law it latches.
+    let mut c = controller();
+    let traj = c.trajectory().unwrap().clone();
+    let goal = traj.last().position;
+    let pose = Pose2::new(goal.x - 0.25, goal.y, 0.0);
+    let early = c.step(5.0, pose, Twist2::new(0.0, 0.0), 5.0, &[]);
+    assert!(!early.goal_reached, "{:?}", early.status);
+    assert!(matches!(early.status, StepStatus::Mpc(_)));
+    // The reference within the tolerance of the goal (shortly before the end): latched.
+    let t_near = (0..2000)
+        .map(|k| k as f64 * 0.01)
+        .find(|&t| (traj.sample(t).position - goal).norm() <= c.params().goal_tolerance)
+        .unwrap();
+    assert!(t_near < traj.end_time());
+    let out = c.step(t_near, pose, Twist2::new(0.0, 0.0), t_near, &[]);
+    assert!(out.goal_reached, "{:?}", out.status);
+    // Latched: stays reached.
+    let out = c.step(t_near + 0.2, pose, Twist2::new(0.0, 0.0), t_near + 0.2, &[]);
+    assert!(out.goal_reached);
+}
+
+/// A `tracing` writer into a shared buffer.
+#[derive(Clone, Default)]
+struct Captured(std::sync::Arc<std::sync::Mutex<Vec<u8>>>);
+
+impl std::io::Write for Captured {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        if let Ok(mut v) = self.0.lock() {
+            v.extend_from_slice(buf);
+        }
+        Ok(buf.len())
+    }
+    fn flush(&mut self) -> std::io::Result<()> {
+        Ok(())
+    }
+}
+
+#[test]
+fn per_step_warnings_are_throttled_by_sim_time() {
+    // A NaN obstacle on every one of 60 steps (12 s of sim time): "skipping 1 obstacle(s)" is
+    // logged at t = 0, 5, 10 only, the later two with the count of those suppressed; every
+    // step still reports the skip in its diagnostics.
+    let buf = Captured::default();
+    let writer = buf.clone();
+    let subscriber = tracing_subscriber::fmt()
+        .with_writer(move || writer.clone())
+        .with_ansi(false)
+        .finish();
+    let nan = Obstacle::new(2, Vec2::new(f64::NAN, 0.0), Vec2::zeros(), 0.3);
+    let mut skipped = 0;
+    tracing::subscriber::with_default(subscriber, || {
+        let mut c = controller();
+        for k in 0..60 {
+            let t = k as f64 * 0.2;
+            let out = c.step(
+                t,
+                Pose2::new(0.0, 0.0, 0.0),
+                Twist2::new(0.0, 0.0),
+                t,
+                &[nan],
+            );
+            skipped += out.diagnostics.skipped_obstacles;
+        }
+    });
+    assert_eq!(skipped, 60);
+    let text = String::from_utf8(buf.0.lock().unwrap().clone()).unwrap();
+    let lines: Vec<&str> = text
+        .lines()
+        .filter(|l| l.contains("skipping 1 obstacle(s): obstacle 2: non-finite"))
+        .collect();
+    assert_eq!(lines.len(), 3, "{text}");
+    assert!(!lines[0].contains("more like it"));
+    assert!(lines[1].contains("(24 more like it"), "{}", lines[1]);
+    assert!(lines[2].contains("(24 more like it"), "{}", lines[2]);
+}
+
+#[test]
 fn no_trajectory_brakes() {
     let mut c = Controller::new(ControllerParams::default()).unwrap();
     let out = c.step(0.0, Pose2::default(), Twist2::new(0.3, 0.1), 0.0, &[]);
@@ -233,18 +389,32 @@ fn no_trajectory_brakes() {
 
 #[test]
 fn qp_structure_is_reused_from_tick_to_tick() {
+    // Nobody around: the pattern (wheel, acceleration and slack rows) is the same every tick,
+    // so one solver is built and then only updated.
     let mut c = controller();
-    let ped = Obstacle::new(1, Vec2::new(2.5, 0.3), Vec2::new(-0.1, 0.0), 0.3);
     let mut pose = Pose2::new(0.0, 0.0, 0.0);
     let mut rebuilt = 0;
     for k in 0..15 {
         let t = k as f64 * 0.2;
-        let out = c.step(t, pose, Twist2::new(0.3, 0.0), t, &[ped]);
+        let out = c.step(t, pose, Twist2::new(0.3, 0.0), t, &[]);
+        assert!(!out.status.is_braking());
         rebuilt += usize::from(out.diagnostics.solver_rebuilt);
         pose.x += 0.06;
     }
-    // Shapes: (no pedestrian rows) and (1 slot): at most two builds in 15 ticks.
-    assert!(rebuilt <= 2, "rebuilt {rebuilt} times");
+    assert_eq!(rebuilt, 1, "rebuilt {rebuilt} times");
+    // A pedestrian's rows change the pattern: a new solver, reused while the rows stay.
+    let ped = Obstacle::new(1, Vec2::new(2.5, 0.3), Vec2::zeros(), 0.3);
+    let first = c.step(3.0, pose, Twist2::new(0.3, 0.0), 3.0, &[ped]);
+    assert!(first.diagnostics.active_pedestrian_rows > 0);
+    assert!(first.diagnostics.solver_rebuilt);
+    // The same tick again from the same prediction (no previous solution): same rows.
+    c.brake_without_state();
+    let again = c.step(3.0, pose, Twist2::new(0.3, 0.0), 3.0, &[ped]);
+    assert_eq!(
+        again.diagnostics.active_pedestrian_rows,
+        first.diagnostics.active_pedestrian_rows
+    );
+    assert!(!again.diagnostics.solver_rebuilt);
 }
 
 #[test]

@@ -2,9 +2,10 @@
 
 mod common;
 
+use clarabel::algebra::CscMatrix;
 use clarabel::solver::SolverStatus;
 use common::*;
-use folla_controller::qp::check_solution;
+use folla_controller::qp::{check_solution, QpData, QpLayout, QpSolver, RowBuilder};
 use folla_controller::{Controller, ControllerParams, MpcOutcome, StepStatus};
 use folla_types::{Obstacle, Pose2, Trajectory, Vec2, World};
 
@@ -147,4 +148,122 @@ fn head_on_in_a_corridor_never_touches_the_walls() {
         "wall clearance {min_wall}"
     );
     assert!(min_d >= 0.75, "min centre distance {min_d}");
+}
+
+/// The thesis's QP of a recorded instance: the virtual-box slacks σ removed (hard r_c).
+fn without_virtual_box_slacks(qp: &QpData) -> QpData {
+    let l = qp.layout;
+    let n_sigma = l.virtual_box_slacks;
+    let sigma = l.slack_c(0)..l.slack_c(0) + n_sigma;
+    let remap = |c: usize| if c >= sigma.end { c - n_sigma } else { c };
+    let mut rows: Vec<Vec<(usize, f64)>> = vec![Vec::new(); qp.a.m];
+    for c in 0..qp.a.n {
+        for k in qp.a.colptr[c]..qp.a.colptr[c + 1] {
+            rows[qp.a.rowval[k]].push((c, qp.a.nzval[k]));
+        }
+    }
+    let mut rb = RowBuilder::default();
+    for (r, coefs) in rows.iter().enumerate() {
+        let kept: Vec<(usize, f64)> = coefs
+            .iter()
+            .filter(|(c, _)| !sigma.contains(c))
+            .map(|&(c, v)| (remap(c), v))
+            .collect();
+        if kept.is_empty() {
+            continue; // the bound −σ ≤ 0
+        }
+        rb.push(qp.kinds[r], &kept, qp.b[r]);
+    }
+    let n = qp.p.n - n_sigma;
+    let (mut colptr, mut rowval, mut nzval) = (vec![0], Vec::new(), Vec::new());
+    for c in (0..qp.p.n).filter(|c| !sigma.contains(c)) {
+        for k in qp.p.colptr[c]..qp.p.colptr[c + 1] {
+            rowval.push(remap(qp.p.rowval[k]));
+            nzval.push(qp.p.nzval[k]);
+        }
+        colptr.push(rowval.len());
+    }
+    let q: Vec<f64> = (0..qp.q.len())
+        .filter(|c| !sigma.contains(c))
+        .map(|c| qp.q[c])
+        .collect();
+    let layout = QpLayout {
+        virtual_box_slacks: 0,
+        ..l
+    };
+    rb.finish(
+        layout,
+        qp.scales,
+        qp.tau,
+        CscMatrix::new(n, n, colptr, rowval, nzval),
+        q,
+    )
+}
+
+#[test]
+fn soft_r_c_changes_nothing_where_the_thesis_qp_is_feasible() {
+    // Every QP of the crossing run solved again without the virtual-box slacks (the thesis's
+    // hard r_c): wherever that one solves, the soft QP's solution is the same (the exact
+    // penalty leaves the optimum alone) and its σ are zero.
+    let params = ControllerParams::default();
+    let mut c = Controller::new(params.clone()).unwrap();
+    c.set_record_qp(true);
+    let traj = straight(Vec2::new(0.25, 0.0), 8.0, 0.5);
+    let t_end = traj.end_time();
+    c.set_trajectory(traj);
+    let ped = Obstacle::new(7, Vec2::new(4.0, -3.4), Vec2::new(0.0, 0.4), 0.3);
+    let log = run(&mut c, Pose2::new(0.0, 0.0, 0.0), &[ped], t_end + 8.0, 0.01);
+    let mut solver = QpSolver::new(params.max_iterations);
+    let (mut compared, mut with_slack, mut worst) = (0, 0, 0.0f64);
+    for l in &log {
+        let Some(rec) = &l.out.diagnostics.qp else {
+            continue;
+        };
+        if rec.qp.layout.virtual_box_slacks == 0 || rec.status != SolverStatus::Solved {
+            continue;
+        }
+        let hard = without_virtual_box_slacks(&rec.qp);
+        let sol = solver.solve(&hard).unwrap();
+        if sol.status != SolverStatus::Solved {
+            continue;
+        }
+        let n2 = 2 * rec.qp.layout.horizon;
+        let d = rec.z[..n2]
+            .iter()
+            .zip(&sol.y[..n2])
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, f64::max);
+        let usl = (0..rec.qp.layout.ped_slots)
+            .map(|j| rec.qp.slack_personal_space(&rec.z, j))
+            .fold(0.0, f64::max);
+        if usl < 1e-4 {
+            worst = worst.max(d);
+        } else {
+            // s_p = 1e9 with the personal-space slack in use: the objective (~1e8) is
+            // determined to the solvers' relative gap and the positions only to ~mm; compare
+            // what is determined, objective and slacks.
+            let (js, jh) = (rec.qp.objective(&rec.z), hard.objective(&sol.y));
+            assert!((js - jh).abs() <= 1e-7 * js.abs().max(1.0), "{js} vs {jh}");
+            for j in 0..rec.qp.layout.ped_slots {
+                let a = rec.qp.slack_personal_space(&rec.z, j);
+                let b = hard.slack_personal_space(&sol.y, j);
+                assert!((a - b).abs() < 1e-4, "t = {}: u_sl {a} vs {b}", l.t);
+            }
+            with_slack += 1;
+        }
+        let k = rec.qp.layout.slack_c(0);
+        for &t_c in &rec.z[k..k + rec.qp.layout.virtual_box_slacks] {
+            assert!(t_c / rec.qp.scales.c < 1e-6, "t = {}: σ = {t_c}", l.t);
+        }
+        compared += 1;
+    }
+    println!(
+        "soft vs hard r_c: {compared} QPs compared ({with_slack} with the personal-space slack \
+         in use: objective and slacks), positions agree to {worst:.2e} m"
+    );
+    assert!(
+        compared - with_slack > 10,
+        "only {compared} QPs with pedestrian rows compared"
+    );
+    assert!(worst < 1e-5, "positions differ by {worst} m");
 }

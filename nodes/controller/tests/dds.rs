@@ -20,7 +20,7 @@
 //!   time out after `replan_timeout`, the node keeps its trajectory, follows it to its end and
 //!   stops.
 //! - `a_crossing_pedestrian_is_given_room_over_dds`: a pedestrian on `/obstacles` walks
-//!   across the plan; the centre distance stays ≥ 0.5 m and inside r_c = 0.75 m the
+//!   across the plan; the centre distance stays ≥ r_c − 5 cm = 0.70 m and inside r_c the
 //!   wheelchair never moves towards the pedestrian (see the test), the pedestrian's rows and
 //!   slack show in the diagnostics, `~/markers` carry constraint lines and personal spaces;
 //!   every command's wheel speeds (all scenarios) stay within v_max / R.
@@ -354,7 +354,8 @@ fn tracks_a_plan_refuses_bad_input_and_brakes_on_stale_odometry() {
         assert_eq!(parts.len(), 2, "slack_acceleration {slack_a:?}");
         for key in [
             "solver_status",
-            "solver_retried",
+            "solver_rebuilt",
+            "slack_virtual_box",
             "replan_pending",
             "slack_personal_space",
         ] {
@@ -394,8 +395,9 @@ fn tracks_a_plan_refuses_bad_input_and_brakes_on_stale_odometry() {
         "no obstacle warning\n{}",
         r.dump()
     );
-    assert!(log.contains("skipping obstacle: obstacle 7: non-finite"));
-    assert!(log.contains("skipping obstacle: obstacle 8: radius -0.2 m is negative"));
+    // One (throttled) line per step names every skipped obstacle.
+    assert!(log.contains("skipping 2 obstacle(s): obstacle 7: non-finite"));
+    assert!(log.contains("; obstacle 8: radius -0.2 m is negative"));
     // Bad plans and a wrong-frame /obstacles: refused with a warning.
     assert!(
         log.contains("/plan refused, keeping the current trajectory: non-increasing stamps"),
@@ -612,12 +614,18 @@ fn a_crossing_pedestrian_is_given_room_over_dds() {
     let r = run("crossing");
     assert_commands_finite_and_final_zero(&r);
     let min_d = r.result["min_ped_distance"].as_f64().unwrap_or(0.0);
-    // Over DDS the chair sometimes ends up braking (an infeasible QP) beside the pedestrian's
-    // line, and the pedestrian (who walks on regardless) passes it closer than r_c: 2 runs in
-    // 11 gave 0.64 and 0.68 m. What must hold: never a gross overlap, and never a step
-    // *towards* the pedestrian while well inside r_c (the wheelchair is not the one closing
-    // in).
-    assert!(min_d >= 0.5, "centre distance {min_d} m\n{}", r.dump());
+    // With the hard r_c of the thesis the QP went infeasible here and the chair braked beside
+    // the pedestrian's line (0.64 and 0.68 m in 2 runs of 11). With soft r_c it never brakes
+    // for the pedestrian: 11 runs gave 0.746–1.19 m (0.746, 0.766, 0.769, 0.787, 0.803,
+    // 0.854, 0.857, 0.874, 0.925, 0.981, 1.192) with σ = 0 throughout; the few mm below r_c
+    // are the model error of the constraint on C (headings predicted from the previous
+    // solution while the chair swerves) and the DDS delays, not a relaxed constraint. So: at
+    // most 5 cm inside r_c, and never a step *towards* the pedestrian while well inside it.
+    assert!(
+        min_d >= R_C - 0.05,
+        "centre distance {min_d} m\n{}",
+        r.dump()
+    );
     let raw = r.result["states"].as_array().cloned().unwrap_or_default();
     let ped_states: Vec<(f64, f64, f64, f64)> = raw
         .iter()
@@ -653,6 +661,39 @@ fn a_crossing_pedestrian_is_given_room_over_dds() {
         }
     }
     let diags = r.diags();
+    // Soft r_c: the largest virtual-box slack the node reported, and the statuses around the
+    // closest approach (printed, for the figures in the report).
+    let sigma_max = diags
+        .iter()
+        .filter_map(|d| d.1.get("slack_virtual_box")?.as_str().map(str::to_string))
+        .flat_map(|s| {
+            s.split(',')
+                .filter_map(|p| p.split_once(':')?.1.parse::<f64>().ok())
+                .collect::<Vec<_>>()
+        })
+        .fold(0.0, f64::max);
+    let t_min = ped_states
+        .iter()
+        .zip(raw.iter())
+        .map(|(p, s)| ((p.2 - p.0).hypot(p.3 - p.1), s[0].as_f64().unwrap_or(0.0)))
+        .fold((f64::INFINITY, 0.0), |a, b| if b.0 < a.0 { b } else { a })
+        .1;
+    for d in diags.iter().filter(|d| (d.0 - t_min).abs() < 1.0) {
+        println!(
+            "  t {:.2} (closest at {t_min:.2}): {} σ [{}] u_sl [{}] v {} ω {}",
+            d.0,
+            d.1["status"].as_str().unwrap_or(""),
+            d.1.get("slack_virtual_box")
+                .and_then(Value::as_str)
+                .unwrap_or(""),
+            d.1.get("slack_personal_space")
+                .and_then(Value::as_str)
+                .unwrap_or(""),
+            d.1.get("cmd_v").and_then(Value::as_str).unwrap_or(""),
+            d.1.get("cmd_omega").and_then(Value::as_str).unwrap_or(""),
+        );
+    }
+    println!("crossing: largest virtual-box slack σ {sigma_max:.3} m");
     let constrained: Vec<_> = diags
         .iter()
         .filter(|d| d.1.contains_key("active_pedestrian_rows"))

@@ -26,10 +26,24 @@ def main():
     tol = float(sys.argv[2]) if len(sys.argv) > 2 else 1e-4
     files = sorted(glob.glob(folder + "/*.json"))
     worst_full = 0.0
-    full, lexi, loose, unconverged, bad = 0, 0, 0, 0, []
+    full, lexi, loose, unconverged, sigma_active, bad = 0, 0, 0, 0, 0, []
     for path in files:
         d, P, q, A, b, x_cl = load(path)
-        # Exact change of variables x = D y with D = diag(1/sqrt(max(P_jj, 1))): the slack
+        # Soft r_c: the virtual-box slacks σ carry an exact linear penalty (s_c ~ 1e12), which
+        # no first-order method can scale. Where Clarabel found σ = 0, the exact penalty says
+        # the thesis's QP (σ removed: hard r_c) has the same solution: OSQP solves that one.
+        sc_cols, sc_scale = d["slack_c_cols"], d["slack_c_scale"]
+        if sc_cols:
+            sigma = x_cl[sc_cols] / sc_scale
+            if np.max(sigma) > 1e-7:
+                sigma_active += 1
+                continue
+            keep = np.setdiff1d(np.arange(d["n"]), sc_cols)
+            P, q, A, x_cl = P[keep][:, keep], q[keep], A[:, keep], x_cl[keep]
+            # The personal-space slacks precede σ; the acceleration slacks move down.
+            d["slack_a_cols"] = [c - len(sc_cols) for c in d["slack_a_cols"]]
+        # The QP's variables (crate::qp): positions of P relative to now (m), then the scaled
+        # slacks. Exact change of variables x = D y with D = diag(1/sqrt(max(P_jj, 1))): the slack
         # weights (s_p = 1e9) make the problem too badly scaled for ADMM otherwise.
         dj = 1.0 / np.sqrt(np.maximum(P.diagonal(), 1.0))
         D = sp.diags(dj)
@@ -46,9 +60,15 @@ def main():
         x = dj * res.x
         Pf = P + sp.triu(P, 1).T
         obj = lambda z: 0.5 * z @ (Pf @ z) + q @ z
-        n_u, slots = d["n_u"], d["ped_slots"]
-        slack_active = np.any(x_cl[n_u:n_u + slots] > 1e-4)
-        err = float(np.max(np.abs(x - x_cl)))
+        # Slack columns in physical units (the QP solves for scaled slacks).
+        sp_cols, sp_scale = d["slack_p_cols"], d["slack_p_scale"]
+        sa_cols, sa_scale = d["slack_a_cols"], d["slack_a_scale"]
+        phys = lambda z: z[sp_cols] / sp_scale
+        n_u = d["n_u"]
+        # Compared in physical units: positions of P (m) and slacks (u_sl_p, Δv_sl in m/s).
+        physical = lambda z: np.concatenate([z[:n_u], phys(z), z[sa_cols] / sa_scale])
+        slack_active = np.any(phys(x_cl) > 1e-4)
+        err = float(np.max(np.abs(physical(x) - physical(x_cl))))
         if status != "solved":
             # OSQP (first order) did not reach its tolerance on this instance: no verdict.
             unconverged += 1
@@ -68,7 +88,7 @@ def main():
             # both solvers stop at a relative gap ~1e-9, which leaves the inputs determined
             # only to ~1e-1. Compare what is determined: objective and slacks.
             rel = abs(obj(x) - obj(x_cl)) / max(1.0, abs(obj(x_cl)))
-            s_err = float(np.max(np.abs(x[n_u:n_u + slots] - x_cl[n_u:n_u + slots])))
+            s_err = float(np.max(np.abs(phys(x) - phys(x_cl))))
             if rel > 1e-7 or s_err > tol:
                 bad.append((path, status, d["status"], f"objective rel {rel:.2e}, slack {s_err:.2e}"))
             else:

@@ -77,8 +77,50 @@ impl Capsule {
     /// (closed) capsule, or `None`. The capsule is convex, so the part of a line inside it is
     /// one interval: the union of the line's intervals in the two end discs and the slab.
     pub fn clip_segment(&self, p0: Vec2, p1: Vec2) -> Option<(f64, f64)> {
+        PreparedCapsule::new(*self).clip_segment(p0, p1)
+    }
+}
+
+/// A [`Capsule`] with what its tests need computed once: its bounding box and its axis
+/// frame. Tests against it give the same answers, to the bit, as the capsule's own methods
+/// (the same operations in the same order); the planner keeps one per pedestrian, since an
+/// obstacle update clips tens of thousands of edges against the same few capsules.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PreparedCapsule {
+    pub capsule: Capsule,
+    /// [`Capsule::bbox`].
+    pub bbox: [f64; 4],
+    /// Unit axis `u = (b − a) / ‖b − a‖`, its normal `n` and the length ‖b − a‖; `None` for a
+    /// disc (a = b).
+    axis: Option<(Vec2, Vec2, f64)>,
+}
+
+impl PreparedCapsule {
+    pub fn new(capsule: Capsule) -> Self {
+        let axis = capsule.b - capsule.a;
+        let len = axis.norm();
+        let axis = (len > 0.0).then(|| {
+            let u = axis / len;
+            (u, Vec2::new(-u.y, u.x), len)
+        });
+        Self {
+            bbox: capsule.bbox(),
+            capsule,
+            axis,
+        }
+    }
+
+    /// Whether the box `[xmin, ymin, xmax, ymax]` misses the capsule's bounding box.
+    #[inline]
+    pub fn bbox_disjoint(&self, bb: &[f64; 4]) -> bool {
+        bb[2] < self.bbox[0] || bb[0] > self.bbox[2] || bb[3] < self.bbox[1] || bb[1] > self.bbox[3]
+    }
+
+    /// [`Capsule::clip_segment`].
+    pub fn clip_segment(&self, p0: Vec2, p1: Vec2) -> Option<(f64, f64)> {
+        let c = &self.capsule;
         let d = p1 - p0;
-        let r = self.radius;
+        let r = c.radius;
         let mut lo = f64::INFINITY;
         let mut hi = f64::NEG_INFINITY;
         let mut merge = |iv: Option<(f64, f64)>| {
@@ -87,15 +129,11 @@ impl Capsule {
                 hi = hi.max(h);
             }
         };
-        merge(line_disc_interval(p0, d, self.a, r));
-        merge(line_disc_interval(p0, d, self.b, r));
-        let axis = self.b - self.a;
-        let len = axis.norm();
-        if len > 0.0 {
-            let u = axis / len;
-            let n = Vec2::new(-u.y, u.x);
-            let along = line_slab_interval((p0 - self.a).dot(&u), d.dot(&u), 0.0, len);
-            let across = line_slab_interval((p0 - self.a).dot(&n), d.dot(&n), -r, r);
+        merge(line_disc_interval(p0, d, c.a, r));
+        merge(line_disc_interval(p0, d, c.b, r));
+        if let Some((u, n, len)) = self.axis {
+            let along = line_slab_interval((p0 - c.a).dot(&u), d.dot(&u), 0.0, len);
+            let across = line_slab_interval((p0 - c.a).dot(&n), d.dot(&n), -r, r);
             if let (Some((a0, a1)), Some((c0, c1))) = (along, across) {
                 let (l, h) = (a0.max(c0), a1.min(c1));
                 if l <= h {
@@ -172,11 +210,31 @@ impl StaticMap {
         }
     }
 
+    /// A radius ρ around `p` (m) such that every straight segment from `p` no longer than ρ
+    /// is free ([`StaticMap::segment_free`] would say so); negative when nothing is known.
+    /// The planner keeps it per node, to test a new node's ~100 edges cheaply.
+    pub fn free_radius(&self, p: Vec2) -> f64 {
+        match self {
+            StaticMap::Grid(g) => g.free_radius(p),
+            StaticMap::World(_) => -1.0,
+        }
+    }
+
+    /// [`StaticMap::segment_free`] knowing the free radii `ra`, `rb` of the ends
+    /// ([`StaticMap::free_radius`], negative when unknown): the same answer, without testing
+    /// the parts of the segment those radii already clear.
+    pub fn segment_free_within(&self, a: Vec2, b: Vec2, ra: f64, rb: f64) -> bool {
+        match self {
+            StaticMap::Grid(g) => g.segment_free_within(a, b, ra, rb),
+            StaticMap::World(w) => w.segment_free(a, b),
+        }
+    }
+
     /// Free area estimate, m² (for choosing γ): the bounds' area times the free fraction.
     pub fn free_area(&self) -> f64 {
         match self {
             StaticMap::Grid(g) => {
-                let free = g.blocked.iter().filter(|b| !**b).count();
+                let free = g.reach.iter().filter(|r| **r >= 0.0).count();
                 free as f64 * g.resolution * g.resolution
             }
             StaticMap::World(w) => {
@@ -200,11 +258,11 @@ pub struct InflatedGrid {
     height: usize,
     origin: Vec2,
     bounds: [f64; 4],
-    blocked: Vec<bool>,
     /// Per free cell, how far (in cells) any point of the cell may move and still be in a
     /// free cell: the distance from its centre to the nearest blocked cell centre or to the
-    /// grid's border, less a cell's diagonal and a margin (≤ 0 when that is not positive).
+    /// grid's border, less a cell's diagonal and a margin (0 when that is not positive).
     /// Used by [`InflatedGrid::segment_free`] to skip samples that cannot be blocked.
+    /// A blocked cell holds −1 (one array for both questions: one load per sample).
     reach: Vec<f32>,
 }
 
@@ -228,6 +286,9 @@ impl InflatedGrid {
             .iter()
             .enumerate()
             .map(|(i, &d2)| {
+                if blocked[i] {
+                    return -1.0;
+                }
                 let (c, r) = ((i % w) as f64 + 0.5, (i / w) as f64 + 0.5);
                 let border = c.min(w as f64 - c).min(r).min(h as f64 - r);
                 let d = d2.sqrt().min(border);
@@ -246,7 +307,6 @@ impl InflatedGrid {
                 origin.x + w as f64 * res,
                 origin.y + h as f64 * res,
             ],
-            blocked,
             reach,
         }
     }
@@ -261,7 +321,15 @@ impl InflatedGrid {
     }
 
     pub fn point_free(&self, p: Vec2) -> bool {
-        self.cell(p).is_some_and(|i| !self.blocked[i])
+        self.cell(p).is_some_and(|i| self.reach[i] >= 0.0)
+    }
+
+    /// See [`StaticMap::free_radius`]: the reach of `p`'s cell, in metres (−1 when `p` is
+    /// blocked or outside the grid). Every point within it of `p` lies in a free cell, so
+    /// every sample [`InflatedGrid::segment_free`] would test is free.
+    pub fn free_radius(&self, p: Vec2) -> f64 {
+        self.cell(p)
+            .map_or(-1.0, |i| f64::from(self.reach[i]) * self.resolution)
     }
 
     /// Tests points spaced at most half a cell along the segment, both ends included.
@@ -270,24 +338,51 @@ impl InflatedGrid {
     /// (their cells lie closer to it than any blocked cell), so they are skipped: the answer
     /// is the one of testing every sample, at a few lookups per edge in open space.
     pub fn segment_free(&self, a: Vec2, b: Vec2) -> bool {
-        let len = (b - a).norm();
-        let n = (len / (0.5 * self.resolution)).ceil().max(1.0) as usize;
-        // Sample spacing in cells.
-        let spacing = len / n as f64 / self.resolution;
-        let mut i = 0;
-        while i <= n {
-            let Some(c) = self.cell(a + (b - a) * (i as f64 / n as f64)) else {
+        self.segment_free_within(a, b, -1.0, -1.0)
+    }
+
+    /// [`InflatedGrid::segment_free`] with the free radii `ra`, `rb` (m) of the ends known
+    /// ([`InflatedGrid::free_radius`]; negative: unknown). The samples within `ra` of `a` or
+    /// `rb` of `b` lie in free cells, so only those between are walked (with the same skips);
+    /// when the two radii cover the segment nothing is. Same answer as testing every sample.
+    pub fn segment_free_within(&self, a: Vec2, b: Vec2, ra: f64, rb: f64) -> bool {
+        let d = b - a;
+        let len = d.norm();
+        if ra >= 0.0 && rb >= 0.0 && len <= ra + rb {
+            return true;
+        }
+        let n = ceil_to_usize(len / (0.5 * self.resolution)).max(1);
+        let step = len / n as f64; // m between samples
+                                   // Sample spacing in cells.
+        let spacing = step / self.resolution;
+        // Samples i ≤ ra / step are within ra of a; samples i ≥ n − rb / step within rb of b.
+        // (Truncation is floor here, both operands being ≥ 0, without a libm call.)
+        let covered = |r: f64| {
+            if r >= 0.0 && step > 0.0 {
+                ((r / step) as usize).saturating_add(1)
+            } else {
+                0
+            }
+        };
+        let first = covered(ra);
+        let Some(last) = (n + 1).checked_sub(covered(rb)) else {
+            return true;
+        };
+        let mut i = first;
+        while i < last {
+            let Some(c) = self.cell(a + d * (i as f64 / n as f64)) else {
                 return false;
             };
-            if self.blocked[c] {
+            let reach = self.reach[c];
+            if reach < 0.0 {
                 return false;
             }
             let skip = if spacing > 0.0 {
-                (f64::from(self.reach[c]) / spacing).floor() as usize
+                (f64::from(reach) / spacing) as usize
             } else {
                 n
             };
-            i += skip + 1;
+            i = i.saturating_add(skip).saturating_add(1);
         }
         true
     }
@@ -297,6 +392,16 @@ impl InflatedGrid {
         let len = (b - a).norm();
         let n = (len / (0.5 * self.resolution)).ceil().max(1.0) as usize;
         (0..=n).all(|i| self.point_free(a + (b - a) * (i as f64 / n as f64)))
+    }
+}
+
+/// `x.ceil() as usize` for `x ≥ 0` (0 for NaN), without a libm call.
+fn ceil_to_usize(x: f64) -> usize {
+    let t = x as usize;
+    if (t as f64) < x {
+        t + 1
+    } else {
+        t
     }
 }
 
@@ -454,6 +559,10 @@ mod tests {
             let b = a + d * rng.gen_range(0.0..1.0);
             let want = g.segment_free_every_sample(a, b);
             assert_eq!(g.segment_free(a, b), want, "{a:?} → {b:?}");
+            let (ra, rb) = (g.free_radius(a), g.free_radius(b));
+            assert_eq!(g.segment_free_within(a, b, ra, rb), want, "{a:?} → {b:?}");
+            assert_eq!(g.segment_free_within(a, b, ra, -1.0), want, "{a:?} → {b:?}");
+            assert_eq!(g.segment_free_within(a, b, -1.0, rb), want, "{a:?} → {b:?}");
             if want {
                 free += 1;
             } else {

@@ -46,7 +46,7 @@ pub struct PlannerParams {
     /// [`crate::Planner::grow_initial`]) adds; beyond it the graph stops growing (explicit
     /// [`crate::Planner::grow`] calls are not capped). Why a cap: an obstacle update touches
     /// every edge near a pedestrian's predicted area, and edge count grows with nodes
-    /// (≈ 64 ms CPU per 10-pedestrian update at 10 000 nodes, γ = 15), while the room "fills
+    /// (≈ 40 ms CPU per 10-pedestrian update at 10 000 nodes, γ = 15), while the room "fills
     /// up": 3 000 nodes in a 10 × 10 m room is a node every ≈ 0.18 m, finer than the
     /// wheelchair's 0.45 m radius, so paths hardly improve past it. Count, range [2, 1 000 000].
     pub max_nodes: u32,

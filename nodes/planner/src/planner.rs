@@ -458,7 +458,7 @@ impl Planner {
                 .iter()
                 .map(|p| (p.position, p.box_radius))
                 .collect(),
-            predicted_areas: self.peds.iter().map(|p| p.predicted).collect(),
+            predicted_areas: self.peds.iter().map(|p| p.predicted.capsule).collect(),
             path: self.last_path.clone(),
             goal: self.goal(),
         }

@@ -14,7 +14,9 @@ mod random;
 
 pub use error::{ScenarioError, ScenarioErrorKind};
 pub use locate::locate;
-pub use random::{parse_random_spec, random_scenario, random_scenarios, RandomSpec};
+pub use random::{
+    parse_random_spec, random_scenario, random_scenarios, RandomSpec, GOAL_CLEARANCE,
+};
 
 use folla_types::{Polygon, Pose2, Vec2, WheelchairGeometry, World, WorldError};
 use serde::{Deserialize, Serialize};

@@ -5,11 +5,22 @@
 //! a start near the left wall facing +x and a goal near the right wall, and 5–15 pedestrians of
 //! one model (constant_velocity or social_force, drawn per scenario) whose starts and goals lie
 //! in free space, apart from each other and at least 1.5 m from the wheelchair's start.
+//!
+//! Unsolvable draws are rejected and drawn again (the draws of a scenario without such a
+//! pedestrian are unchanged): nobody starts within [`GOAL_CLEARANCE`] of the wheelchair's
+//! goal, and no `social_force` pedestrian has its own goal there — it would walk to the
+//! wheelchair's goal and stand on it for the rest of the run (before this rule, 169
+//! pedestrians of `random:200:1` started or, with social_force, ended within 1.2 m of it).
 
 use super::{PedestrianModel, PedestrianSpec, Scenario};
 use folla_types::{Polygon, Pose2, Vec2, WheelchairGeometry, World};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
+
+/// Least distance from the wheelchair's goal of a pedestrian's start, and of a `social_force`
+/// pedestrian's goal, m: r_c = 0.45 + 0.3 plus 0.5 m, so that point P can reach the goal
+/// (within `goal_tolerance`) without touching anyone standing outside this disc.
+pub const GOAL_CLEARANCE: f64 = 1.25;
 
 /// A parsed `random:N:SEED` specification.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -109,10 +120,16 @@ pub fn random_scenario(seed: u64, index: u32) -> Scenario {
             let apart = peds
                 .iter()
                 .all(|q| (q.position - p).norm() > q.radius + radius + 0.3);
-            if !apart || (p - start.position()).norm() < robot_r + radius + 1.5 {
+            if !apart
+                || (p - start.position()).norm() < robot_r + radius + 1.5
+                || (p - goal).norm() < GOAL_CLEARANCE
+            {
                 continue;
             }
             let Some(g) = free_point(&mut rng) else { break };
+            if model == PedestrianModel::SocialForce && (g - goal).norm() < GOAL_CLEARANCE {
+                continue;
+            }
             let speed = rng.gen_range(0.1..0.8);
             let dir = g - p;
             let velocity = if dir.norm() > 1e-9 {
@@ -180,6 +197,14 @@ mod tests {
                 assert!(s.world.clearance(p.position) > p.radius, "{}", s.name);
                 assert!(s.world.clearance(p.goal.unwrap()) > p.radius);
                 assert!((p.position - s.start.position()).norm() > 0.75);
+                assert!((p.position - s.goal).norm() >= GOAL_CLEARANCE, "{}", s.name);
+                if s.pedestrian_model == PedestrianModel::SocialForce {
+                    assert!(
+                        (p.goal.unwrap() - s.goal).norm() >= GOAL_CLEARANCE,
+                        "{}",
+                        s.name
+                    );
+                }
                 for q in &s.pedestrians[..i] {
                     assert!((p.position - q.position).norm() > p.radius + q.radius);
                 }
@@ -188,5 +213,32 @@ mod tests {
         }
         assert_eq!(models.len(), 2, "both models appear");
         assert_ne!(a[0], random_scenario(6, 0));
+    }
+
+    /// Regression (issue 7): `random:200:1` had pedestrians starting on the wheelchair's goal
+    /// (0.05 m away) and `social_force` pedestrians walking to it to stand there for good.
+    #[test]
+    fn nobody_starts_on_or_heads_for_the_wheelchair_goal() {
+        let all = random_scenarios(RandomSpec {
+            count: 200,
+            seed: 1,
+        });
+        let mut social = 0;
+        for s in &all {
+            assert!((5..=15).contains(&s.pedestrians.len()), "{}", s.name);
+            for p in &s.pedestrians {
+                let start_gap = (p.position - s.goal).norm();
+                assert!(start_gap >= GOAL_CLEARANCE, "{}: {start_gap:.2} m", s.name);
+                if s.pedestrian_model == PedestrianModel::SocialForce {
+                    social += 1;
+                    let goal_gap = (p.goal.unwrap() - s.goal).norm();
+                    assert!(goal_gap >= GOAL_CLEARANCE, "{}: {goal_gap:.2} m", s.name);
+                }
+            }
+        }
+        assert!(
+            social > 100,
+            "the social_force rule was exercised: {social}"
+        );
     }
 }

@@ -52,6 +52,16 @@ fn radial_plane(c: Vec2, center: Vec2, r_c: f64) -> Option<HalfPlane> {
     constraint_coefficients(center + d * (r_c / len), center)
 }
 
+/// A remembered line moved with the pedestrian (constant velocity), `l ← l + h·(P_ped,i −
+/// P_ped,saved)`. Deviation from the thesis: Algorithm 2 reuses the line unchanged.
+fn moved(pc: &PositionConstraint, at: Vec2, ped_i: Vec2) -> PositionConstraint {
+    let plane = HalfPlane {
+        h: pc.plane.h,
+        l: pc.plane.l + pc.plane.h.dot(&(ped_i - at)),
+    };
+    PositionConstraint { plane, ..*pc }
+}
+
 /// Algorithm 2 for one pedestrian. `pred` holds the predicted C positions and velocities
 /// (index 0 = now). The virtual box is enlarged by the wheelchair radius, r_c = r + r_wc.
 pub fn pedestrian_constraints(
@@ -66,11 +76,14 @@ pub fn pedestrian_constraints(
     let mut personal_space = None;
     // (h_temp, l_temp) with the pedestrian position it was computed at.
     let mut memory: Option<(PositionConstraint, Vec2)> = None;
+    // True once a predicted C has fallen inside the enlarged virtual box.
+    let mut entered = false;
     for i in 1..=n {
         let ped_i = ped.predict(i as f64 * params.tau); // eq. 4.15
         let c_i = pred.c[i];
         let v_rel = pred.v_c[i] - ped.velocity; // eq. 5.2, 5.4
         let test = collision_cone_test(c_i, v_rel, ped_i, r_c); // findTangents, eq. 5.7
+        entered |= test == ConeTest::Inside;
         let (step, source) = match test {
             ConeTest::Colliding { .. } => {
                 match velocity_obstacle_constraint(c_i, v_rel, ped_i, r_c) {
@@ -93,15 +106,7 @@ pub fn pedestrian_constraints(
                 }
             }
             ConeTest::Inside => match memory {
-                Some((pc, at)) => {
-                    // Deviation from the thesis: the remembered line moves with the
-                    // pedestrian (constant velocity), l ← l + h·(P_ped,i − P_ped,saved).
-                    let plane = HalfPlane {
-                        h: pc.plane.h,
-                        l: pc.plane.l + pc.plane.h.dot(&(ped_i - at)),
-                    };
-                    (Some(PositionConstraint { plane, ..pc }), StepSource::Memory)
-                }
+                Some((pc, at)) => (Some(moved(&pc, at, ped_i)), StepSource::Memory),
                 None => match radial_plane(c_i, ped_i, r_c) {
                     Some(plane) => {
                         let pc = PositionConstraint {
@@ -114,6 +119,18 @@ pub fn pedestrian_constraints(
                     None => (None, StepSource::None),
                 },
             },
+            ConeTest::Free { .. }
+                if entered && (c_i - ped_i).norm() < r_c + params.proximity_margin =>
+            {
+                // Deviation from the thesis: the prediction has gone through the virtual box
+                // and comes out on the far side, where a plane through C_i would demand the
+                // far side (the chair "passing through" the pedestrian; with soft r_c such
+                // rows would pay for it). Keep the near-side line of memory instead.
+                match memory {
+                    Some((pc, at)) => (Some(moved(&pc, at, ped_i)), StepSource::Memory),
+                    None => (None, StepSource::None),
+                }
+            }
             ConeTest::Free { .. } => {
                 let near = (c_i - ped_i).norm() < r_c + params.proximity_margin;
                 match (near, radial_plane(c_i, ped_i, r_c)) {
@@ -137,5 +154,41 @@ pub fn pedestrian_constraints(
         steps,
         sources,
         personal_space,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::mpc::predict;
+    use folla_types::Pose2;
+
+    #[test]
+    fn a_prediction_through_the_pedestrian_keeps_the_near_side() {
+        // Regression (soft r_c): the prediction at 0.6 m/s runs straight through a standing
+        // pedestrian 0.9 m ahead. Steps past it used to get radial planes through the far
+        // side (C_x ≥ 1.65), which the chair's own position violates; every row must leave
+        // the current position admissible and forbid the pedestrian's centre.
+        let params = ControllerParams::default();
+        let pose = Pose2::new(0.0, 0.0, 0.0);
+        let u = vec![Vec2::new(0.6, 0.0); params.horizon];
+        let pred = predict(&pose, &u, &params);
+        let ped = Obstacle::new(1, Vec2::new(0.9, 0.0), Vec2::zeros(), 0.3);
+        let pc = pedestrian_constraints(&ped, &pred, &params);
+        assert!(pc.sources.contains(&StepSource::Cone));
+        assert!(pc.sources.contains(&StepSource::Memory));
+        let c_now = pred.c[0];
+        let mut beyond = 0;
+        for (i, step) in pc.steps.iter().enumerate() {
+            let Some(s) = step else { continue };
+            assert!(s.plane.residual(c_now) <= 1e-9, "step {}: {s:?}", i + 1);
+            assert!(
+                s.plane.residual(ped.position) > 0.0,
+                "step {}: {s:?}",
+                i + 1
+            );
+            beyond += usize::from(pred.c[i + 1].x > 1.65);
+        }
+        assert!(beyond > 0, "no constrained step beyond the pedestrian");
     }
 }

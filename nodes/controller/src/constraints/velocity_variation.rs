@@ -10,51 +10,70 @@
 //! every row with `−Δv_sl` (matching the `−1` entries of A_Δsl in eq. 5.77).
 
 use crate::params::ControllerParams;
-use crate::qp::QpData;
+use crate::qp::{QpLayout, RowBuilder, RowKind, SlackScales};
 use folla_types::Vec2;
 
-/// Fills the 4N velocity-variation rows.
-pub fn fill(qp: &mut QpData, params: &ControllerParams, v0: Vec2) {
-    let l = qp.layout;
-    let dv = params.delta_v_max();
-    let r0 = l.velocity_rows().start;
+/// Pushes the 4N velocity-variation rows, with `u(k+i) − u(k+i−1) = (X_{i+1} − 2X_i +
+/// X_{i−1})/τ` (X₀ = 0; for i = 0, `X₁/τ − v₀`) and `Δv_sl = w_a / k_a`. Each row is
+/// multiplied by τ (the same half-space) so that it reads in metres like the position rows.
+pub fn push_rows(
+    rows: &mut RowBuilder,
+    l: &QpLayout,
+    scales: &SlackScales,
+    params: &ControllerParams,
+    v0: Vec2,
+) {
+    let tau = params.tau;
+    let dv = params.delta_v_max() * tau;
+    let inv = 1.0;
+    let mut coefs = Vec::with_capacity(4);
     for i in 0..l.horizon {
         for axis in 0..2 {
-            let up = r0 + 4 * i + 2 * axis;
-            let down = up + 1;
-            qp.a[(up, l.u(i, axis))] = 1.0;
-            qp.a[(down, l.u(i, axis))] = -1.0;
-            qp.a[(up, l.slack_a(axis))] = -1.0; // A_Δsl (eq. 5.77)
-            qp.a[(down, l.slack_a(axis))] = -1.0;
-            if i > 0 {
-                qp.a[(up, l.u(i - 1, axis))] = -1.0;
-                qp.a[(down, l.u(i - 1, axis))] = 1.0;
-                qp.b[up] = dv;
-                qp.b[down] = dv;
-            } else {
-                // A_var v₀ (eq. 5.51)
-                qp.b[up] = dv + v0[axis];
-                qp.b[down] = dv - v0[axis];
+            for sign in [1.0, -1.0] {
+                coefs.clear();
+                if i >= 2 {
+                    coefs.push((l.x(i - 1, axis), sign * inv));
+                }
+                if i >= 1 {
+                    coefs.push((l.x(i, axis), -2.0 * sign * inv));
+                }
+                coefs.push((l.x(i + 1, axis), sign * inv));
+                coefs.push((l.slack_a(axis), -tau / scales.a)); // A_Δsl (eq. 5.77)
+                                                                // A_var v₀ (eq. 5.51) at i = 0; for i = 1 the −X₀ term vanishes.
+                let b = if i == 0 {
+                    dv + sign * tau * v0[axis]
+                } else {
+                    dv
+                };
+                rows.push(RowKind::VelocityVariation { step: i, axis }, &coefs, b);
             }
         }
     }
 }
 
-/// Fills the slack-bound rows (eq. 5.91–5.94): `0 ≤ u_sl_p ≤ 1`, `0 ≤ Δv_sl ≤ Δv_sl,max`.
-pub fn fill_slack_bounds(qp: &mut QpData, params: &ControllerParams) {
-    let l = qp.layout;
-    let s0 = l.slack_rows().start;
+/// Pushes the slack-bound rows (eq. 5.91–5.94) in the scaled variables: `0 ≤ u_sl_p ≤ 1`,
+/// `σ ≥ 0`, `0 ≤ Δv_sl ≤ Δv_sl,max`.
+pub fn push_slack_bounds(
+    rows: &mut RowBuilder,
+    l: &QpLayout,
+    scales: &SlackScales,
+    params: &ControllerParams,
+) {
     for j in 0..l.ped_slots {
-        qp.a[(s0 + 2 * j, l.slack_p(j))] = 1.0;
-        qp.b[s0 + 2 * j] = 1.0;
-        qp.a[(s0 + 2 * j + 1, l.slack_p(j))] = -1.0;
-        qp.b[s0 + 2 * j + 1] = 0.0;
+        rows.push(RowKind::SlackBound, &[(l.slack_p(j), 1.0)], scales.p);
+        rows.push(RowKind::SlackBound, &[(l.slack_p(j), -1.0)], 0.0);
+    }
+    for k in 0..l.virtual_box_slacks {
+        rows.push(RowKind::SlackBound, &[(l.slack_c(k), -1.0)], 0.0);
     }
     for axis in 0..2 {
-        let r = s0 + 2 * l.ped_slots + 2 * axis;
-        qp.a[(r, l.slack_a(axis))] = 1.0;
-        qp.b[r] = params.delta_v_sl_max(); // eq. 5.75
-        qp.a[(r + 1, l.slack_a(axis))] = -1.0;
-        qp.b[r + 1] = 0.0;
+        let c = l.slack_a(axis);
+        // eq. 5.75
+        rows.push(
+            RowKind::SlackBound,
+            &[(c, 1.0)],
+            scales.a * params.delta_v_sl_max(),
+        );
+        rows.push(RowKind::SlackBound, &[(c, -1.0)], 0.0);
     }
 }

@@ -4,10 +4,12 @@
 //! walls, but the MPC may leave it while dodging people). Here, around each predicted centre
 //! C_i, the occupied map cells within `wall_radius` are grouped into `wall_sectors` angular
 //! sectors; the nearest cell of each sector gives a candidate half-plane perpendicular to
-//! C_i − o at distance d_req = r_wc + (cell half-diagonal) from the cell centre o, and the
-//! `wall_constraints_per_step` nearest candidates are kept. When C (now) is already closer
-//! than d_req to o, the plane is moved to pass through C: the wheelchair may not get closer.
-//! Only boundary cells (occupied with a non-occupied 4-neighbour) are indexed.
+//! C_i − o, and the `wall_constraints_per_step` nearest candidates are kept. The plane stands
+//! at d_target = r_wc + (cell half-diagonal) + [`WALL_MARGIN`] from the cell centre o; when C
+//! (now) is inside that margin it may still be planned [`WALL_APPROACH`] closer, never closer
+//! than d_floor = r_wc + half-diagonal (contact-free); below d_floor the plane passes through
+//! C (see [`relaxed_distance`]). Only boundary cells (occupied with a non-occupied
+//! 4-neighbour) are indexed.
 
 use super::PositionConstraint;
 use crate::collision_cone::HalfPlane;
@@ -99,6 +101,30 @@ impl WallMap {
     }
 }
 
+/// Margin of the wall planes beyond the contact-free distance, m: the band in which C may
+/// still approach by [`WALL_APPROACH`] per horizon (issue 7).
+pub const WALL_MARGIN: f64 = 0.05;
+
+/// How much closer than now C may be planned while inside the margin band, m.
+pub const WALL_APPROACH: f64 = 0.05;
+
+/// Distance from a wall cell centre that the plane of one horizon step demands, given C's
+/// distance `d_now` along the plane's normal: `d_target` while C is far enough,
+/// `max(d_now − WALL_APPROACH, d_floor)` inside the band, `d_now` below `d_floor`.
+///
+/// Why (issue 7): the planes used to stand at `d_floor` itself, passing through C once C was
+/// closer (`min(d_floor, d_now)`), which forbids any approach: a wheelchair that reached them
+/// while still moving towards the wall — the predicted headings and the executed arcs never
+/// match exactly — made the QP infeasible, and the braking fallback (heading kept, a_max)
+/// coasted 0.1–0.2 m into the wall (random:200:1: 23 of the full system's 35 wall contacts;
+/// 9 of 23 with the margin band). Now the fallback starts 5 cm further out, and inside the
+/// band the plane yields by at most `WALL_APPROACH`, so the QP can plan its stop there.
+/// The two constants belong in `ControllerParams` (`wall_margin`, `wall_approach`) once its
+/// owner adds them.
+pub fn relaxed_distance(d_now: f64, d_floor: f64, d_target: f64) -> f64 {
+    d_target.min((d_now - WALL_APPROACH).max(d_floor.min(d_now)))
+}
+
 /// Cosine above which two wall normals count as the same direction (about 25°).
 const PARALLEL_COS: f64 = 0.9;
 
@@ -148,7 +174,6 @@ pub fn wall_constraints(
         .filter_map(|(s, b)| b.map(|(d, o)| (d, s, o)))
         .collect();
     cands.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
-    let d_req = sel.wheelchair_radius + map.half_diagonal;
     // One plane per wall direction: a candidate nearly parallel to a nearer one (the same
     // wall seen from two sectors) is dropped.
     let mut normals: Vec<Vec2> = Vec::with_capacity(sel.per_step);
@@ -164,11 +189,16 @@ pub fn wall_constraints(
         normals.push(n);
         chosen.push((dist, o));
     }
+    // d_floor: the contact-free distance from a cell centre (the cell may reach half a
+    // diagonal towards C); d_target: where the planes stand while C is outside.
+    let d_floor = sel.wheelchair_radius + map.half_diagonal;
+    let d_target = d_floor + WALL_MARGIN;
     chosen
         .iter()
         .map(|&(dist, o)| {
             let n = (c_i - o) / dist; // outward normal, from the wall towards C
-            let d_eff = d_req.min(n.dot(&(c_now - o)));
+            let d_now = n.dot(&(c_now - o));
+            let d_eff = relaxed_distance(d_now, d_floor, d_target);
             // n·C ≥ n·o + d_eff  ⇔  (−n)·C ≤ −(n·o + d_eff)
             PositionConstraint {
                 plane: HalfPlane {
@@ -208,8 +238,8 @@ mod tests {
         // Admissible: C itself; forbidden: within 0.45 of the wall.
         assert!(bottom.residual(c) <= 0.0);
         assert!(bottom.residual(Vec2::new(5.0, 0.4)) > 0.0);
-        // Boundary ≈ y = cell centre + 0.45 + half-diagonal (at x = 5).
-        let expect = 0.025 + 0.45 + 0.05 * std::f64::consts::FRAC_1_SQRT_2;
+        // Boundary ≈ y = cell centre + 0.45 + half-diagonal + margin (at x = 5).
+        let expect = 0.025 + 0.45 + 0.05 * std::f64::consts::FRAC_1_SQRT_2 + WALL_MARGIN;
         assert!(bottom.residual(Vec2::new(5.0, expect + 0.005)) < 0.0);
         assert!(bottom.residual(Vec2::new(5.0, expect - 0.005)) > 0.0);
         // The top wall (y = 2, 1.075 m away) is second, not the bottom wall again.
@@ -218,5 +248,71 @@ mod tests {
         let close = Vec2::new(5.0, 0.3);
         let cs = wall_constraints(&map, &sel, close, close, &mut scratch);
         assert!(cs[0].plane.residual(close).abs() < 1e-9);
+    }
+
+    /// Regression (issue 7): the planes stood at the contact-free distance itself, so the
+    /// QP's infeasibility near a wall (a plane through C once inside) left the braking
+    /// fallback no room before contact. Now they stand 5 cm further out, and C inside that
+    /// margin — e.g. after the executed arc overshot the predicted one while still moving
+    /// towards the wall — may be planned a little closer to stop (a plane through C would
+    /// forbid that), but never into contact.
+    #[test]
+    fn inside_the_margin_the_plane_leaves_room_to_stop_but_not_to_touch() {
+        let world = World::new([0.0, 0.0, 10.0, 4.0], vec![]).unwrap();
+        let grid = GridMap::from_world(&world, 0.05).unwrap();
+        let map = WallMap::from_grid(&grid, 50, 1.0);
+        let sel = WallSelection {
+            radius: 1.2,
+            sectors: 8,
+            per_step: 3,
+            wheelchair_radius: 0.45,
+        };
+        let hd = 0.05 * std::f64::consts::FRAC_1_SQRT_2;
+        let floor = 0.025 + 0.45 + hd; // y of the contact-free boundary above the bottom wall
+        let mut scratch = Vec::new();
+        let bottom = |c_now: Vec2, c_i: Vec2, scratch: &mut Vec<Vec2>| {
+            let cs = wall_constraints(&map, &sel, c_i, c_now, scratch);
+            cs.into_iter()
+                .find(|k| k.plane.h.y < -0.99)
+                .expect("a plane for the bottom wall")
+                .plane
+        };
+        // 2 cm inside the margin (y = floor + 0.03), predicted 1 cm further down.
+        let c_now = Vec2::new(5.0, floor + 0.03);
+        let plane = bottom(c_now, c_now - Vec2::new(0.0, 0.01), &mut scratch);
+        // A plane through C (`min(d_target, d_now)`, the rule of the band's place before)
+        // would forbid 1 cm further down: the QP had no way to stop.
+        assert!(
+            plane.residual(Vec2::new(5.0, floor + 0.02)) <= 0.0,
+            "{plane:?}"
+        );
+        // Room to stop ends at the contact-free boundary.
+        assert!(plane.residual(Vec2::new(5.0, floor + 0.001)) <= 0.0);
+        assert!(plane.residual(Vec2::new(5.0, floor - 0.001)) > 0.0);
+        // Whatever C's distance above the floor, no plane admits a contact (clearance < 0.45).
+        for k in 0..60 {
+            let c_now = Vec2::new(5.0, floor + 0.005 * k as f64);
+            let plane = bottom(c_now, c_now, &mut scratch);
+            let touching = Vec2::new(5.0, 0.45 - 1e-6);
+            assert!(plane.residual(touching) > 0.0, "{c_now:?}: {plane:?}");
+            // And far from the wall the 5 cm margin holds: nothing within floor + 0.05 (the
+            // former planes stood at the floor itself, so a brake's coast began at contact).
+            if c_now.y > floor + 0.1 {
+                let in_margin = Vec2::new(5.0, floor + 0.05 - 0.001);
+                assert!(plane.residual(in_margin) > 0.0, "{c_now:?}: {plane:?}");
+            }
+        }
+    }
+
+    #[test]
+    fn relaxed_distance_cases() {
+        let (floor, target) = (0.485, 0.535);
+        assert_eq!(relaxed_distance(1.0, floor, target), target);
+        // Just outside the target: may come WALL_APPROACH closer than now, capped at target.
+        assert!((relaxed_distance(0.56, floor, target) - 0.51).abs() < 1e-12);
+        // Inside the band: never below the floor.
+        assert_eq!(relaxed_distance(0.50, floor, target), floor);
+        // Below the floor (pushed there): not closer than now.
+        assert_eq!(relaxed_distance(0.40, floor, target), 0.40);
     }
 }

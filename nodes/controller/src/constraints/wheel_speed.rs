@@ -2,7 +2,7 @@
 //! previous solution.
 
 use crate::params::ControllerParams;
-use crate::qp::QpData;
+use crate::qp::{QpLayout, RowBuilder, RowKind};
 
 /// Ā_i of eq. 5.38: rows give (ω_R, ω_L) as linear functions of (v_Px, v_Py) at heading θ
 /// (eq. 5.33).
@@ -17,25 +17,33 @@ pub fn wheel_matrix(theta: f64, R: f64, d: f64, epsilon: f64) -> [[f64; 2]; 2] {
     ]
 }
 
-/// Fills the 4N wheel rows: `[Ā_i; −Ā_i] u(k+i) ≤ [ω̄_M; −ω̄_m]` with ω̄_m = −ω̄_M (eq. 5.35,
-/// 5.39–5.41). `headings[i]` is θ̂(k+i|k−1), `headings[0]` the measured heading.
-pub fn fill(qp: &mut QpData, params: &ControllerParams, headings: &[f64]) {
-    let l = qp.layout;
-    let n = l.horizon;
-    let w_max = params.wheel_speed_max();
-    for (i, &theta) in headings.iter().enumerate().take(n) {
+/// Pushes the 4N wheel rows: `[Ā_i; −Ā_i] u(k+i) ≤ [ω̄_M; −ω̄_m]` with ω̄_m = −ω̄_M (eq. 5.35,
+/// 5.39–5.41), with `u(k+i) = (X_{i+1} − X_i)/τ` (X₀ = 0). `headings[i]` is θ̂(k+i|k−1),
+/// `headings[0]` the measured heading. Each row is multiplied by τR (the same half-space),
+/// so that it reads in metres of wheel rim per step like the position rows: the solution
+/// checks use one absolute tolerance.
+pub fn push_rows(rows: &mut RowBuilder, l: &QpLayout, params: &ControllerParams, headings: &[f64]) {
+    let scale = params.wheel_radius; // τR · (1/τ)
+    let w_max = params.wheel_speed_max() * params.tau * params.wheel_radius;
+    let inv = scale;
+    let mut coefs = Vec::with_capacity(4);
+    for (i, &theta) in headings.iter().enumerate().take(l.horizon) {
         let a = wheel_matrix(
             theta,
             params.wheel_radius,
             params.wheel_separation,
             params.epsilon,
         );
-        for (wheel, row) in a.iter().enumerate() {
-            for (sign, base) in [(1.0, 0), (-1.0, 2 * n)] {
-                let r = base + 2 * i + wheel;
-                qp.a[(r, l.u(i, 0))] = sign * row[0];
-                qp.a[(r, l.u(i, 1))] = sign * row[1];
-                qp.b[r] = w_max; // ω̄_M, and −ω̄_m = ω̄_M
+        for sign in [1.0, -1.0] {
+            for row in &a {
+                coefs.clear();
+                if i > 0 {
+                    coefs.push((l.x(i, 0), -sign * row[0] * inv));
+                    coefs.push((l.x(i, 1), -sign * row[1] * inv));
+                }
+                coefs.push((l.x(i + 1, 0), sign * row[0] * inv));
+                coefs.push((l.x(i + 1, 1), sign * row[1] * inv));
+                rows.push(RowKind::WheelSpeed { step: i }, &coefs, w_max); // ω̄_M = −ω̄_m
             }
         }
     }

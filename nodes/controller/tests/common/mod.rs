@@ -167,40 +167,39 @@ pub fn p_of(pose: &Pose2, params: &ControllerParams) -> Vec2 {
     point_p(pose, params.epsilon)
 }
 
-/// Writes one QP record as JSON for the OSQP cross-check (A as triplets of its pattern).
+/// Writes one QP record as JSON for the OSQP cross-check (P's upper triangle and A as
+/// triplets; the slack columns and their scales so that the script compares physical slacks).
 pub fn qp_json(rec: &folla_controller::QpRecord) -> serde_json::Value {
     let qp = &rec.qp;
-    let pattern = qp.layout.a_pattern();
-    let (mut ar, mut ac, mut av) = (Vec::new(), Vec::new(), Vec::new());
-    for (r, row) in pattern.iter().enumerate() {
-        for (c, &on) in row.iter().enumerate() {
-            if on && qp.a[(r, c)] != 0.0 {
-                ar.push(r);
-                ac.push(c);
-                av.push(qp.a[(r, c)]);
+    let triplets = |m: &clarabel::algebra::CscMatrix<f64>| {
+        let (mut r, mut c, mut v) = (Vec::new(), Vec::new(), Vec::new());
+        for col in 0..m.n {
+            for k in m.colptr[col]..m.colptr[col + 1] {
+                r.push(m.rowval[k]);
+                c.push(col);
+                v.push(m.nzval[k]);
             }
         }
-    }
-    let n = qp.p.ncols();
-    let (mut pr, mut pc, mut pv) = (Vec::new(), Vec::new(), Vec::new());
-    for c in 0..n {
-        for r in 0..=c {
-            if qp.p[(r, c)] != 0.0 {
-                pr.push(r);
-                pc.push(c);
-                pv.push(qp.p[(r, c)]);
-            }
-        }
-    }
+        serde_json::json!({"rows": r, "cols": c, "vals": v})
+    };
+    let l = qp.layout;
+    let slack_p: Vec<usize> = (0..l.ped_slots).map(|j| l.slack_p(j)).collect();
+    let slack_c: Vec<usize> = (0..l.virtual_box_slacks).map(|k| l.slack_c(k)).collect();
     serde_json::json!({
-        "n": n,
-        "n_u": 2 * qp.layout.horizon,
-        "ped_slots": qp.layout.ped_slots,
+        "n": qp.a.n,
+        "n_u": 2 * l.horizon,
+        "ped_slots": l.ped_slots,
+        "slack_p_cols": slack_p,
+        "slack_p_scale": qp.scales.p,
+        "slack_c_cols": slack_c,
+        "slack_c_scale": qp.scales.c,
+        "slack_a_cols": [l.slack_a(0), l.slack_a(1)],
+        "slack_a_scale": qp.scales.a,
         "m": qp.b.len(),
-        "P": {"rows": pr, "cols": pc, "vals": pv},
-        "q": qp.q.as_slice(),
-        "A": {"rows": ar, "cols": ac, "vals": av},
-        "b": qp.b.as_slice(),
+        "P": triplets(&qp.p),
+        "q": qp.q,
+        "A": triplets(&qp.a),
+        "b": qp.b,
         "cones": [{"nonnegative": qp.b.len()}],
         "clarabel_x": rec.z,
         "status": format!("{:?}", rec.status),

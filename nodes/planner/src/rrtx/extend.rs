@@ -55,7 +55,7 @@ impl Rrtx {
     pub(crate) fn insert_sample(&mut self, mut v: Vec2) -> Insert {
         self.r = self.shrinking_ball_radius();
         let nodes = &self.graph.nodes;
-        let Some((nearest, d)) = self.node_grid.nearest(v, &|id| nodes[id as usize].pos) else {
+        let Some((nearest, d)) = self.node_grid.nearest(v) else {
             return Insert::NoParent;
         };
         if d < DUPLICATE_TOLERANCE {
@@ -93,32 +93,43 @@ impl Rrtx {
     fn extend(&mut self, v: Vec2) -> Option<NodeId> {
         let r = self.r;
         let mut near = self.take_scratch();
-        let nodes = &self.graph.nodes;
-        self.node_grid
-            .near(v, r, &|id| nodes[id as usize].pos, &mut near);
+        self.node_grid.near(v, r, &mut near);
         // Candidate edges: (neighbour, length, cost) for those clear of static obstacles.
-        let mut cand: Vec<(NodeId, f64, f64)> = Vec::with_capacity(near.len());
+        let mut cand = std::mem::take(&mut self.cand_scratch);
+        cand.clear();
+        // Edges no longer than v's free radius are clear without walking them; the others
+        // are walked only where the two ends' free radii leave them uncovered.
+        let rho = self.map.free_radius(v);
+        let rho2 = if rho >= 0.0 { rho * rho } else { -1.0 };
+        let nodes = &self.graph.nodes;
         for &u in &near {
             let pu = nodes[u as usize].pos;
-            if self.map.segment_free(v, pu) {
-                let len = (pu - v).norm();
+            let d = pu - v;
+            if d.norm_squared() <= rho2
+                || self
+                    .map
+                    .segment_free_within(v, pu, rho, self.free_radius[u as usize])
+            {
+                let len = d.norm();
                 cand.push((u, len, edge_cost(len, v, pu, &self.peds, self.cfg.d_pr_min)));
             }
         }
         self.give_scratch(near);
-        let (parent, lmc) = self.find_parent(&cand, r)?;
-        let id = self.graph.add_node(v);
-        self.node_grid.insert(id, v);
+        let Some((parent, lmc)) = self.find_parent(&cand, r) else {
+            self.cand_scratch = cand;
+            return None;
+        };
+        let id = self.add_node(v, cand.len());
         self.graph.nodes[id as usize].lmc = lmc;
         let mut parent_edge = None;
         for &(u, len, cost) in &cand {
             let e = self.graph.add_edge(id, u, len, cost);
-            self.edge_grid
-                .insert(e, v, self.graph.nodes[u as usize].pos);
+            self.edge_grid.insert(e, id, u);
             if u == parent {
                 parent_edge = Some(e);
             }
         }
+        self.cand_scratch = cand;
         if let Some(e) = parent_edge {
             self.graph.make_parent_of(parent, id, e);
         }

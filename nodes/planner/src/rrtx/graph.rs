@@ -44,6 +44,11 @@ pub struct Node {
     pub inr: Vec<Adj>,
     /// Member of the orphan set V_T^c (only between addNewObstacle and propagateDescendants).
     pub orphan: bool,
+    /// The ball radius and parent of the last cullNeighbours pass over `outr`, cleared when
+    /// `outr` gains an entry: a pass with the same radius and parent would cull nothing, so
+    /// it is skipped (the cascade calls cullNeighbours on the same nodes many times at one
+    /// radius).
+    pub culled_at: Option<(f64, NodeId)>,
 }
 
 impl Node {
@@ -60,6 +65,7 @@ impl Node {
             in0: Vec::new(),
             inr: Vec::new(),
             orphan: false,
+            culled_at: None,
         }
     }
 
@@ -103,6 +109,17 @@ impl Graph {
         (self.nodes.len() - 1) as NodeId
     }
 
+    /// [`Graph::add_node`] with room for `edges` original neighbours (`N₀⁺`, `N₀⁻`), the
+    /// number [`Graph::add_edge`] is about to add: one allocation each instead of a doubling
+    /// series.
+    pub fn add_node_with_capacity(&mut self, pos: Vec2, edges: usize) -> NodeId {
+        let mut n = Node::new(pos);
+        n.out0.reserve_exact(edges);
+        n.in0.reserve_exact(edges);
+        self.nodes.push(n);
+        (self.nodes.len() - 1) as NodeId
+    }
+
     /// Adds the edge pair between the new node `a` and the older node `b` to the four
     /// neighbour sets (figure 3.2, lines 7–13).
     pub fn add_edge(&mut self, a: NodeId, b: NodeId, len: f64, cost: f64) -> EdgeId {
@@ -115,8 +132,10 @@ impl Graph {
             ba_alive: true,
         });
         self.nodes[a as usize].out0.push(Adj { node: b, edge: e });
-        self.nodes[b as usize].inr.push(Adj { node: a, edge: e });
-        self.nodes[b as usize].outr.push(Adj { node: a, edge: e });
+        let nb = &mut self.nodes[b as usize];
+        nb.inr.push(Adj { node: a, edge: e });
+        nb.outr.push(Adj { node: a, edge: e });
+        nb.culled_at = None;
         self.nodes[a as usize].in0.push(Adj { node: b, edge: e });
         e
     }

@@ -90,6 +90,8 @@ pub struct Rrtx {
     pub(crate) queue: Queue,
     pub(crate) node_grid: NodeGrid,
     pub(crate) edge_grid: EdgeGrid,
+    /// Per node, its [`StaticMap::free_radius`] (the map never changes).
+    pub(crate) free_radius: Vec<f64>,
     pub(crate) goal: NodeId,
     pub(crate) v_bot: Option<NodeId>,
     /// Current shrinking-ball radius r.
@@ -101,6 +103,8 @@ pub struct Rrtx {
     pub(crate) rng: ChaCha8Rng,
     pub(crate) work: Work,
     scratch: Vec<NodeId>,
+    /// extend's candidate edges (neighbour, length, cost), kept to reuse the allocation.
+    cand_scratch: Vec<(NodeId, f64, f64)>,
 }
 
 impl Rrtx {
@@ -119,6 +123,7 @@ impl Rrtx {
         let mut s = Self {
             node_grid: NodeGrid::new(bounds, node_cell),
             edge_grid: EdgeGrid::new(bounds, edge_cell),
+            free_radius: Vec::new(),
             cfg,
             map,
             graph: Graph::default(),
@@ -131,9 +136,9 @@ impl Rrtx {
             rng,
             work: Work::default(),
             scratch: Vec::new(),
+            cand_scratch: Vec::new(),
         };
-        s.goal = s.graph.add_node(goal);
-        s.node_grid.insert(s.goal, goal);
+        s.goal = s.add_node(goal, 0);
         let root = &mut s.graph.nodes[s.goal as usize];
         root.g = 0.0;
         root.lmc = 0.0;
@@ -220,6 +225,16 @@ impl Rrtx {
     pub fn shrinking_ball_radius(&self) -> f64 {
         let n = (self.graph.nodes.len() + 1).max(2) as f64;
         (self.cfg.gamma * (n.ln() / n).sqrt()).min(self.cfg.delta) // eq. 3.4
+    }
+
+    /// Adds a node at `p` to the graph and the indexes, with room for `edges` original
+    /// neighbours.
+    pub(crate) fn add_node(&mut self, p: Vec2, edges: usize) -> NodeId {
+        let id = self.graph.add_node_with_capacity(p, edges);
+        self.node_grid.insert(id, p);
+        self.edge_grid.add_node(id, p);
+        self.free_radius.push(self.map.free_radius(p));
+        id
     }
 
     pub(crate) fn key(&self, v: NodeId) -> Key {

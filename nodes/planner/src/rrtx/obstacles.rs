@@ -11,7 +11,7 @@
 
 use super::graph::{EdgeId, NodeId};
 use super::{ObstacleUpdateReport, Rrtx};
-use crate::collision::{distance_point_segment, Capsule};
+use crate::collision::{distance_point_segment, Capsule, PreparedCapsule};
 use folla_types::{Obstacle, Vec2};
 
 /// One pedestrian as the planner sees it.
@@ -24,8 +24,9 @@ pub struct PedestrianShape {
     pub velocity: Vec2,
     /// Radius of the enlarged virtual box: pedestrian radius + wheelchair radius, m.
     pub box_radius: f64,
-    /// The box swept from the current position over the prediction horizon.
-    pub predicted: Capsule,
+    /// The box swept from the current position over the prediction horizon (with its
+    /// bounding box and axis computed once, for the many edges clipped against it).
+    pub predicted: PreparedCapsule,
 }
 
 impl PedestrianShape {
@@ -37,11 +38,11 @@ impl PedestrianShape {
             position: o.position,
             velocity: o.velocity,
             box_radius,
-            predicted: Capsule {
+            predicted: PreparedCapsule::new(Capsule {
                 a: o.position,
                 b: o.predict(horizon),
                 radius: box_radius,
-            },
+            }),
         }
     }
 
@@ -59,14 +60,10 @@ impl PedestrianShape {
 /// With several pedestrians eq. 3.9 is applied once per pedestrian (the factors multiply);
 /// the thesis does not say how they combine.
 pub fn edge_cost(len: f64, a: Vec2, b: Vec2, peds: &[PedestrianShape], d_pr_min: f64) -> f64 {
+    let edge_box = [a.x.min(b.x), a.y.min(b.y), a.x.max(b.x), a.y.max(b.y)];
     let mut factor = 1.0;
     for p in peds {
-        let bb = p.predicted.bbox();
-        let disjoint = a.x.max(b.x) < bb[0]
-            || a.x.min(b.x) > bb[2]
-            || a.y.max(b.y) < bb[1]
-            || a.y.min(b.y) > bb[3];
-        if disjoint {
+        if p.predicted.bbox_disjoint(&edge_box) {
             continue;
         }
         if p.blocks(a, b) {
@@ -96,13 +93,13 @@ impl Rrtx {
         for old in &self.peds {
             match new.binary_search_by_key(&old.id, |p| p.id) {
                 Ok(i) if new[i] == *old => {}
-                _ => boxes.push(old.predicted.bbox()),
+                _ => boxes.push(old.predicted.bbox),
             }
         }
         for p in &new {
             match self.peds.binary_search_by_key(&p.id, |q| q.id) {
                 Ok(i) if self.peds[i] == *p => {}
-                _ => boxes.push(p.predicted.bbox()),
+                _ => boxes.push(p.predicted.bbox),
             }
         }
         self.peds = new;
@@ -110,11 +107,10 @@ impl Rrtx {
             return rep;
         }
         let mut edges: Vec<EdgeId> = Vec::new();
-        self.edge_grid.begin();
         for bb in &boxes {
-            self.edge_grid.query_bbox(*bb, &mut edges);
+            self.edge_grid.mark_bbox(*bb);
         }
-        edges.sort_unstable();
+        self.edge_grid.take_marked(&mut edges); // ascending ids
         rep.edges_examined = edges.len();
         let mut decreased: Vec<(EdgeId, f64)> = Vec::new();
         let mut increased: Vec<(EdgeId, f64)> = Vec::new();

@@ -16,6 +16,11 @@ impl Rrtx {
     pub(crate) fn cull_neighbours(&mut self, v: NodeId) {
         let r = self.r;
         let parent = self.graph.nodes[v as usize].parent;
+        // A pass at this radius with this parent already left only entries it keeps.
+        if self.graph.nodes[v as usize].culled_at == Some((r, parent)) {
+            return;
+        }
+        self.graph.nodes[v as usize].culled_at = Some((r, parent));
         let mut i = 0;
         while i < self.graph.nodes[v as usize].outr.len() {
             let adj = self.graph.nodes[v as usize].outr[i];

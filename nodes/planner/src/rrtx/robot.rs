@@ -53,8 +53,7 @@ impl Rrtx {
         let radius = self.cfg.join_radius.max(self.r);
         let mut near = Vec::new();
         let nodes = &self.graph.nodes;
-        self.node_grid
-            .near(p, radius, &|id| nodes[id as usize].pos, &mut near);
+        self.node_grid.near(p, radius, &mut near);
         let peds: Vec<_> = self
             .peds
             .iter()

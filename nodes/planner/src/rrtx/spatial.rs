@@ -54,11 +54,12 @@ impl CellGrid {
     }
 }
 
-/// Node index: node ids bucketed by the cell holding their position.
+/// Node index: node ids bucketed by the cell holding their position, each stored with its
+/// position (queries then read one contiguous list per cell instead of the node arena).
 #[derive(Debug, Clone)]
 pub struct NodeGrid {
     grid: CellGrid,
-    cells: Vec<Vec<NodeId>>,
+    cells: Vec<Vec<(NodeId, Vec2)>>,
 }
 
 impl NodeGrid {
@@ -70,24 +71,19 @@ impl NodeGrid {
 
     pub fn insert(&mut self, id: NodeId, p: Vec2) {
         let (cx, cy) = self.grid.coords(p);
-        self.cells[cy * self.grid.nx + cx].push(id);
+        self.cells[cy * self.grid.nx + cx].push((id, p));
     }
 
     /// Appends to `out` the ids of nodes within distance `r` of `p` (inclusive), in
     /// cell-then-insertion order (deterministic).
-    pub fn near(
-        &self,
-        p: Vec2,
-        r: f64,
-        positions: &impl Fn(NodeId) -> Vec2,
-        out: &mut Vec<NodeId>,
-    ) {
+    pub fn near(&self, p: Vec2, r: f64, out: &mut Vec<NodeId>) {
         let (x0, y0, x1, y1) = self.grid.range([p.x - r, p.y - r, p.x + r, p.y + r]);
         let r2 = r * r;
         for cy in y0..=y1 {
-            for cx in x0..=x1 {
-                for &id in &self.cells[cy * self.grid.nx + cx] {
-                    if (positions(id) - p).norm_squared() <= r2 {
+            let row = cy * self.grid.nx;
+            for cell in &self.cells[row + x0..=row + x1] {
+                for &(id, q) in cell {
+                    if (q - p).norm_squared() <= r2 {
                         out.push(id);
                     }
                 }
@@ -97,7 +93,7 @@ impl NodeGrid {
 
     /// The nearest node to `p` and its distance (ties: the lower id), searching rings of
     /// cells outwards until no closer node can exist.
-    pub fn nearest(&self, p: Vec2, positions: &impl Fn(NodeId) -> Vec2) -> Option<(NodeId, f64)> {
+    pub fn nearest(&self, p: Vec2) -> Option<(NodeId, f64)> {
         let (cx, cy) = self.grid.coords(p);
         let mut best: Option<(NodeId, f64)> = None;
         let max_ring = self.grid.nx.max(self.grid.ny);
@@ -118,8 +114,8 @@ impl NodeGrid {
                 let mut x = rx0;
                 while x <= rx1 {
                     if x >= 0 && x < self.grid.nx as i64 {
-                        for &id in &self.cells[y as usize * self.grid.nx + x as usize] {
-                            let d = (positions(id) - p).norm();
+                        for &(id, q) in &self.cells[y as usize * self.grid.nx + x as usize] {
+                            let d = (q - p).norm();
                             let better = match best {
                                 None => true,
                                 Some((bid, bd)) => d < bd || (d == bd && id < bid),
@@ -139,12 +135,23 @@ impl NodeGrid {
 }
 
 /// Edge index: edge ids registered in every cell their bounding box overlaps.
+///
+/// Queries mark cells, then the edges of the marked cells in a bit set (one bit per edge
+/// id) rather than listing them: several overlapping boxes (a pedestrian's area before and
+/// after it moved) then visit each cell and report each edge once, and the marked edges
+/// come out in ascending id order without a sort (an obstacle update marks tens of
+/// thousands).
 #[derive(Debug, Clone)]
 pub struct EdgeGrid {
     grid: CellGrid,
     cells: Vec<Vec<EdgeId>>,
-    stamp: Vec<u32>,
-    query: u32,
+    marked: Vec<u64>,
+    /// Cells marked by [`EdgeGrid::mark_bbox`] since the last [`EdgeGrid::take_marked`].
+    marked_cells: Vec<bool>,
+    /// Per node id, the cell holding it: an edge's bounding box covers the cells between
+    /// its ends' cells (cell coordinates are monotone in position), so inserting an edge
+    /// needs no arithmetic.
+    node_cells: Vec<(u32, u32)>,
 }
 
 impl EdgeGrid {
@@ -152,50 +159,64 @@ impl EdgeGrid {
         let grid = CellGrid::new(bounds, cell);
         let cells = vec![Vec::new(); grid.nx * grid.ny];
         Self {
-            grid,
             cells,
-            stamp: Vec::new(),
-            query: 0,
+            marked: Vec::new(),
+            marked_cells: vec![false; grid.nx * grid.ny],
+            node_cells: Vec::new(),
+            grid,
         }
     }
 
-    pub fn insert(&mut self, id: EdgeId, a: Vec2, b: Vec2) {
-        let (x0, y0, x1, y1) =
-            self.grid
-                .range([a.x.min(b.x), a.y.min(b.y), a.x.max(b.x), a.y.max(b.y)]);
+    /// Registers node `id` at `p`; nodes are added in id order (0, 1, …), each once.
+    pub fn add_node(&mut self, id: NodeId, p: Vec2) {
+        debug_assert_eq!(id as usize, self.node_cells.len());
+        let (cx, cy) = self.grid.coords(p);
+        self.node_cells.push((cx as u32, cy as u32));
+    }
+
+    /// Registers edge `id` between the nodes `a` and `b` (both added) in every cell its
+    /// bounding box overlaps.
+    pub fn insert(&mut self, id: EdgeId, a: NodeId, b: NodeId) {
+        let (ax, ay) = self.node_cells[a as usize];
+        let (bx, by) = self.node_cells[b as usize];
+        let (x0, x1) = (ax.min(bx) as usize, ax.max(bx) as usize);
+        let (y0, y1) = (ay.min(by) as usize, ay.max(by) as usize);
         for cy in y0..=y1 {
-            for cx in x0..=x1 {
-                self.cells[cy * self.grid.nx + cx].push(id);
+            let row = cy * self.grid.nx;
+            for cell in &mut self.cells[row + x0..=row + x1] {
+                cell.push(id);
             }
         }
-        if self.stamp.len() <= id as usize {
-            self.stamp.resize(id as usize + 1, 0);
+        let word = id as usize / 64;
+        if self.marked.len() <= word {
+            self.marked.resize(word + 1, 0);
         }
     }
 
-    /// Starts a de-duplicated query series: edges reported by [`EdgeGrid::query_bbox`]
-    /// after this call are reported once, whatever the number of boxes.
-    pub fn begin(&mut self) {
-        self.query = self.query.wrapping_add(1);
-        if self.query == 0 {
-            self.stamp.iter_mut().for_each(|s| *s = 0);
-            self.query = 1;
-        }
-    }
-
-    /// Appends the edges registered in cells overlapping `bb` not yet reported since
-    /// [`EdgeGrid::begin`].
-    pub fn query_bbox(&mut self, bb: [f64; 4], out: &mut Vec<EdgeId>) {
+    /// Marks the edges registered in cells overlapping `bb`.
+    pub fn mark_bbox(&mut self, bb: [f64; 4]) {
         let (x0, y0, x1, y1) = self.grid.range(bb);
         for cy in y0..=y1 {
-            for cx in x0..=x1 {
-                for &e in &self.cells[cy * self.grid.nx + cx] {
-                    let s = &mut self.stamp[e as usize];
-                    if *s != self.query {
-                        *s = self.query;
-                        out.push(e);
-                    }
+            let row = cy * self.grid.nx;
+            self.marked_cells[row + x0..=row + x1].fill(true);
+        }
+    }
+
+    /// Appends the edges of the cells marked since the last call, in ascending id order,
+    /// and clears the marks.
+    pub fn take_marked(&mut self, out: &mut Vec<EdgeId>) {
+        for (cell, marked) in self.cells.iter().zip(self.marked_cells.iter_mut()) {
+            if std::mem::take(marked) {
+                for &e in cell {
+                    self.marked[e as usize / 64] |= 1 << (e % 64);
                 }
+            }
+        }
+        for (w, bits) in self.marked.iter_mut().enumerate() {
+            let mut b = std::mem::take(bits);
+            while b != 0 {
+                out.push((w * 64) as EdgeId + b.trailing_zeros());
+                b &= b - 1;
             }
         }
     }
@@ -216,18 +237,17 @@ mod tests {
         for (i, p) in pts.iter().enumerate() {
             g.insert(i as NodeId, *p);
         }
-        let pos = |id: NodeId| pts[id as usize];
         for _ in 0..100 {
             let q = Vec2::new(rng.gen_range(-1.0..11.0), rng.gen_range(-1.0..6.0));
             let r = rng.gen_range(0.0..1.5);
             let mut got = Vec::new();
-            g.near(q, r, &pos, &mut got);
+            g.near(q, r, &mut got);
             got.sort();
             let want: Vec<NodeId> = (0..pts.len() as NodeId)
                 .filter(|&i| (pts[i as usize] - q).norm() <= r)
                 .collect();
             assert_eq!(got, want);
-            let (n, d) = g.nearest(q, &pos).unwrap();
+            let (n, d) = g.nearest(q).unwrap();
             let best = pts
                 .iter()
                 .map(|p| (p - q).norm())
@@ -239,16 +259,30 @@ mod tests {
     #[test]
     fn edge_queries_report_each_edge_once() {
         let mut g = EdgeGrid::new([0.0, 0.0, 4.0, 4.0], 0.5);
-        g.insert(0, Vec2::new(0.1, 0.1), Vec2::new(1.9, 0.1));
-        g.insert(1, Vec2::new(3.0, 3.0), Vec2::new(3.2, 3.9));
-        g.begin();
+        let pts = [
+            Vec2::new(0.1, 0.1),
+            Vec2::new(1.9, 0.1),
+            Vec2::new(3.0, 3.0),
+            Vec2::new(3.2, 3.9),
+            Vec2::new(0.2, 0.2),
+            Vec2::new(0.3, 0.3),
+        ];
+        for (i, p) in pts.iter().enumerate() {
+            g.add_node(i as NodeId, *p);
+        }
+        g.insert(0, 0, 1);
+        g.insert(1, 2, 3);
+        g.insert(70, 4, 5);
         let mut out = Vec::new();
-        g.query_bbox([0.0, 0.0, 2.0, 1.0], &mut out);
-        g.query_bbox([1.0, 0.0, 2.0, 1.0], &mut out);
-        assert_eq!(out, vec![0]);
-        g.begin();
+        g.mark_bbox([0.0, 0.0, 2.0, 1.0]);
+        g.mark_bbox([1.0, 0.0, 2.0, 1.0]);
+        g.take_marked(&mut out);
+        assert_eq!(out, vec![0, 70]);
         out.clear();
-        g.query_bbox([3.1, 3.5, 3.3, 3.6], &mut out);
+        g.take_marked(&mut out);
+        assert!(out.is_empty(), "marks are cleared");
+        g.mark_bbox([3.1, 3.5, 3.3, 3.6]);
+        g.take_marked(&mut out);
         assert_eq!(out, vec![1]);
     }
 }

@@ -171,7 +171,8 @@ async fn run(mut rt: NodeRuntime<ControllerParams>) -> anyhow::Result<()> {
     );
 
     let mut odom: Option<(Twist2, f64)> = None;
-    let mut obstacles: Vec<Obstacle> = Vec::new();
+    // The latest /obstacles and their header stamp (s, node clock).
+    let mut obstacles: (Vec<Obstacle>, f64) = (Vec::new(), f64::NAN);
     let mut next_step: Option<f64> = None;
     let mut last_t = f64::NEG_INFINITY;
     let mut goal_logged = false;
@@ -225,7 +226,25 @@ async fn run(mut rt: NodeRuntime<ControllerParams>) -> anyhow::Result<()> {
                 let out = match (pose, odom) {
                     (Ok(pose), Some((twist, odom_stamp))) => {
                         let started = Instant::now();
-                        let out = controller.step(t, pose, twist, odom_stamp, &obstacles);
+                        // The pedestrians at the step time: /obstacles come at the perception
+                        // rate and a little late, so each is moved on at its velocity (the
+                        // constant-velocity model of eq. 4.15) from its message's stamp, by at
+                        // most odom_timeout (an unstamped or stale message is not projected).
+                        let age = t - obstacles.1;
+                        let dt = if age.is_finite() {
+                            age.clamp(0.0, params.odom_timeout)
+                        } else {
+                            0.0
+                        };
+                        let now: Vec<Obstacle> = obstacles
+                            .0
+                            .iter()
+                            .map(|o| Obstacle {
+                                position: o.predict(dt),
+                                ..*o
+                            })
+                            .collect();
+                        let out = controller.step(t, pose, twist, odom_stamp, &now);
                         summary.step_ms.push(started.elapsed().as_secs_f64() * 1e3);
                         Some(out)
                     }
@@ -316,7 +335,7 @@ fn handle_input(
     input: Input,
     controller: &mut Controller,
     odom: &mut Option<(Twist2, f64)>,
-    obstacles: &mut Vec<Obstacle>,
+    obstacles: &mut (Vec<Obstacle>, f64),
     frame: &str,
     throttle: &Throttle,
 ) {
@@ -335,7 +354,7 @@ fn handle_input(
                         "/obstacles: {bad} invalid obstacle(s) skipped"
                     );
                 }
-                *obstacles = o;
+                *obstacles = (o, msg.header.stamp.as_seconds());
             }
             Err(e) => warn_throttled!(throttle, "/obstacles", "/obstacles dropped: {e}"),
         },
