@@ -15,6 +15,7 @@ mpc_controller:
     track_reference_velocity: true  # bool; penalise ‖u − u_ref‖²_R instead of ‖u‖²_R; deviation from eq. 5.16
     s_p: 1.0e9                      # personal-space slack weight s_p; (0, 1e12]; eq. 5.69, 6.13
     s_c: 1.0e12                     # 1/m; linear weight of the virtual-box slack σ (soft r_c), 0 = hard (thesis); [0, 1e15]; deviation
+    s_w: 0.0                        # 1/m; linear weight of the wall-row slack σ (soft walls, e.g. 1e12), 0 = hard (default until Clarabel converges there); [0, 1e15]; beyond the thesis
     s_a: 1.0e3                      # acceleration slack weight s_a; (0, 1e12]; eq. 5.69, 6.13
     a_sl_max: 0.3                   # m/s²; extra acceleration of the slacks, Δv_sl,max = a_sl_max τ; [0, 5]; eq. 5.74–5.75
     epsilon_max: 1.0                # m; tracking error ε_max that triggers /replan; (0, 100]; ch. 2, 6.3
@@ -30,6 +31,8 @@ mpc_controller:
     wall_radius: 1.2                # m; occupied cells within this of predicted C give wall half-planes, 0 disables; [0, 10]; beyond the thesis
     wall_constraints_per_step: 3    # count; wall half-planes per horizon step; [0, 16]; beyond the thesis
     wall_sectors: 8                 # count; angular sectors, one wall half-plane each at most; [1, 64]; beyond the thesis
+    wall_margin: 0.05               # m; wall planes stand this far beyond contact while C is outside; [0, 1]; beyond the thesis
+    wall_approach: 0.05             # m; inside the margin C may be planned this much closer (never into contact); [0, 1]; beyond the thesis
     map_occupied_threshold: 50      # occupancy (0..100) from which a cell is occupied; [1, 100]
     slack_active_threshold: 1.0e-4  # slack above this marks the solution Relaxed; (0, 1]
     solution_tolerance: 1.0e-3      # largest row violation accepted in a returned solution; (0, 1]

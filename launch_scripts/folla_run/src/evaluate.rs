@@ -5,7 +5,7 @@ use crate::headless::{self, Variant};
 use crate::log::RunLog;
 use crate::node_params::RunParams;
 use anyhow::Context as _;
-use folla_controller::constraints::walls::{wall_constraints, WallMap, WallSelection};
+use folla_controller::constraints::walls::{wall_constraints, WallBand, WallMap, WallSelection};
 use folla_sim::record::Contact;
 use folla_sim::scenario::{parse_random_spec, random_scenarios, Scenario};
 use folla_sim::RunReport;
@@ -146,7 +146,10 @@ pub fn incidents(log: &RunLog, params: &RunParams) -> Vec<Incident> {
     let walls = if report.contacts.iter().any(|k| k.pedestrian_id.is_none()) {
         GridMap::from_world(&log.scenario.world, params.sim.map_resolution)
             .ok()
-            .map(|g| WallMap::from_grid(&g, c.map_occupied_threshold, c.wall_radius.max(0.5)))
+            .map(|g| {
+                WallMap::from_grid(&g, c.map_occupied_threshold, c.wall_radius.max(0.5))
+                    .with_band(WallBand::from_params(c))
+            })
     } else {
         None
     };

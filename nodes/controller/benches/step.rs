@@ -82,6 +82,17 @@ fn closed_loop_figures() {
             },
         );
     }
+    // Sensitivity: soft wall rows (one slack per wall row; the default is hard, s_w = 0).
+    println!("same crowds with soft walls (s_w = 1e12):");
+    for &n in &[10usize, 20] {
+        closed_loop(
+            n,
+            ControllerParams {
+                s_w: 1e12,
+                ..Default::default()
+            },
+        );
+    }
 }
 
 fn closed_loop(n: usize, params: ControllerParams) {
@@ -91,7 +102,7 @@ fn closed_loop(n: usize, params: ControllerParams) {
     let mut tw = Twist2::new(0.0, 0.0);
     let mut ms = Vec::new();
     let mut cpu = Vec::new();
-    let (mut braking, mut relaxed, mut rebuilt, mut soft_rc) = (0, 0, 0, 0);
+    let (mut braking, mut relaxed, mut rebuilt, mut soft_rc, mut soft_wall) = (0, 0, 0, 0, 0);
     let (mut iters, mut rows) = (Vec::new(), Vec::new());
     let mut statuses = std::collections::BTreeMap::<String, usize>::new();
     for k in 0..150 {
@@ -113,6 +124,7 @@ fn closed_loop(n: usize, params: ControllerParams) {
         relaxed += usize::from(out.status == StepStatus::Mpc(MpcOutcome::Relaxed));
         rebuilt += usize::from(d.solver_rebuilt);
         soft_rc += usize::from(d.slack_virtual_box.iter().any(|s| s.1 > 1e-4));
+        soft_wall += usize::from(d.slack_wall > 1e-4);
         iters.push(d.solver_iterations as f64);
         rows.push(d.qp_rows as f64);
         let key = format!("{:?}", d.solver_status);
@@ -131,7 +143,8 @@ fn closed_loop(n: usize, params: ControllerParams) {
     println!(
         "  {n:2} pedestrians: CPU p50 {:.3} ms p99 {:.3} ms max {:.3} ms | wall p50 {:.3} ms \
          p99 {:.3} ms | iterations mean {:.1} max {} | rows mean {:.0} max {} | solver built \
-         {rebuilt} times | relaxed {relaxed} (σ > 0: {soft_rc}) | braking {braking}",
+         {rebuilt} times | relaxed {relaxed} (σ > 0: {soft_rc}, wall σ > 0: {soft_wall}) | \
+         braking {braking}",
         percentile(&cpu, 0.5),
         percentile(&cpu, 0.99),
         cpu[cpu.len() - 1],

@@ -3,7 +3,7 @@
 
 use crate::collision_cone::HalfPlane;
 use crate::constraints::pedestrian::{pedestrian_constraints, PedestrianConstraints};
-use crate::constraints::walls::{wall_constraints, WallMap, WallSelection};
+use crate::constraints::walls::{wall_constraints, WallBand, WallMap, WallSelection};
 use crate::constraints::PositionConstraint;
 use crate::error::ControllerError;
 use crate::feedback_linearization::{point_c, point_p, unicycle_command, velocity_of_p};
@@ -24,12 +24,13 @@ use tracing::{info, warn};
 pub enum MpcOutcome {
     /// Solved with every slack at zero (below `slack_active_threshold`).
     Solved,
-    /// Solved, but the personal-space, acceleration or virtual-box slacks are in use (a
-    /// virtual-box slack σ > 0 means a pedestrian's hard margin r_c could not be kept: the
-    /// command is the best evasion the limits allow).
+    /// Solved, but the personal-space, acceleration, virtual-box or wall slacks are in use (a
+    /// virtual-box slack σ > 0 means a pedestrian's hard margin r_c could not be kept, a wall
+    /// slack σ > 0 that a wall plane could not: the command is the best evasion the limits
+    /// allow).
     Relaxed,
-    /// The QP has no solution (hard constraints contradict: walls, or a hard r_c with
-    /// `s_c = 0`): braking.
+    /// The QP has no solution (hard constraints contradict: hard walls with `s_w = 0`, or a
+    /// hard r_c with `s_c = 0`): braking.
     Infeasible,
     /// The solver failed (iterations, numerics, a non-finite result): braking.
     Failed,
@@ -125,6 +126,9 @@ pub struct Diagnostics {
     /// Virtual-box slack σ per constrained pedestrian (id, m): how far the hard margin r_c
     /// had to give (soft r_c, [`ControllerParams::s_c`]).
     pub slack_virtual_box: Vec<(u32, f64)>,
+    /// The largest wall-row slack σ, m: how far a wall plane had to give (soft walls,
+    /// [`ControllerParams::s_w`]); 0 without wall rows or with hard ones.
+    pub slack_wall: f64,
     /// Clarabel's status of this tick's solve.
     pub solver_status: Option<SolverStatus>,
     pub solver_iterations: u32,
@@ -316,7 +320,8 @@ impl Controller {
     /// Uses `map` (from `/map`) for the wall half-planes.
     pub fn set_map(&mut self, map: &GridMap) {
         let bucket = self.params.wall_radius.max(0.5);
-        let walls = WallMap::from_grid(map, self.params.map_occupied_threshold, bucket);
+        let walls = WallMap::from_grid(map, self.params.map_occupied_threshold, bucket)
+            .with_band(WallBand::from_params(&self.params));
         info!("map indexed: {} boundary cells", walls.len());
         self.walls = Some(walls);
     }
@@ -551,6 +556,15 @@ impl Controller {
             } else {
                 0
             },
+            // Beyond the thesis (soft walls, ControllerParams::s_w): one σ per wall row.
+            wall_slacks: if params.s_w > 0.0 {
+                walls
+                    .iter()
+                    .map(|w| w.len().min(params.wall_constraints_per_step))
+                    .sum()
+            } else {
+                0
+            },
         };
         let inputs = MpcInputs {
             xi,
@@ -673,12 +687,14 @@ impl Controller {
             qp.slack_acceleration(&sol.y, 0),
             qp.slack_acceleration(&sol.y, 1),
         ];
+        diag.slack_wall = qp.slack_wall(&sol.y);
         let relaxed = diag
             .slack_personal_space
             .iter()
             .chain(&diag.slack_virtual_box)
             .map(|s| s.1)
             .chain(diag.slack_acceleration)
+            .chain([diag.slack_wall])
             .any(|s| s > params.slack_active_threshold);
         // eq. 5.30, then a guard against the solver's last digits (a reduced-accuracy solve is
         // accepted within `solution_tolerance`): wheel speeds never exceed ω̄_M.

@@ -54,7 +54,7 @@ pub fn weight_matrices(params: &ControllerParams) -> (DMatrix<f64>, DMatrix<f64>
 /// u_ref,i‖² + …` (eq. 5.16, w_i = q for i < N and s for i = N, eq. 5.24) has the
 /// block-tridiagonal Hessian `2 𝒬 + 2 Tᵀℛ T`: diagonal `2 w_i + 2r/τ² (2 for i < N, 1 for
 /// i = N)`, next-step coupling `−2r/τ²`. The slack diagonals are `2 s_p / k_p²` and `2 s_a /
-/// k_a²` ([`SlackScales`]); σ has a linear cost only.
+/// k_a²` ([`SlackScales`]); the σ of pedestrian and wall rows have a linear cost only.
 pub fn position_hessian(layout: &QpLayout, params: &ControllerParams) -> CscMatrix<f64> {
     let n = layout.horizon;
     let nv = layout.n_vars();
@@ -76,7 +76,7 @@ pub fn position_hessian(layout: &QpLayout, params: &ControllerParams) -> CscMatr
             colptr.push(rowval.len());
         }
     }
-    let k = SlackScales::new(params.s_p, params.s_c, params.s_a);
+    let k = SlackScales::of(params);
     for c in 2 * n..nv {
         if c < layout.slack_c(0) {
             rowval.push(c);
@@ -92,7 +92,7 @@ pub fn position_hessian(layout: &QpLayout, params: &ControllerParams) -> CscMatr
 
 /// Clarabel's q: the gradient of J at y = 0. From `w_i‖X_i − e_i‖²` with `e_i = ξ_ref,i −
 /// ξ`: `−2 w_i e_i`; from `r‖(X_{i+1} − X_i)/τ − u_ref,i‖²`: `−2r u_ref,i/τ` on X_{i+1} and
-/// `+2r u_ref,i/τ` on X_i; σ: `s_c / k_c`.
+/// `+2r u_ref,i/τ` on X_i; σ: `s_c / k_c` (pedestrian rows), `s_w / k_w` (wall rows).
 pub fn position_gradient(
     layout: &QpLayout,
     params: &ControllerParams,
@@ -115,9 +115,12 @@ pub fn position_gradient(
             }
         }
     }
-    let k_c = SlackScales::new(params.s_p, params.s_c, params.s_a).c;
-    for k in 0..layout.virtual_box_slacks {
-        q[layout.slack_c(k)] = params.s_c / k_c; // s_c σ = (s_c / k_c) t_c
+    let k = SlackScales::of(params);
+    for c in 0..layout.virtual_box_slacks {
+        q[layout.slack_c(c)] = params.s_c / k.c; // s_c σ = (s_c / k_c) t_c
+    }
+    for w in 0..layout.wall_slacks {
+        q[layout.slack_w(w)] = params.s_w / k.w; // s_w σ = (s_w / k_w) t_w
     }
     q
 }
@@ -207,7 +210,8 @@ pub struct MpcInputs<'a> {
 /// The coefficients and bound of a position row on C at step i,
 /// `h·C_i ≤ l − Δl (1 − u_sl) + σ` with `C_i = ξ + X_i − ε e(θ̂_i)` (eq. 5.63–5.66, 5.79,
 /// 5.88–5.89), i.e. `h·X_i − Δl u_sl − σ ≤ l − Δl − h·ξ + ε h·e(θ̂_i)`, the slacks in their
-/// scaled variables. Walls have no slacks; σ (soft r_c) only when `s_c > 0`.
+/// scaled variables. `personal_space`: the pedestrian slot j of u_sl (walls: none); `soft`:
+/// the column and scale of this row's σ (soft r_c when `s_c > 0`, soft walls when `s_w > 0`).
 ///
 /// Deviation from the thesis: the thesis constrains ξ = P while computing the lines for the
 /// centre; here the row constrains the centre itself using the predicted heading, so that the
@@ -218,7 +222,8 @@ fn position_row(
     scales: &SlackScales,
     step: usize,
     pc: &PositionConstraint,
-    slot: Option<(usize, Option<usize>)>,
+    personal_space: Option<usize>,
+    soft: Option<(usize, f64)>,
     inputs: &MpcInputs<'_>,
     epsilon: f64,
     coefs: &mut Vec<(usize, f64)>,
@@ -227,17 +232,18 @@ fn position_row(
     coefs.clear();
     coefs.push((layout.x(step, 0), h.x));
     coefs.push((layout.x(step, 1), h.y));
-    if let Some((j, vb)) = slot {
+    if let Some(j) = personal_space {
         if pc.delta_l != 0.0 {
             coefs.push((layout.slack_p(j), -pc.delta_l / scales.p)); // E^(j) (eq. 5.81)
         }
-        if let Some(k) = vb {
-            // Deviation from the thesis: soft r_c. The hard part `h·C ≤ l` of eq. 5.79 gets
-            // its own σ ≥ 0 at the exact linear penalty s_c σ (ControllerParams::s_c), so a
-            // pedestrian never makes the QP infeasible; where the thesis's QP is feasible
-            // (multipliers below s_c) the optimum is unchanged and σ = 0.
-            coefs.push((layout.slack_c(k), -1.0 / scales.c));
-        }
+    }
+    if let Some((col, k)) = soft {
+        // Deviation from the thesis: soft r_c (and, beyond it, soft walls). The hard part
+        // `h·C ≤ l` of eq. 5.79 (or a wall's half-plane) gets its own σ ≥ 0 at the exact
+        // linear penalty s_c σ (s_w σ for walls; ControllerParams::s_c, s_w), so neither a
+        // pedestrian nor a wall makes the QP infeasible; where the hard QP is feasible
+        // (multipliers below s_c, s_w) the optimum is unchanged and σ = 0.
+        coefs.push((col, -1.0 / k));
     }
     let th = inputs.prediction.theta[step];
     let heading = Vec2::new(th.cos(), th.sin());
@@ -252,7 +258,7 @@ pub fn assemble(
     inputs: &MpcInputs<'_>,
     rows: &mut RowBuilder,
 ) -> QpData {
-    let scales = SlackScales::new(params.s_p, params.s_c, params.s_a);
+    let scales = SlackScales::of(params);
     rows.clear();
     wheel_speed::push_rows(rows, &layout, params, &inputs.prediction.theta);
     velocity_variation::push_rows(rows, &layout, &scales, params, inputs.v0);
@@ -262,14 +268,15 @@ pub fn assemble(
     for (slot, ped) in inputs.pedestrians.iter().enumerate().take(layout.ped_slots) {
         for (k, step) in ped.steps.iter().enumerate() {
             if let Some(pc) = step {
-                let soft = (vb < layout.virtual_box_slacks).then_some(vb);
+                let soft = (vb < layout.virtual_box_slacks).then(|| (layout.slack_c(vb), scales.c));
                 vb += 1;
                 let b = position_row(
                     &layout,
                     &scales,
                     k + 1,
                     pc,
-                    Some((slot, soft)),
+                    Some(slot),
+                    soft,
                     inputs,
                     params.epsilon,
                     &mut coefs,
@@ -278,14 +285,18 @@ pub fn assemble(
             }
         }
     }
+    let mut ws = 0; // σ of the next wall row
     for (k, walls) in inputs.walls.iter().enumerate().take(layout.horizon) {
         for pc in walls.iter().take(params.wall_constraints_per_step) {
+            let soft = (ws < layout.wall_slacks).then(|| (layout.slack_w(ws), scales.w));
+            ws += 1;
             let b = position_row(
                 &layout,
                 &scales,
                 k + 1,
                 pc,
                 None,
+                soft,
                 inputs,
                 params.epsilon,
                 &mut coefs,
@@ -332,6 +343,7 @@ mod tests {
             horizon: n,
             ped_slots: 0,
             virtual_box_slacks: 0,
+            wall_slacks: 0,
         };
         let (ca, cb) = prediction_matrices(n, params.tau);
         let (qm, rm) = weight_matrices(&params);
@@ -343,8 +355,13 @@ mod tests {
         let f = cb.transpose() * &qm * (&ca * x0 - &xi_ref) - &rm * &u_ref;
         let p = position_hessian(&layout, &params);
         let q = position_gradient(&layout, &params, xi, &xi_ref, &u_ref);
-        let qp =
-            RowBuilder::default().finish(layout, SlackScales::new(1.0, 1.0, 1.0), params.tau, p, q);
+        let qp = RowBuilder::default().finish(
+            layout,
+            SlackScales::new(1.0, 1.0, 1.0, 1.0),
+            params.tau,
+            p,
+            q,
+        );
         let direct = |u: &DVector<f64>| {
             let mut x = xi;
             let mut j = 0.0;

@@ -45,6 +45,22 @@ pub struct ControllerParams {
     /// costs as much as a whole personal-space slack (s_p · 1²). 0 = the thesis's hard
     /// constraint. Range [0, 1e15].
     pub s_c: f64,
+    /// Beyond the thesis (soft walls): weight of the slack σ ≥ 0 of each wall row, per metre,
+    /// linear, `h·C ≤ l + σ` (the mechanism of [`ControllerParams::s_c`]). With hard wall rows
+    /// an infeasible QP — the chair inside the margin still moving towards the wall, or a wall
+    /// and a pedestrian squeezing it — brakes blindly along the heading, 0.1–0.4 m into the
+    /// wall in `evaluate random:200:1`; a soft wall lets the QP pick the least-bad motion
+    /// (slow down and turn away), and the exact penalty keeps the hard solution whenever one
+    /// exists. σ > 0 reports `Relaxed`. 0 = hard wall rows. Range [0, 1e15].
+    ///
+    /// Default 0 (hard walls) for now, measured on `evaluate random:200:1` (full variant):
+    /// hard walls 15 wall-contact runs, closest 0.313 m (93 infeasible + 60 failed steps);
+    /// s_w = 1e12: 9 runs, closest 0.310 m (4 infeasible, 80 failed: Clarabel hits
+    /// `max_iterations` when many wall rows need σ ≈ 0.2 m) but the corridor closed-loop test
+    /// then loses r_c (0.726 m) after two failed steps; 1e11: 12 runs, and 1e10: 13 runs, each
+    /// with runs where the chair's centre ends inside a wall (the QP trades the wall for the
+    /// pedestrians' heavier s_c, s_p). Enable once Clarabel's convergence at 1e12 is fixed.
+    pub s_w: f64,
     /// Weight s_a of the two acceleration slacks Δv_sl (eq. 5.69, 6.13). Range (0, 1e12].
     pub s_a: f64,
     /// Extra acceleration ā_sl,max the slacks may add, m/s²; Δv_sl,max = ā_sl,max τ (eq.
@@ -86,6 +102,14 @@ pub struct ControllerParams {
     /// Angular sectors around C; at most one wall half-plane (the nearest cell) per sector.
     /// Range [1, 64].
     pub wall_sectors: usize,
+    /// Beyond the thesis: margin of the wall planes beyond the contact-free distance (wheelchair
+    /// radius + cell half-diagonal from a cell centre), m: while C is farther out the planes
+    /// stand this far beyond contact, so a brake starts with room to spare (issue 7). Range
+    /// [0, 1].
+    pub wall_margin: f64,
+    /// Beyond the thesis: inside the margin band C may be planned this much closer to the wall
+    /// than now (never into contact), so that the QP can plan its stop there, m. Range [0, 1].
+    pub wall_approach: f64,
     /// Occupancy value (0..=100) from which a map cell counts as occupied. Range [1, 100].
     pub map_occupied_threshold: i8,
     /// A slack above this value marks the solution `Relaxed`. Range (0, 1].
@@ -122,6 +146,7 @@ impl Default for ControllerParams {
             track_reference_velocity: true,
             s_p: 1e9,
             s_c: 1e12,
+            s_w: 0.0,
             s_a: 1e3,
             a_sl_max: 0.3,
             epsilon_max: 1.0,
@@ -137,6 +162,8 @@ impl Default for ControllerParams {
             wall_radius: 1.2,
             wall_constraints_per_step: 3,
             wall_sectors: 8,
+            wall_margin: 0.05,
+            wall_approach: 0.05,
             map_occupied_threshold: 50,
             slack_active_threshold: 1e-4,
             solution_tolerance: 1e-3,
@@ -191,6 +218,7 @@ impl NodeParameters for ControllerParams {
         check_range("s", self.s, 1e-9, 1e6)?;
         check_range("s_p", self.s_p, 1e-9, 1e12)?;
         check_range("s_c", self.s_c, 0.0, 1e15)?;
+        check_range("s_w", self.s_w, 0.0, 1e15)?;
         check_range("s_a", self.s_a, 1e-9, 1e12)?;
         check_range("a_sl_max", self.a_sl_max, 0.0, 5.0)?;
         check_range("epsilon_max", self.epsilon_max, 1e-6, 100.0)?;
@@ -216,6 +244,8 @@ impl NodeParameters for ControllerParams {
             16,
         )?;
         check_count("wall_sectors", self.wall_sectors, 1, 64)?;
+        check_range("wall_margin", self.wall_margin, 0.0, 1.0)?;
+        check_range("wall_approach", self.wall_approach, 0.0, 1.0)?;
         check_range(
             "map_occupied_threshold",
             f64::from(self.map_occupied_threshold),

@@ -7,7 +7,8 @@
 //!   X₀ = 0), i.e. `𝒰 = T X` with T lower bidiagonal and invertible;
 //! - `w_p = k_p u_sl_p`, the personal-space slack of each pedestrian slot (eq. 5.79–5.82);
 //! - `t_c = k_c σ`, the virtual-box slack of each pedestrian row (deviation, see
-//!   [`SlackScales::c`]);
+//!   [`SlackScales::c`]), then `t_w = k_w σ`, the slack of each wall row (beyond the thesis,
+//!   see [`SlackScales::w`]): one block of soft-row slacks, each with a linear cost only;
 //! - `w_a = k_a Δv_sl`, the two acceleration slacks (eq. 5.73–5.74).
 //!
 //! Not in the thesis: a change of variables, with the same optimum. In 𝒰 (eq. 5.65) every
@@ -24,7 +25,7 @@
 //! builds a new one, which at this size costs about as much as one solve.
 //!
 //! Scaling (THESIS-NOTES on eq. 5.26 vs 5.70): the objective is `J = Σ‖ξ − ξ_ref‖²_{Q,S} +
-//! Σ‖u − u_ref‖²_R + s_p‖u_sl_p‖² + s_a‖Δv_sl‖² + s_c Σσ` minus its constant, i.e. Clarabel's
+//! Σ‖u − u_ref‖²_R + s_p‖u_sl_p‖² + s_a‖Δv_sl‖² + s_c Σσ_c + s_w Σσ_w` minus its constant, i.e. Clarabel's
 //! `P = ∇²J`.
 
 use clarabel::algebra::CscMatrix;
@@ -48,19 +49,25 @@ pub enum RowKind {
     Wall { step: usize },
 }
 
-/// The QP's variables: horizon N, pedestrian slots, and the number of virtual-box slacks σ
-/// (one per pedestrian row with soft r_c, `s_c > 0`; none with the thesis's hard r_c).
+/// The QP's variables: horizon N, pedestrian slots, and the number of soft-row slacks σ:
+/// virtual-box slacks (one per pedestrian row with soft r_c, `s_c > 0`; none with the
+/// thesis's hard r_c) followed by wall slacks (one per wall row with soft walls, `s_w > 0`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
 pub struct QpLayout {
     pub horizon: usize,
     pub ped_slots: usize,
     pub virtual_box_slacks: usize,
+    pub wall_slacks: usize,
 }
 
 impl QpLayout {
     /// Number of decision variables, 2N + n_obs + 2 (eq. 5.72), plus the σ.
     pub fn n_vars(&self) -> usize {
-        2 * self.horizon + self.ped_slots + self.virtual_box_slacks + 2
+        2 * self.horizon + self.ped_slots + self.soft_row_slacks() + 2
+    }
+    /// Number of soft-row slacks σ (pedestrian and wall rows).
+    pub fn soft_row_slacks(&self) -> usize {
+        self.virtual_box_slacks + self.wall_slacks
     }
     /// Column of X_step (= ξ(k+step) − ξ(k)) on `axis` (0 = x, 1 = y), step 1..=N.
     pub fn x(&self, step: usize, axis: usize) -> usize {
@@ -70,9 +77,14 @@ impl QpLayout {
     pub fn slack_p(&self, slot: usize) -> usize {
         2 * self.horizon + slot
     }
-    /// Column of the (scaled) virtual-box slack σ of the k-th pedestrian row.
+    /// Column of the (scaled) virtual-box slack σ of the k-th pedestrian row; also the first
+    /// column of the soft-row block (k = 0) when there are none.
     pub fn slack_c(&self, k: usize) -> usize {
         2 * self.horizon + self.ped_slots + k
+    }
+    /// Column of the (scaled) slack σ of the k-th wall row (after the virtual-box slacks).
+    pub fn slack_w(&self, k: usize) -> usize {
+        self.slack_c(self.virtual_box_slacks + k)
     }
     /// Column of the (scaled) acceleration slack Δv_sl on `axis`.
     pub fn slack_a(&self, axis: usize) -> usize {
@@ -92,17 +104,36 @@ pub struct SlackScales {
     /// the row (1/√s_c): with k_c = s_c Clarabel's infeasibility test fires on the tiny row
     /// coefficient, with k_c = 1 the huge cost entry ruins its cost scaling.
     pub c: f64,
+    /// k_w = √s_w: σ (m) of a wall row = t_w / k_w, the same soft row as [`SlackScales::c`]
+    /// (see [`crate::ControllerParams::s_w`] for why walls are soft).
+    pub w: f64,
     /// k_a = √s_a.
     pub a: f64,
 }
 
 impl SlackScales {
-    pub fn new(s_p: f64, s_c: f64, s_a: f64) -> Self {
+    pub fn new(s_p: f64, s_c: f64, s_w: f64, s_a: f64) -> Self {
         Self {
             p: s_p.sqrt(),
-            c: if s_c > 0.0 { s_c.sqrt() } else { 1.0 },
+            c: soft_row_scale(s_c),
+            w: soft_row_scale(s_w),
             a: s_a.sqrt(),
         }
+    }
+
+    /// The scales of `params`' slack weights.
+    pub fn of(params: &crate::ControllerParams) -> Self {
+        Self::new(params.s_p, params.s_c, params.s_w, params.s_a)
+    }
+}
+
+/// Variable scale of a soft-row slack with linear weight `s` (1/m): √s, split between cost
+/// and row ([`SlackScales::c`]); 1 for a hard row (s = 0, no slack column).
+pub fn soft_row_scale(s: f64) -> f64 {
+    if s > 0.0 {
+        s.sqrt()
+    } else {
+        1.0
     }
 }
 
@@ -182,6 +213,13 @@ impl QpData {
             .enumerate()
             .filter(|(_, k)| matches!(k, RowKind::Pedestrian { slot: s, .. } if *s == slot))
             .map(|(k, _)| y[self.layout.slack_c(k)] / self.scales.c)
+            .fold(0.0, f64::max)
+    }
+
+    /// The largest σ of the wall rows, m (0 without wall slacks).
+    pub fn slack_wall(&self, y: &[f64]) -> f64 {
+        (0..self.layout.wall_slacks)
+            .map(|k| y[self.layout.slack_w(k)] / self.scales.w)
             .fold(0.0, f64::max)
     }
 
@@ -408,6 +446,7 @@ mod tests {
             horizon: 2,
             ped_slots: 1,
             virtual_box_slacks: 1,
+            wall_slacks: 0,
         };
         assert_eq!(l.n_vars(), 8);
         assert_eq!((l.slack_p(0), l.slack_c(0), l.slack_a(1)), (4, 5, 7));
@@ -416,7 +455,7 @@ mod tests {
         rb.push(RowKind::SlackBound, &[(0, -1.0), (7, 4.0)], 0.5);
         let qp = rb.finish(
             l,
-            SlackScales::new(1.0, 1.0, 1.0),
+            SlackScales::new(1.0, 1.0, 1.0, 1.0),
             0.2,
             diag_p(8, 2.0),
             vec![0.0; 8],
@@ -440,6 +479,7 @@ mod tests {
             horizon: 1,
             ped_slots: 0,
             virtual_box_slacks: 0,
+            wall_slacks: 0,
         };
         let n = l.n_vars();
         let build = |b: f64, extra: Option<f64>| {
@@ -452,7 +492,13 @@ mod tests {
             );
             let mut q = vec![0.0; n];
             q[0] = -2.0;
-            rb.finish(l, SlackScales::new(1.0, 1.0, 1.0), 0.2, diag_p(n, 2.0), q)
+            rb.finish(
+                l,
+                SlackScales::new(1.0, 1.0, 1.0, 1.0),
+                0.2,
+                diag_p(n, 2.0),
+                q,
+            )
         };
         let mut s = QpSolver::new(100);
         let qp = build(0.5, None);

@@ -225,6 +225,8 @@ pub fn diagnostics(stamp: Time, out: &StepOutput, node: &NodeFigures) -> Diagnos
         KeyValue::new("slack_personal_space", ps_list),
         // Soft r_c: how far each pedestrian's hard margin had to give, m (0 normally).
         KeyValue::new("slack_virtual_box", vb_list),
+        // Soft walls: how far the wall planes had to give, m (largest row; 0 normally).
+        KeyValue::new("slack_wall", format!("{:.6}", d.slack_wall)),
         KeyValue::new(
             "slack_acceleration",
             format!(

@@ -5,7 +5,7 @@ mod common;
 use common::*;
 use folla_controller::qp::check_solution;
 use folla_controller::{Controller, ControllerError, ControllerParams, MpcOutcome, StepStatus};
-use folla_types::{Obstacle, Pose2, TrajectoryPoint, Twist2, Vec2};
+use folla_types::{Obstacle, Pose2, TrajectoryPoint, Twist2, Vec2, World};
 
 fn controller() -> Controller {
     let mut c = Controller::new(ControllerParams::default()).unwrap();
@@ -428,4 +428,81 @@ fn params_yaml_file_loads() {
     let inner = v["mpc_controller"]["ros__parameters"].clone();
     let p: ControllerParams = serde_yaml::from_value(inner).unwrap();
     assert_eq!(p, ControllerParams::default());
+}
+
+fn hard_walls() -> ControllerParams {
+    ControllerParams {
+        s_w: 0.0,
+        ..Default::default()
+    }
+}
+
+/// One step of a chair at `y` (its centre C; the bottom wall's cells end at y = 0.05) heading
+/// straight at the wall (yaw −π/2) at `v`, the trajectory running along the wall.
+fn towards_the_wall(params: ControllerParams, y: f64, v: f64) -> folla_controller::StepOutput {
+    let mut c = Controller::new(params).unwrap();
+    let world = World::new([0.0, 0.0, 10.0, 4.0], vec![]).unwrap();
+    c.set_world(&world, 0.05).unwrap();
+    c.set_trajectory(straight(Vec2::new(5.25, y), 4.0, 0.5));
+    c.set_record_qp(true);
+    let pose = Pose2::new(5.0, y, -std::f64::consts::FRAC_PI_2);
+    c.step(3.0, pose, Twist2::new(v, 0.0), 3.0, &[])
+}
+
+#[test]
+fn soft_walls_solve_what_hard_walls_made_infeasible() {
+    // C 0.1 m outside the contact-free distance (0.45 + half a cell diagonal from the cell
+    // centres at y = 0.025), rushing at the wall at 0.6 m/s: stopping takes about 0.24 m, the
+    // planes leave 0.05 m. Hard wall rows: infeasible, and the fallback coasts on along the
+    // heading at a_max.
+    let p = ControllerParams::default();
+    let y = 0.025 + p.wheelchair_radius + 0.05 * std::f64::consts::FRAC_1_SQRT_2 + 0.1;
+    let hard = towards_the_wall(hard_walls(), y, 0.6);
+    assert_eq!(hard.status, StepStatus::Mpc(MpcOutcome::Infeasible));
+    assert!(hard.diagnostics.active_wall_rows > 0);
+    assert!((hard.cmd.v - (0.6 - p.a_max * p.tau)).abs() < 1e-12 && hard.cmd.omega == 0.0);
+    // Soft wall rows: the QP solves, reports how far the planes give, and the chair slows
+    // down harder than the fallback (the acceleration slacks as well) or turns. s_w = 1e10:
+    // at 1e11 and above Clarabel runs into its iteration limit on this instance (σ ≈ 0.2 m
+    // on many rows) and the step brakes as before (ControllerParams::s_w).
+    let soft_w = ControllerParams {
+        s_w: 1e10,
+        ..p.clone()
+    };
+    let soft = towards_the_wall(soft_w, y, 0.6);
+    assert_eq!(soft.status, StepStatus::Mpc(MpcOutcome::Relaxed));
+    let sigma = soft.diagnostics.slack_wall;
+    assert!(sigma > 0.05 && sigma < 0.3, "σ_wall = {sigma}");
+    println!("soft walls: σ_wall = {sigma:.4} m, cmd {:?}", soft.cmd);
+    assert!(
+        soft.cmd.v < hard.cmd.v - 0.02 || soft.cmd.omega.abs() > 0.1,
+        "{:?}",
+        soft.cmd
+    );
+    let rec = soft.diagnostics.qp.unwrap();
+    assert!(check_solution(&rec.qp, &rec.z, 1e-6).is_empty());
+    // The predicted stop: nearer the wall than the hard planes allow, but the motion into it
+    // ends (the last predicted centre is no closer than the one before).
+    let c = &soft.diagnostics.predicted_p;
+    let n = c.len();
+    assert!(c[n - 1].y >= c[n - 2].y - 1e-3, "{:?}", &c[n - 3..]);
+}
+
+#[test]
+fn soft_walls_change_nothing_where_hard_walls_are_feasible() {
+    // 0.5 m out at 0.3 m/s: the hard QP solves; the soft one (s_w = 1e12, like s_c) gives
+    // the same command, σ = 0.
+    let p = ControllerParams::default();
+    let y = 0.025 + p.wheelchair_radius + 0.05 * std::f64::consts::FRAC_1_SQRT_2 + 0.5;
+    let hard = towards_the_wall(hard_walls(), y, 0.3);
+    let soft = towards_the_wall(ControllerParams { s_w: 1e12, ..p }, y, 0.3);
+    assert!(!hard.status.is_braking(), "{:?}", hard.status);
+    assert!(soft.diagnostics.active_wall_rows > 0);
+    assert_eq!(soft.status, hard.status);
+    assert!(soft.diagnostics.slack_wall < 1e-6);
+    let (a, b) = (soft.cmd, hard.cmd);
+    assert!(
+        (a.v - b.v).abs() < 1e-6 && (a.omega - b.omega).abs() < 1e-6,
+        "{a:?} vs {b:?}"
+    );
 }

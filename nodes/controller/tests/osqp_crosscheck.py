@@ -29,10 +29,11 @@ def main():
     full, lexi, loose, unconverged, sigma_active, bad = 0, 0, 0, 0, 0, []
     for path in files:
         d, P, q, A, b, x_cl = load(path)
-        # Soft r_c: the virtual-box slacks σ carry an exact linear penalty (s_c ~ 1e12), which
-        # no first-order method can scale. Where Clarabel found σ = 0, the exact penalty says
-        # the thesis's QP (σ removed: hard r_c) has the same solution: OSQP solves that one.
-        sc_cols, sc_scale = d["slack_c_cols"], d["slack_c_scale"]
+        # Soft r_c and soft walls: the slacks σ of pedestrian and wall rows carry an exact
+        # linear penalty (s_c, s_w ~ 1e12), which no first-order method can scale. Where
+        # Clarabel found σ = 0, the exact penalty says the hard QP (σ removed: the thesis's
+        # hard r_c, hard walls) has the same solution: OSQP solves that one.
+        sc_cols, sc_scale = d["slack_c_cols"], np.asarray(d["slack_c_scale"])
         if sc_cols:
             sigma = x_cl[sc_cols] / sc_scale
             if np.max(sigma) > 1e-7:

@@ -249,6 +249,7 @@ fn diagnostics_and_markers_of_a_real_step() {
     for k in [
         "slack_personal_space_max",
         "slack_acceleration",
+        "slack_wall",
         "solver_status",
         "status",
     ] {

@@ -52,7 +52,7 @@ pub fn push_rows(
 }
 
 /// Pushes the slack-bound rows (eq. 5.91–5.94) in the scaled variables: `0 ≤ u_sl_p ≤ 1`,
-/// `σ ≥ 0`, `0 ≤ Δv_sl ≤ Δv_sl,max`.
+/// `σ ≥ 0` (pedestrian and wall rows), `0 ≤ Δv_sl ≤ Δv_sl,max`.
 pub fn push_slack_bounds(
     rows: &mut RowBuilder,
     l: &QpLayout,
@@ -63,7 +63,7 @@ pub fn push_slack_bounds(
         rows.push(RowKind::SlackBound, &[(l.slack_p(j), 1.0)], scales.p);
         rows.push(RowKind::SlackBound, &[(l.slack_p(j), -1.0)], 0.0);
     }
-    for k in 0..l.virtual_box_slacks {
+    for k in 0..l.soft_row_slacks() {
         rows.push(RowKind::SlackBound, &[(l.slack_c(k), -1.0)], 0.0);
     }
     for axis in 0..2 {

@@ -5,14 +5,15 @@
 //! C_i, the occupied map cells within `wall_radius` are grouped into `wall_sectors` angular
 //! sectors; the nearest cell of each sector gives a candidate half-plane perpendicular to
 //! C_i − o, and the `wall_constraints_per_step` nearest candidates are kept. The plane stands
-//! at d_target = r_wc + (cell half-diagonal) + [`WALL_MARGIN`] from the cell centre o; when C
-//! (now) is inside that margin it may still be planned [`WALL_APPROACH`] closer, never closer
+//! at d_target = r_wc + (cell half-diagonal) + `wall_margin` from the cell centre o; when C
+//! (now) is inside that margin it may still be planned `wall_approach` closer, never closer
 //! than d_floor = r_wc + half-diagonal (contact-free); below d_floor the plane passes through
 //! C (see [`relaxed_distance`]). Only boundary cells (occupied with a non-occupied
-//! 4-neighbour) are indexed.
+//! 4-neighbour) are indexed. The rows are soft in the QP (`ControllerParams::s_w`).
 
 use super::PositionConstraint;
 use crate::collision_cone::HalfPlane;
+use crate::params::ControllerParams;
 use folla_types::{GridMap, Vec2};
 
 /// Occupied boundary cells in coarse buckets for radius queries.
@@ -25,6 +26,37 @@ pub struct WallMap {
     buckets: Vec<Vec<Vec2>>,
     /// Cell half-diagonal, m.
     pub half_diagonal: f64,
+    /// Where the planes stand ([`WallBand`]); the controller's parameters via
+    /// [`WallMap::with_band`], else their defaults. Kept here rather than in
+    /// [`WallSelection`] because `folla_run`'s incident analysis builds that one field by
+    /// field; it should pass `WallBand::from_params` too.
+    pub band: WallBand,
+}
+
+/// Placement of the wall planes beyond the contact-free distance d_floor (issue 7), from
+/// `ControllerParams::{wall_margin, wall_approach}`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct WallBand {
+    /// Margin beyond d_floor while C is outside the band, m.
+    pub margin: f64,
+    /// How much closer than now C may be planned inside the band, m.
+    pub approach: f64,
+}
+
+impl WallBand {
+    pub fn from_params(params: &ControllerParams) -> Self {
+        Self {
+            margin: params.wall_margin,
+            approach: params.wall_approach,
+        }
+    }
+}
+
+impl Default for WallBand {
+    /// The defaults of `ControllerParams` (the one place they live).
+    fn default() -> Self {
+        Self::from_params(&ControllerParams::default())
+    }
 }
 
 impl WallMap {
@@ -67,7 +99,13 @@ impl WallMap {
             rows,
             buckets,
             half_diagonal: res * std::f64::consts::FRAC_1_SQRT_2,
+            band: WallBand::default(),
         }
+    }
+
+    /// The same index with the planes placed by `band`.
+    pub fn with_band(self, band: WallBand) -> Self {
+        Self { band, ..self }
     }
 
     /// Indexed cells within `radius` of `p`, in a deterministic order.
@@ -101,16 +139,10 @@ impl WallMap {
     }
 }
 
-/// Margin of the wall planes beyond the contact-free distance, m: the band in which C may
-/// still approach by [`WALL_APPROACH`] per horizon (issue 7).
-pub const WALL_MARGIN: f64 = 0.05;
-
-/// How much closer than now C may be planned while inside the margin band, m.
-pub const WALL_APPROACH: f64 = 0.05;
-
 /// Distance from a wall cell centre that the plane of one horizon step demands, given C's
-/// distance `d_now` along the plane's normal: `d_target` while C is far enough,
-/// `max(d_now − WALL_APPROACH, d_floor)` inside the band, `d_now` below `d_floor`.
+/// distance `d_now` along the plane's normal: `d_target` (= d_floor + `wall_margin`) while C
+/// is far enough, `max(d_now − approach, d_floor)` inside the band (`approach` =
+/// `wall_approach`), `d_now` below `d_floor`.
 ///
 /// Why (issue 7): the planes used to stand at `d_floor` itself, passing through C once C was
 /// closer (`min(d_floor, d_now)`), which forbids any approach: a wheelchair that reached them
@@ -118,11 +150,25 @@ pub const WALL_APPROACH: f64 = 0.05;
 /// match exactly — made the QP infeasible, and the braking fallback (heading kept, a_max)
 /// coasted 0.1–0.2 m into the wall (random:200:1: 23 of the full system's 35 wall contacts;
 /// 9 of 23 with the margin band). Now the fallback starts 5 cm further out, and inside the
-/// band the plane yields by at most `WALL_APPROACH`, so the QP can plan its stop there.
-/// The two constants belong in `ControllerParams` (`wall_margin`, `wall_approach`) once its
-/// owner adds them.
-pub fn relaxed_distance(d_now: f64, d_floor: f64, d_target: f64) -> f64 {
-    d_target.min((d_now - WALL_APPROACH).max(d_floor.min(d_now)))
+/// band the plane yields by at most `approach`, so the QP can plan its stop there.
+pub fn relaxed_distance(d_now: f64, d_floor: f64, d_target: f64, approach: f64) -> f64 {
+    d_target.min((d_now - approach).max(d_floor.min(d_now)))
+}
+
+/// The outward normal of a plane at cell o for the predicted centre C_i (`to_ci` = C_i − o,
+/// of length `dist`): from o towards C_i, unless C now (`to_now` = C_now − o) lies on the
+/// other side of it, i.e. the prediction has gone through the wall (after a brake the
+/// prediction is the measured velocity held for the whole horizon): then from o towards C
+/// now. A plane facing C_i there would demand the far side of the wall, which with hard rows
+/// made the QP infeasible and with soft rows would pull the chair into the wall.
+fn free_side_normal(to_ci: Vec2, dist: f64, to_now: Vec2) -> Vec2 {
+    let n = to_ci / dist;
+    let len = to_now.norm();
+    if n.dot(&to_now) < 0.0 && len > 1e-9 {
+        to_now / len
+    } else {
+        n
+    }
 }
 
 /// Cosine above which two wall normals count as the same direction (about 25°).
@@ -182,23 +228,23 @@ pub fn wall_constraints(
         if chosen.len() == sel.per_step {
             break;
         }
-        let n = (c_i - o) / dist;
+        let n = free_side_normal(c_i - o, dist, c_now - o);
         if normals.iter().any(|m| m.dot(&n) > PARALLEL_COS) {
             continue;
         }
         normals.push(n);
-        chosen.push((dist, o));
+        chosen.push((n, o));
     }
     // d_floor: the contact-free distance from a cell centre (the cell may reach half a
     // diagonal towards C); d_target: where the planes stand while C is outside.
     let d_floor = sel.wheelchair_radius + map.half_diagonal;
-    let d_target = d_floor + WALL_MARGIN;
+    let d_target = d_floor + map.band.margin;
     chosen
         .iter()
-        .map(|&(dist, o)| {
-            let n = (c_i - o) / dist; // outward normal, from the wall towards C
+        .map(|&(n, o)| {
+            // n: outward normal, from the wall towards C
             let d_now = n.dot(&(c_now - o));
-            let d_eff = relaxed_distance(d_now, d_floor, d_target);
+            let d_eff = relaxed_distance(d_now, d_floor, d_target, map.band.approach);
             // n·C ≥ n·o + d_eff  ⇔  (−n)·C ≤ −(n·o + d_eff)
             PositionConstraint {
                 plane: HalfPlane {
@@ -239,7 +285,7 @@ mod tests {
         assert!(bottom.residual(c) <= 0.0);
         assert!(bottom.residual(Vec2::new(5.0, 0.4)) > 0.0);
         // Boundary ≈ y = cell centre + 0.45 + half-diagonal + margin (at x = 5).
-        let expect = 0.025 + 0.45 + 0.05 * std::f64::consts::FRAC_1_SQRT_2 + WALL_MARGIN;
+        let expect = 0.025 + 0.45 + 0.05 * std::f64::consts::FRAC_1_SQRT_2 + map.band.margin;
         assert!(bottom.residual(Vec2::new(5.0, expect + 0.005)) < 0.0);
         assert!(bottom.residual(Vec2::new(5.0, expect - 0.005)) > 0.0);
         // The top wall (y = 2, 1.075 m away) is second, not the bottom wall again.
@@ -304,15 +350,50 @@ mod tests {
         }
     }
 
+    /// Regression (soft walls): a prediction that runs through the wall (the measured
+    /// velocity held over the horizon after a brake) gave planes facing the far side, which
+    /// no motion of the chair can meet. Every plane keeps C now admissible, and the nearest
+    /// one keeps the wall out.
+    #[test]
+    fn a_prediction_through_the_wall_keeps_the_chair_side() {
+        let world = World::new([0.0, 0.0, 10.0, 4.0], vec![]).unwrap();
+        let grid = GridMap::from_world(&world, 0.05).unwrap();
+        let map = WallMap::from_grid(&grid, 50, 1.0);
+        let sel = WallSelection {
+            radius: 1.2,
+            sectors: 8,
+            per_step: 3,
+            wheelchair_radius: 0.45,
+        };
+        let c_now = Vec2::new(5.0, 0.6);
+        let mut scratch = Vec::new();
+        let mut planes = 0;
+        for k in 0..12 {
+            let c_i = Vec2::new(5.0, 0.6 - 0.1 * k as f64); // down to y = −0.5
+            let cs = wall_constraints(&map, &sel, c_i, c_now, &mut scratch);
+            for pc in &cs {
+                planes += 1;
+                assert!(pc.plane.residual(c_now) <= 1e-9, "{c_i:?}: {pc:?}");
+            }
+            let wall = Vec2::new(5.0, 0.0);
+            assert!(cs[0].plane.residual(wall) > 0.0, "{c_i:?}: {:?}", cs[0]);
+        }
+        assert!(planes >= 12);
+    }
+
     #[test]
     fn relaxed_distance_cases() {
         let (floor, target) = (0.485, 0.535);
-        assert_eq!(relaxed_distance(1.0, floor, target), target);
-        // Just outside the target: may come WALL_APPROACH closer than now, capped at target.
-        assert!((relaxed_distance(0.56, floor, target) - 0.51).abs() < 1e-12);
+        let approach = WallBand::default().approach;
+        assert_eq!(relaxed_distance(1.0, floor, target, approach), target);
+        // Just outside the target: may come `approach` closer than now, capped at target.
+        assert!((relaxed_distance(0.56, floor, target, approach) - 0.51).abs() < 1e-12);
         // Inside the band: never below the floor.
-        assert_eq!(relaxed_distance(0.50, floor, target), floor);
+        assert_eq!(relaxed_distance(0.50, floor, target, approach), floor);
         // Below the floor (pushed there): not closer than now.
-        assert_eq!(relaxed_distance(0.40, floor, target), 0.40);
+        assert_eq!(relaxed_distance(0.40, floor, target, approach), 0.40);
+        // The parameter is used: inside the band a smaller approach keeps C nearer to now.
+        assert!((relaxed_distance(0.54, floor, target, 0.01) - 0.53).abs() < 1e-12);
+        assert!((relaxed_distance(0.54, floor, target, approach) - 0.49).abs() < 1e-12);
     }
 }

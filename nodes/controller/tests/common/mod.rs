@@ -184,7 +184,17 @@ pub fn qp_json(rec: &folla_controller::QpRecord) -> serde_json::Value {
     };
     let l = qp.layout;
     let slack_p: Vec<usize> = (0..l.ped_slots).map(|j| l.slack_p(j)).collect();
-    let slack_c: Vec<usize> = (0..l.virtual_box_slacks).map(|k| l.slack_c(k)).collect();
+    // Every soft-row slack σ (pedestrian rows, then wall rows) with its own scale.
+    let slack_c: Vec<usize> = (0..l.soft_row_slacks()).map(|k| l.slack_c(k)).collect();
+    let slack_c_scale: Vec<f64> = (0..l.soft_row_slacks())
+        .map(|k| {
+            if k < l.virtual_box_slacks {
+                qp.scales.c
+            } else {
+                qp.scales.w
+            }
+        })
+        .collect();
     serde_json::json!({
         "n": qp.a.n,
         "n_u": 2 * l.horizon,
@@ -192,7 +202,7 @@ pub fn qp_json(rec: &folla_controller::QpRecord) -> serde_json::Value {
         "slack_p_cols": slack_p,
         "slack_p_scale": qp.scales.p,
         "slack_c_cols": slack_c,
-        "slack_c_scale": qp.scales.c,
+        "slack_c_scale": slack_c_scale,
         "slack_a_cols": [l.slack_a(0), l.slack_a(1)],
         "slack_a_scale": qp.scales.a,
         "m": qp.b.len(),
