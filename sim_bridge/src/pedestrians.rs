@@ -236,10 +236,11 @@ impl Crowd {
         } else {
             Vec2::zeros()
         };
-        let mut f = (v0 - p.velocity) / sf.tau; // goal attraction with relaxation time τ
-                                                // Collision prediction (Zanlungo, Ikeda & Kanda, EPL 93, 2011): the repulsion acts at
-                                                // the relative position of closest approach within the anticipation horizon, so people
-                                                // start avoiding before they are close. Body compression uses the current distance.
+        // Goal attraction with relaxation time τ.
+        let mut f = (v0 - p.velocity) / sf.tau;
+        // Collision prediction (Zanlungo, Ikeda & Kanda, EPL 93, 2011): the repulsion acts at
+        // the relative position of closest approach within the anticipation horizon, so people
+        // start avoiding before they are close. Body compression uses the current distance.
         let push = |term: Option<PairTerm>, a: f64| -> Vec2 {
             match term {
                 None => Vec2::zeros(),

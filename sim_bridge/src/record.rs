@@ -130,6 +130,12 @@ impl Contact {
     pub fn by_wheelchair(&self) -> bool {
         self.wheelchair_closing_speed > CLOSING_SPEED_MIN
     }
+
+    /// One more step inside the episode at time `t`, `d` away (distance or clearance).
+    fn continue_at(&mut self, t: f64, d: f64) {
+        self.min_distance_m = self.min_distance_m.min(d);
+        self.duration_s = t - self.t;
+    }
 }
 
 impl RunReport {
@@ -165,11 +171,9 @@ pub struct RunRecord {
     min_distance: Option<f64>,
     /// Per pedestrian id: the index in `contacts` of its open collision episode.
     in_collision: Vec<(u32, Option<usize>)>,
-    collisions: u32,
-    collisions_by_wheelchair: u32,
     /// Index in `contacts` of the open wall episode.
     in_wall: Option<usize>,
-    wall_collisions: u32,
+    /// Every episode; the report's collision counts are counted from it.
     contacts: Vec<Contact>,
     min_clearance: f64,
     intrusion_s: f64,
@@ -190,10 +194,7 @@ impl RunRecord {
             samples: Vec::new(),
             min_distance: None,
             in_collision: Vec::new(),
-            collisions: 0,
-            collisions_by_wheelchair: 0,
             in_wall: None,
-            wall_collisions: 0,
             contacts: Vec::new(),
             min_clearance: f64::INFINITY,
             intrusion_s: 0.0,
@@ -254,7 +255,6 @@ impl RunRecord {
         let hit_wall = clearance < self.rules.robot_radius;
         self.in_wall = match (hit_wall, self.in_wall) {
             (true, None) => {
-                self.wall_collisions += 1;
                 let nearest = world
                     .segments()
                     .iter()
@@ -266,9 +266,7 @@ impl RunRecord {
                 Some(self.contacts.len() - 1)
             }
             (true, Some(i)) => {
-                let k = &mut self.contacts[i];
-                k.min_distance_m = k.min_distance_m.min(clearance);
-                k.duration_s = t - k.t;
+                self.contacts[i].continue_at(t, clearance);
                 Some(i)
             }
             (false, _) => None,
@@ -290,18 +288,12 @@ impl RunRecord {
             };
             self.in_collision[slot].1 = match (colliding, self.in_collision[slot].1) {
                 (true, None) => {
-                    self.collisions += 1;
-                    let k = entry(Some(o.id), d, o.position - c, o.velocity);
-                    if k.by_wheelchair() {
-                        self.collisions_by_wheelchair += 1;
-                    }
-                    self.contacts.push(k);
+                    self.contacts
+                        .push(entry(Some(o.id), d, o.position - c, o.velocity));
                     Some(self.contacts.len() - 1)
                 }
                 (true, Some(i)) => {
-                    let k = &mut self.contacts[i];
-                    k.min_distance_m = k.min_distance_m.min(d);
-                    k.duration_s = t - k.t;
+                    self.contacts[i].continue_at(t, d);
                     Some(i)
                 }
                 (false, _) => None,
@@ -371,14 +363,18 @@ impl RunRecord {
 
     /// report.json as far as the simulator knows it.
     pub fn report(&self) -> RunReport {
+        let count =
+            |f: &dyn Fn(&Contact) -> bool| self.contacts.iter().filter(|k| f(k)).count() as u32;
+        let collisions = count(&|k| k.pedestrian_id.is_some());
+        let collisions_by_wheelchair = count(&|k| k.pedestrian_id.is_some() && k.by_wheelchair());
         RunReport {
             scenario: self.scenario.clone(),
             reached_goal: self.time_to_goal.is_some(),
             time_to_goal_s: self.time_to_goal,
             path_length_m: self.path_length,
             min_distance_m: self.min_distance,
-            collisions: self.collisions,
-            wall_collisions: self.wall_collisions,
+            collisions,
+            wall_collisions: count(&|k| k.pedestrian_id.is_none()),
             personal_space_intrusion_s: self.intrusion_s,
             replans: None,
             max_tracking_error_m: None,
@@ -388,8 +384,8 @@ impl RunRecord {
             sim_time_s: self.end.map_or(self.last_t, |e| e.0),
             min_wall_clearance_m: self.min_clearance,
             seed: self.seed,
-            collisions_by_wheelchair: self.collisions_by_wheelchair,
-            collisions_by_pedestrian: self.collisions - self.collisions_by_wheelchair,
+            collisions_by_wheelchair,
+            collisions_by_pedestrian: collisions - collisions_by_wheelchair,
             contacts: self.contacts.clone(),
         }
     }

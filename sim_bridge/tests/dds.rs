@@ -6,29 +6,40 @@
 #![cfg(feature = "ros")]
 
 use std::path::PathBuf;
-use std::process::Command;
+use std::time::Duration;
+
+use folla_system_tests::{venv_python, workspace_root, NetnsRun, Peer};
 
 #[test]
 fn folla_sim_over_dds_with_a_cyclone_peer() {
-    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..");
     let python = std::env::var("FOLLA_PYTHON")
         .map(PathBuf::from)
-        .unwrap_or_else(|_| root.join(".venv/bin/python"));
+        .unwrap_or_else(|_| venv_python());
     assert!(
         python.exists(),
         "{} missing: run launch_scripts/setup",
         python.display()
     );
-    let out = Command::new(root.join("launch_scripts/netns"))
-        .arg(&python)
-        .arg(root.join("sim_bridge/tests/dds/check_sim_dds.py"))
-        .arg(env!("CARGO_BIN_EXE_folla_sim"))
-        .env("RUST_LOG", "warn,rustdds=error")
-        .output()
+    let script = workspace_root().join("sim_bridge/tests/dds/check_sim_dds.py");
+    let run = NetnsRun::new(Duration::from_secs(300))
+        .peer(
+            Peer::new(
+                "check",
+                &[
+                    python.to_str().expect("UTF-8 path"),
+                    script.to_str().expect("UTF-8 path"),
+                    env!("CARGO_BIN_EXE_folla_sim"),
+                ],
+            )
+            .env("RUST_LOG", "warn,rustdds=error"),
+        )
+        .run()
         .expect("launch_scripts/netns runs");
-    let stdout = String::from_utf8_lossy(&out.stdout);
-    println!("{stdout}\n{}", String::from_utf8_lossy(&out.stderr));
-    assert!(out.status.success(), "the DDS check failed:\n{stdout}");
+    let check = run.peer("check");
+    let stdout = &check.stdout;
+    println!("{stdout}\n{}\n{}", check.stderr, run.shell_stderr);
+    assert!(!run.timed_out, "the DDS check timed out:\n{stdout}");
+    assert_eq!(check.code, Some(0), "the DDS check failed:\n{stdout}");
     assert!(
         stdout.contains(" 0 failed"),
         "no closing 'N passed, 0 failed' line:\n{stdout}"

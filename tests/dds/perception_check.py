@@ -58,7 +58,6 @@ from ros_types import (  # noqa: E402
     PointCloud2,
     PointField,
     Pose,
-    Quaternion,
     TFMessage,
     Time,
     Transform,
@@ -66,6 +65,7 @@ from ros_types import (  # noqa: E402
     Vector3,
     domain_id,
 )
+from peer_checks import quat, secs  # noqa: E402
 
 
 RATE = 15.0
@@ -116,14 +116,6 @@ MAP_T_REAR = compose(MAP_T_BASE, BASE_T_REAR)
 def stamp(t):
     ns = int(round(t * 1e9))
     return Time(ns // 1_000_000_000, ns % 1_000_000_000)
-
-
-def secs(tm):
-    return tm.sec + tm.nanosec * 1e-9
-
-
-def quat(yaw):
-    return Quaternion(0.0, 0.0, math.sin(yaw / 2), math.cos(yaw / 2))
 
 
 def tfs(parent, child, pose, t):

@@ -59,17 +59,16 @@ from ros_types import (  # noqa: E402
     Pose,
     PoseStamped,
     PoseWithCovariance,
-    Quaternion,
     ReplanRequest,
     ReplanResponse,
     TFMessage,
-    Time,
     Transform,
     TransformStamped,
     Twist,
     TwistWithCovariance,
     Vector3,
 )
+from peer_checks import check, finish, quat, results, secs, stamp  # noqa: E402
 
 
 PLAN_KEYS = ["event", "reason", "success", "plan_ms", "nodes", "path_length_m", "message"]
@@ -81,27 +80,6 @@ EPSILON = 0.25
 GOAL = (8.0, 2.0)
 CRUISE, TAU = 0.5, 0.2
 T0 = 100.0  # sim time at start, s
-
-results = []
-
-
-def check(name, ok, detail=""):
-    results.append(bool(ok))
-    print(f"{'PASS' if ok else 'FAIL'}: {name}{' — ' + detail if detail else ''}", flush=True)
-
-
-def secs(t):
-    return t.sec + t.nanosec * 1e-9
-
-
-def stamp(t):
-    s = math.floor(t)
-    return Time(int(s), int(round((t - s) * 1e9)) % 1_000_000_000)
-
-
-def quat(yaw):
-    return Quaternion(0.0, 0.0, math.sin(yaw / 2), math.cos(yaw / 2))
-
 
 def make_map():
     data = [0] * (N * N)
@@ -596,13 +574,6 @@ def cpu_seconds(pid):
     with open(f"/proc/{pid}/stat") as f:
         fields = f.read().rsplit(")", 1)[1].split()
     return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
-
-
-def finish():
-    passed = sum(results)
-    failed = len(results) - passed
-    print(f"{passed} passed, {failed} failed")
-    return 0 if failed == 0 else 1
 
 
 if __name__ == "__main__":

@@ -23,7 +23,9 @@ use folla_msgs::folla_msgs::ObstacleArray;
 use folla_msgs::geometry_msgs::{Point, Pose, PoseStamped, Quaternion};
 use folla_msgs::nav_msgs::{Odometry, Path as PathMsg};
 use folla_msgs::std_msgs::Header;
+use folla_msgs::RosMessage;
 use folla_ros::ros2_client::qos::{Durability, History, QosProfile, Reliability, WhenFull};
+use folla_ros::ros2_client::Subscription;
 use folla_ros::{qos, NodeRuntime, NodeSetup};
 use folla_sim::{scenario::Scenario, RunReport, Sample};
 use folla_types::{NodeParameters, ParamError};
@@ -387,6 +389,16 @@ enum Heard {
     Pedestrians(ObstacleArray),
 }
 
+/// `sub`'s messages as [`Heard`] (unreadable samples skipped).
+fn tagged<M: RosMessage + Send + Sync + 'static>(
+    sub: &Subscription<M>,
+    tag: fn(M) -> Heard,
+) -> futures::stream::BoxStream<'_, Heard> {
+    sub.async_stream()
+        .filter_map(move |m| async move { m.ok().map(|(x, _)| tag(x)) })
+        .boxed()
+}
+
 fn value<'a>(status: &'a DiagnosticStatus, key: &str) -> Option<&'a str> {
     status
         .values
@@ -558,27 +570,12 @@ async fn run_async(
     let goal = (scenario.goal.x, scenario.goal.y);
     let frame = params.controller.global_frame.clone();
 
-    let mut heard = futures::stream::select_all(vec![
-        plan_sub
-            .async_stream()
-            .filter_map(|m| async move { m.ok().map(|(p, _)| Heard::Plan(Box::new(p))) })
-            .boxed(),
-        ctrl_sub
-            .async_stream()
-            .filter_map(|m| async move { m.ok().map(|(d, _)| Heard::ControllerDiag(d)) })
-            .boxed(),
-        plan_diag_sub
-            .async_stream()
-            .filter_map(|m| async move { m.ok().map(|(d, _)| Heard::PlannerDiag(d)) })
-            .boxed(),
-        odom_sub
-            .async_stream()
-            .filter_map(|m| async move { m.ok().map(|(o, _)| Heard::Odom(Box::new(o))) })
-            .boxed(),
-        peds_sub
-            .async_stream()
-            .filter_map(|m| async move { m.ok().map(|(p, _)| Heard::Pedestrians(p)) })
-            .boxed(),
+    let mut heard = futures::stream::select_all([
+        tagged(&plan_sub, |p| Heard::Plan(Box::new(p))),
+        tagged(&ctrl_sub, Heard::ControllerDiag),
+        tagged(&plan_diag_sub, Heard::PlannerDiag),
+        tagged(&odom_sub, |o| Heard::Odom(Box::new(o))),
+        tagged(&peds_sub, Heard::Pedestrians),
     ]);
 
     let mut live = Live::default();
@@ -614,13 +611,14 @@ async fn run_async(
                         }
                     }
                     Heard::ControllerDiag(d) => {
+                        use folla_controller::ros_convert::diag_keys as keys;
                         for s in d.status.iter().filter(|s| s.name == "mpc") {
                             if let Some(r) = controller_step(&d.header, s) {
-                                if let Some(ms) = number(s, "solve_time_ms") {
+                                if let Some(ms) = number(s, keys::SOLVE_TIME_MS) {
                                     log.controller_step_ms.push(ms);
                                 }
                                 // "replans" counts the node's calls so far: one time each.
-                                let n = number(s, "replans").map_or(0, |n| n as usize);
+                                let n = number(s, keys::REPLANS).map_or(0, |n| n as usize);
                                 while log.replan_times.len() < n {
                                     log.replan_times.push(r.t);
                                 }
@@ -789,17 +787,18 @@ fn read_json<T: serde::de::DeserializeOwned>(path: &Path) -> anyhow::Result<T> {
 
 /// One controller step from its diagnostics status (None for a status without a stamp).
 fn controller_step(header: &Header, s: &DiagnosticStatus) -> Option<StepRecord> {
+    use folla_controller::ros_convert::diag_keys as keys;
     let t = header.stamp.sec as f64 + header.stamp.nanosec as f64 * 1e-9;
-    let status = value(s, "status")?.to_string();
+    let status = value(s, keys::STATUS)?.to_string();
     Some(StepRecord {
         t,
-        tracking_error: number(s, "tracking_error"),
-        v: number(s, "cmd_v").unwrap_or(0.0),
-        omega: number(s, "cmd_omega").unwrap_or(0.0),
+        tracking_error: number(s, keys::TRACKING_ERROR),
+        v: number(s, keys::CMD_V).unwrap_or(0.0),
+        omega: number(s, keys::CMD_OMEGA).unwrap_or(0.0),
         braking: !matches!(status.as_str(), "Solved" | "Relaxed"),
         status,
-        slack_personal_space_max: number(s, "slack_personal_space_max").unwrap_or(0.0),
-        constrained_pedestrians: value(s, "constrained_pedestrian_ids")
+        slack_personal_space_max: number(s, keys::SLACK_PERSONAL_SPACE_MAX).unwrap_or(0.0),
+        constrained_pedestrians: value(s, keys::CONSTRAINED_PEDESTRIAN_IDS)
             .map_or(0, |v| v.split(',').filter(|x| !x.trim().is_empty()).count()),
     })
 }
@@ -808,17 +807,8 @@ fn goal_message(stamp: folla_msgs::Time, frame: &str, goal: (f64, f64)) -> PoseS
     PoseStamped {
         header: Header::new(stamp, frame),
         pose: Pose {
-            position: Point {
-                x: goal.0,
-                y: goal.1,
-                z: 0.0,
-            },
-            orientation: Quaternion {
-                x: 0.0,
-                y: 0.0,
-                z: 0.0,
-                w: 1.0,
-            },
+            position: Point::new(goal.0, goal.1, 0.0),
+            orientation: Quaternion::IDENTITY,
         },
     }
 }

@@ -248,10 +248,7 @@ pub fn evaluate(
                     .and_then(|p| {
                         let log = headless::run(&src.scenario, &p, variant)?;
                         let inc = incidents(&log, &p);
-                        let mut statuses = BTreeMap::new();
-                        for st in &log.steps {
-                            *statuses.entry(st.status.clone()).or_insert(0) += 1;
-                        }
+                        let statuses = tally(log.steps.iter().map(|st| st.status.clone()));
                         Ok(log.report.map(|r| (r, inc, statuses)))
                     })
                     .map_err(|e| format!("{}: {e:#}", src.origin));
@@ -286,18 +283,22 @@ fn mean(v: &[f64]) -> Option<f64> {
     (!v.is_empty()).then(|| v.iter().sum::<f64>() / v.len() as f64)
 }
 
-fn summarize(variant: Variant, runs: &[RunEntry]) -> VariantSummary {
-    let mut incident_causes = BTreeMap::new();
-    for r in runs.iter().filter(|r| r.variant == variant) {
-        for i in &r.incidents {
-            *incident_causes.entry(i.cause).or_insert(0) += 1;
-        }
+/// How often each key occurs.
+fn tally<K: Ord>(keys: impl IntoIterator<Item = K>) -> BTreeMap<K, usize> {
+    let mut counts = BTreeMap::new();
+    for k in keys {
+        *counts.entry(k).or_insert(0) += 1;
     }
-    let rs: Vec<&RunReport> = runs
-        .iter()
-        .filter(|r| r.variant == variant)
-        .map(|r| &r.report)
-        .collect();
+    counts
+}
+
+fn summarize(variant: Variant, runs: &[RunEntry]) -> VariantSummary {
+    let runs: Vec<&RunEntry> = runs.iter().filter(|r| r.variant == variant).collect();
+    let incident_causes = tally(
+        runs.iter()
+            .flat_map(|r| r.incidents.iter().map(|i| i.cause)),
+    );
+    let rs: Vec<&RunReport> = runs.iter().map(|r| &r.report).collect();
     let n = rs.len().max(1) as f64;
     let reached: Vec<&&RunReport> = rs.iter().filter(|r| r.reached_goal).collect();
     let mut mins: Vec<f64> = rs.iter().filter_map(|r| r.min_distance_m).collect();

@@ -189,12 +189,17 @@ pub fn run_timed(
             }
         }
         lap(clock, &mut times.sweeps);
-        // The two lidars scan in sync: scans sharing a stamp make one perception cycle.
-        for group in sweeps.chunk_by(|a, b| a.0 == b.0) {
-            let cycle: Vec<Sweep> = group.iter().map(|(_, s)| s.clone()).collect();
+        // The two lidars scan in sync: scans sharing a stamp make one perception cycle (the
+        // sweeps are moved into it, not copied).
+        let mut sweeps = sweeps.into_iter().peekable();
+        while let Some((stamp, first)) = sweeps.next() {
+            let mut cycle = vec![first];
+            while let Some((_, s)) = sweeps.next_if(|(t, _)| *t == stamp) {
+                cycle.push(s);
+            }
             let clock = thread_cpu_s();
             obstacles = perception
-                .update(group[0].0, &cycle)
+                .update(stamp, &cycle)
                 .context("perception update")?;
             let clock = lap(clock, &mut times.perception);
             // Deviation from the thesis (and from the node, which repairs the graph at each

@@ -17,6 +17,7 @@ use folla_types::{
 };
 use nalgebra::DVector;
 use std::collections::BTreeMap;
+use std::sync::Arc;
 use tracing::{info, warn};
 
 /// Outcome of one QP solve, mapped from Clarabel's `SolverStatus`.
@@ -247,7 +248,8 @@ macro_rules! throttled_warn {
 /// The MPC controller.
 #[derive(Debug)]
 pub struct Controller {
-    params: ControllerParams,
+    /// Shared so that a step holds them while it mutates the rest (no clone per step).
+    params: Arc<ControllerParams>,
     solver: QpSolver,
     rows: RowBuilder,
     warnings: WarnThrottle,
@@ -272,7 +274,7 @@ impl Controller {
             solver: QpSolver::new(params.max_iterations),
             rows: RowBuilder::default(),
             warnings: WarnThrottle::default(),
-            params,
+            params: Arc::new(params),
             trajectory: None,
             walls: None,
             prev_u: None,
@@ -415,7 +417,7 @@ impl Controller {
         odom_stamp: f64,
         obstacles: &[Obstacle],
     ) -> StepOutput {
-        let params = self.params.clone();
+        let params = Arc::clone(&self.params);
         let mut diag = Diagnostics::default();
         if !(t.is_finite() && odom_stamp.is_finite() && pose.is_finite() && twist.is_finite()) {
             throttled_warn!(
@@ -449,17 +451,16 @@ impl Controller {
         diag.reference = Some(reference.position);
         diag.p = Some(xi);
         let goal = traj.last().position;
+        // The reference at t + iτ, i = 0..=N, sampled once for both ξ_ref and u_ref.
+        let ahead: Vec<TrajectoryPoint> = (0..=n)
+            .map(|i| traj.sample(t + i as f64 * params.tau))
+            .collect();
         let u_ref = if params.track_reference_velocity {
-            DVector::from_fn(2 * n, |r, _| {
-                traj.sample(t + (r / 2) as f64 * params.tau).velocity[r % 2]
-            })
+            DVector::from_fn(2 * n, |r, _| ahead[r / 2].velocity[r % 2])
         } else {
             DVector::zeros(2 * n)
         };
-        let xi_ref = DVector::from_fn(2 * n, |r, _| {
-            let i = r / 2 + 1;
-            traj.sample(t + i as f64 * params.tau).position[r % 2]
-        });
+        let xi_ref = DVector::from_fn(2 * n, |r, _| ahead[r / 2 + 1].position[r % 2]);
 
         // Goal: P within the tolerance, and the time law there too (the reference at its
         // end, or itself within the tolerance of the goal), so that passing near the goal

@@ -163,6 +163,33 @@ pub fn status_name(status: &StepStatus) -> String {
     }
 }
 
+/// Keys of the `~/diagnostics` "mpc" status written by [`diagnostics`]; readers (folla_run,
+/// the tests) use these names instead of repeating the strings. Each constant's value is the key.
+#[allow(missing_docs)]
+pub mod diag_keys {
+    pub const STATUS: &str = "status";
+    pub const TRACKING_ERROR: &str = "tracking_error";
+    pub const SLACK_PERSONAL_SPACE_MAX: &str = "slack_personal_space_max";
+    pub const SLACK_PERSONAL_SPACE: &str = "slack_personal_space";
+    pub const SLACK_VIRTUAL_BOX: &str = "slack_virtual_box";
+    pub const SLACK_WALL: &str = "slack_wall";
+    pub const SLACK_ACCELERATION: &str = "slack_acceleration";
+    pub const SOLVE_TIME_MS: &str = "solve_time_ms";
+    pub const SOLVER_STATUS: &str = "solver_status";
+    pub const SOLVER_ITERATIONS: &str = "solver_iterations";
+    pub const SOLVER_REBUILT: &str = "solver_rebuilt";
+    pub const QP_ROWS: &str = "qp_rows";
+    pub const CONSTRAINED_PEDESTRIANS: &str = "constrained_pedestrians";
+    pub const CONSTRAINED_PEDESTRIAN_IDS: &str = "constrained_pedestrian_ids";
+    pub const ACTIVE_PEDESTRIAN_ROWS: &str = "active_pedestrian_rows";
+    pub const ACTIVE_WALL_ROWS: &str = "active_wall_rows";
+    pub const SKIPPED_OBSTACLES: &str = "skipped_obstacles";
+    pub const REPLANS: &str = "replans";
+    pub const REPLAN_PENDING: &str = "replan_pending";
+    pub const CMD_V: &str = "cmd_v";
+    pub const CMD_OMEGA: &str = "cmd_omega";
+}
+
 /// Node-side figures added to the library's diagnostics.
 #[derive(Debug, Clone, Copy, Default)]
 pub struct NodeFigures {
@@ -172,6 +199,15 @@ pub struct NodeFigures {
     pub replans: u64,
     /// Whether a replan call is in flight.
     pub replan_pending: bool,
+}
+
+/// `id:slack,…` of per-pedestrian slacks.
+fn fmt_id_slacks(slacks: &[(u32, f64)]) -> String {
+    slacks
+        .iter()
+        .map(|(id, s)| format!("{id}:{s:.6}"))
+        .collect::<Vec<_>>()
+        .join(",")
 }
 
 fn fmt_opt(v: Option<f64>) -> String {
@@ -196,18 +232,8 @@ pub fn diagnostics(stamp: Time, out: &StepOutput, node: &NodeFigures) -> Diagnos
         .iter()
         .map(|(_, s)| *s)
         .fold(0.0_f64, f64::max);
-    let ps_list = d
-        .slack_personal_space
-        .iter()
-        .map(|(id, s)| format!("{id}:{s:.6}"))
-        .collect::<Vec<_>>()
-        .join(",");
-    let vb_list = d
-        .slack_virtual_box
-        .iter()
-        .map(|(id, s)| format!("{id}:{s:.6}"))
-        .collect::<Vec<_>>()
-        .join(",");
+    let ps_list = fmt_id_slacks(&d.slack_personal_space);
+    let vb_list = fmt_id_slacks(&d.slack_virtual_box);
     let peds = d
         .constrained_pedestrians
         .iter()
@@ -219,45 +245,54 @@ pub fn diagnostics(stamp: Time, out: &StepOutput, node: &NodeFigures) -> Diagnos
         message = format!("{message} (age {age:.3} s)");
     }
     let values = vec![
-        KeyValue::new("status", status_name(&out.status)),
-        KeyValue::new("tracking_error", fmt_opt(d.tracking_error)),
-        KeyValue::new("slack_personal_space_max", format!("{ps_max:.6}")),
-        KeyValue::new("slack_personal_space", ps_list),
+        KeyValue::new(diag_keys::STATUS, status_name(&out.status)),
+        KeyValue::new(diag_keys::TRACKING_ERROR, fmt_opt(d.tracking_error)),
+        KeyValue::new(diag_keys::SLACK_PERSONAL_SPACE_MAX, format!("{ps_max:.6}")),
+        KeyValue::new(diag_keys::SLACK_PERSONAL_SPACE, ps_list),
         // Soft r_c: how far each pedestrian's hard margin had to give, m (0 normally).
-        KeyValue::new("slack_virtual_box", vb_list),
+        KeyValue::new(diag_keys::SLACK_VIRTUAL_BOX, vb_list),
         // Soft walls: how far the wall planes had to give, m (largest row; 0 normally).
-        KeyValue::new("slack_wall", format!("{:.6}", d.slack_wall)),
+        KeyValue::new(diag_keys::SLACK_WALL, format!("{:.6}", d.slack_wall)),
         KeyValue::new(
-            "slack_acceleration",
+            diag_keys::SLACK_ACCELERATION,
             format!(
                 "{:.6},{:.6}",
                 d.slack_acceleration[0], d.slack_acceleration[1]
             ),
         ),
-        KeyValue::new("solve_time_ms", format!("{:.3}", node.solve_time_ms)),
         KeyValue::new(
-            "solver_status",
+            diag_keys::SOLVE_TIME_MS,
+            format!("{:.3}", node.solve_time_ms),
+        ),
+        KeyValue::new(
+            diag_keys::SOLVER_STATUS,
             d.solver_status
                 .map_or_else(|| "none".to_string(), |s| format!("{s:?}")),
         ),
-        KeyValue::new("solver_iterations", d.solver_iterations.to_string()),
-        KeyValue::new("solver_rebuilt", d.solver_rebuilt.to_string()),
-        KeyValue::new("qp_rows", d.qp_rows.to_string()),
         KeyValue::new(
-            "constrained_pedestrians",
+            diag_keys::SOLVER_ITERATIONS,
+            d.solver_iterations.to_string(),
+        ),
+        KeyValue::new(diag_keys::SOLVER_REBUILT, d.solver_rebuilt.to_string()),
+        KeyValue::new(diag_keys::QP_ROWS, d.qp_rows.to_string()),
+        KeyValue::new(
+            diag_keys::CONSTRAINED_PEDESTRIANS,
             d.constrained_pedestrians.len().to_string(),
         ),
-        KeyValue::new("constrained_pedestrian_ids", peds),
+        KeyValue::new(diag_keys::CONSTRAINED_PEDESTRIAN_IDS, peds),
         KeyValue::new(
-            "active_pedestrian_rows",
+            diag_keys::ACTIVE_PEDESTRIAN_ROWS,
             d.active_pedestrian_rows.to_string(),
         ),
-        KeyValue::new("active_wall_rows", d.active_wall_rows.to_string()),
-        KeyValue::new("skipped_obstacles", d.skipped_obstacles.to_string()),
-        KeyValue::new("replans", node.replans.to_string()),
-        KeyValue::new("replan_pending", node.replan_pending.to_string()),
-        KeyValue::new("cmd_v", format!("{:.6}", out.cmd.v)),
-        KeyValue::new("cmd_omega", format!("{:.6}", out.cmd.omega)),
+        KeyValue::new(diag_keys::ACTIVE_WALL_ROWS, d.active_wall_rows.to_string()),
+        KeyValue::new(
+            diag_keys::SKIPPED_OBSTACLES,
+            d.skipped_obstacles.to_string(),
+        ),
+        KeyValue::new(diag_keys::REPLANS, node.replans.to_string()),
+        KeyValue::new(diag_keys::REPLAN_PENDING, node.replan_pending.to_string()),
+        KeyValue::new(diag_keys::CMD_V, format!("{:.6}", out.cmd.v)),
+        KeyValue::new(diag_keys::CMD_OMEGA, format!("{:.6}", out.cmd.omega)),
     ];
     DiagnosticArray {
         header: Header::new(stamp, ""),

@@ -32,9 +32,10 @@
 #![cfg(feature = "ros")]
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Stdio};
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
+use folla_controller::ros_convert::diag_keys as keys;
+use folla_system_tests::{venv_python, workspace_root, NetnsRun, Peer};
 use serde_json::Value;
 
 /// Node defaults the assertions use (`ControllerParams::default()`).
@@ -46,10 +47,6 @@ const WHEEL_RADIUS: f64 = 0.17;
 const WHEEL_SEPARATION: f64 = 0.56;
 /// r_c: wheelchair radius 0.45 m + the pedestrian's 0.3 m.
 const R_C: f64 = 0.75;
-
-fn workspace_root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..")
-}
 
 /// `<target>/<profile>/examples/controller_dds_peer`, next to this test's `deps/`.
 fn peer_exe() -> PathBuf {
@@ -166,44 +163,28 @@ fn run(scenario: &str) -> Run {
     ));
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).expect("temp dir");
-    let peer_log = std::fs::File::create(dir.join("peer.log")).expect("peer.log");
-    let mut cmd = Command::new(workspace_root().join("launch_scripts/netns"));
-    cmd.arg(peer_exe())
-        .arg(scenario)
-        .arg(env!("CARGO_BIN_EXE_folla_controller"))
-        .arg(&dir)
-        .arg(workspace_root().join("params/mpc_controller.yaml"))
-        .env("RUST_LOG", "warn,rustdds=off,ros2_client=error")
-        .env_remove("FOLLA_NETNS")
-        .stdin(Stdio::null())
-        .stdout(peer_log.try_clone().expect("peer.log"))
-        .stderr(peer_log);
-    {
-        use std::os::unix::process::CommandExt;
-        cmd.process_group(0);
-    }
-    let mut child = cmd.spawn().expect("launch_scripts/netns runs");
-    let start = Instant::now();
-    let status = loop {
-        if let Some(st) = child.try_wait().expect("wait") {
-            break Some(st);
-        }
-        if start.elapsed() > Duration::from_secs(90) {
-            let pgid = format!("-{}", child.id());
-            let _ = Command::new("kill").args(["-KILL", "--", &pgid]).status();
-            let _ = child.wait();
-            break None;
-        }
-        std::thread::sleep(Duration::from_millis(100));
-    };
+    let argv = [
+        peer_exe(),
+        PathBuf::from(scenario),
+        PathBuf::from(env!("CARGO_BIN_EXE_folla_controller")),
+        dir.clone(),
+        workspace_root().join("params/mpc_controller.yaml"),
+    ]
+    .map(|a| a.display().to_string());
+    let out = NetnsRun::new(Duration::from_secs(90))
+        .peer(Peer::new("peer", &argv).env("RUST_LOG", "warn,rustdds=off,ros2_client=error"))
+        .run()
+        .expect("launch_scripts/netns runs");
+    let peer = out.peer("peer");
+    let status = (!out.timed_out).then_some(peer.code).flatten();
     let read = |f: &str| std::fs::read_to_string(dir.join(f)).unwrap_or_default();
     let run = Run {
         result: serde_json::from_str(&read("result.json")).unwrap_or(Value::Null),
         node_log: read("node.log"),
-        peer_log: read("peer.log"),
+        peer_log: format!("{}{}{}", peer.stdout, peer.stderr, out.shell_stderr),
     };
     assert!(
-        status.is_some_and(|s| s.success()),
+        status == Some(0),
         "peer failed or timed out ({status:?})\n{}",
         run.dump()
     );
@@ -316,16 +297,16 @@ fn tracks_a_plan_refuses_bad_input_and_brakes_on_stale_odometry() {
     // Diagnostics: every key present and parseable; the node's tracking error agrees.
     let diags = r.diags();
     let numeric = [
-        "slack_personal_space_max",
-        "solve_time_ms",
-        "solver_iterations",
-        "constrained_pedestrians",
-        "active_pedestrian_rows",
-        "active_wall_rows",
-        "skipped_obstacles",
-        "replans",
-        "cmd_v",
-        "cmd_omega",
+        keys::SLACK_PERSONAL_SPACE_MAX,
+        keys::SOLVE_TIME_MS,
+        keys::SOLVER_ITERATIONS,
+        keys::CONSTRAINED_PEDESTRIANS,
+        keys::ACTIVE_PEDESTRIAN_ROWS,
+        keys::ACTIVE_WALL_ROWS,
+        keys::SKIPPED_OBSTACLES,
+        keys::REPLANS,
+        keys::CMD_V,
+        keys::CMD_OMEGA,
     ];
     let tracking: Vec<&serde_json::Map<String, Value>> = diags
         .iter()
@@ -338,7 +319,7 @@ fn tracks_a_plan_refuses_bad_input_and_brakes_on_stale_odometry() {
         tracking.len()
     );
     for v in &tracking {
-        let status = v.get("status").and_then(Value::as_str).unwrap_or("");
+        let status = v.get(keys::STATUS).and_then(Value::as_str).unwrap_or("");
         assert!(
             matches!(status, "Solved" | "Relaxed"),
             "status {status}: {v:?}"
@@ -347,24 +328,24 @@ fn tracks_a_plan_refuses_bad_input_and_brakes_on_stale_odometry() {
             let x = parse_f64(v, key);
             assert!(x.is_finite() && x >= -1.0, "{key} = {x}");
         }
-        let e = parse_f64(v, "tracking_error");
+        let e = parse_f64(v, keys::TRACKING_ERROR);
         assert!(e < 0.05, "node's tracking error {e}");
-        let slack_a = v["slack_acceleration"].as_str().unwrap_or("");
+        let slack_a = v[keys::SLACK_ACCELERATION].as_str().unwrap_or("");
         let parts: Vec<f64> = slack_a.split(',').filter_map(|p| p.parse().ok()).collect();
         assert_eq!(parts.len(), 2, "slack_acceleration {slack_a:?}");
         for key in [
-            "solver_status",
-            "solver_rebuilt",
-            "slack_virtual_box",
-            "replan_pending",
-            "slack_personal_space",
+            keys::SOLVER_STATUS,
+            keys::SOLVER_REBUILT,
+            keys::SLACK_VIRTUAL_BOX,
+            keys::REPLAN_PENDING,
+            keys::SLACK_PERSONAL_SPACE,
         ] {
             assert!(v.contains_key(key), "key {key} missing");
         }
-        assert!(v["solver_status"]
+        assert!(v[keys::SOLVER_STATUS]
             .as_str()
             .is_some_and(|s| s.starts_with("Solved")));
-        assert!(parse_f64(v, "solve_time_ms") > 0.0);
+        assert!(parse_f64(v, keys::SOLVE_TIME_MS) > 0.0);
     }
     assert!(
         r.result["markers"].as_u64().unwrap_or(0) > 10,
@@ -375,7 +356,7 @@ fn tracks_a_plan_refuses_bad_input_and_brakes_on_stale_odometry() {
     assert!(
         tracking
             .iter()
-            .any(|v| parse_f64(v, "active_wall_rows") > 0.0),
+            .any(|v| parse_f64(v, keys::ACTIVE_WALL_ROWS) > 0.0),
         "no wall rows from /map"
     );
 
@@ -384,7 +365,7 @@ fn tracks_a_plan_refuses_bad_input_and_brakes_on_stale_odometry() {
     let skipped: Vec<f64> = diags
         .iter()
         .filter(|d| d.0 > bad_obs + 0.3 && d.0 < stale)
-        .map(|d| parse_f64(&d.1, "skipped_obstacles"))
+        .map(|d| parse_f64(&d.1, keys::SKIPPED_OBSTACLES))
         .collect();
     assert!(
         !skipped.is_empty() && skipped.iter().all(|&s| s == 2.0),
@@ -438,7 +419,9 @@ fn tracks_a_plan_refuses_bad_input_and_brakes_on_stale_odometry() {
     // From the last MPC command on, the speed falls by at most a_max τ per step.
     let first_stale = diags
         .iter()
-        .find(|d| d.0 > stale && d.1.get("status").and_then(Value::as_str) == Some("StaleOdometry"))
+        .find(|d| {
+            d.0 > stale && d.1.get(keys::STATUS).and_then(Value::as_str) == Some("StaleOdometry")
+        })
         .map(|d| d.0)
         .unwrap_or_else(|| panic!("no StaleOdometry diagnostics\n{}", r.dump()));
     assert!(
@@ -566,16 +549,16 @@ fn without_a_planner_keeps_its_trajectory_to_the_end() {
     // The call is pending for replan_timeout (sim time runs at wall speed here).
     let diags = r.diags();
     let pending = |d: &(f64, serde_json::Map<String, Value>)| {
-        d.1.get("replan_pending").and_then(Value::as_str) == Some("true")
+        d.1.get(keys::REPLAN_PENDING).and_then(Value::as_str) == Some("true")
     };
     let start = diags
         .iter()
         .find(|d| pending(d))
         .map(|d| d.0)
-        .expect("replan_pending");
+        .expect(keys::REPLAN_PENDING);
     let end = diags
         .iter()
-        .find(|d| d.0 > start && !pending(d) && d.1.contains_key("replan_pending"))
+        .find(|d| d.0 > start && !pending(d) && d.1.contains_key(keys::REPLAN_PENDING))
         .map(|d| d.0)
         .expect("replan_pending cleared");
     assert!(end - start > 1.2, "pending only {} s", end - start);
@@ -592,7 +575,7 @@ fn without_a_planner_keeps_its_trajectory_to_the_end() {
     assert!(miss < 0.15, "P stopped {miss} m from the trajectory's end");
     assert!(diags
         .iter()
-        .any(|d| d.1.get("status").and_then(Value::as_str) == Some("GoalReached")));
+        .any(|d| d.1.get(keys::STATUS).and_then(Value::as_str) == Some("GoalReached")));
     let sigint = r.event("sigint_sent");
     let cmds = r.cmds();
     let tail: Vec<_> = cmds.iter().filter(|c| c.0 > sigint - 1.5).collect();
@@ -665,7 +648,11 @@ fn a_crossing_pedestrian_is_given_room_over_dds() {
     // closest approach (printed, for the figures in the report).
     let sigma_max = diags
         .iter()
-        .filter_map(|d| d.1.get("slack_virtual_box")?.as_str().map(str::to_string))
+        .filter_map(|d| {
+            d.1.get(keys::SLACK_VIRTUAL_BOX)?
+                .as_str()
+                .map(str::to_string)
+        })
         .flat_map(|s| {
             s.split(',')
                 .filter_map(|p| p.split_once(':')?.1.parse::<f64>().ok())
@@ -682,22 +669,24 @@ fn a_crossing_pedestrian_is_given_room_over_dds() {
         println!(
             "  t {:.2} (closest at {t_min:.2}): {} σ [{}] u_sl [{}] v {} ω {}",
             d.0,
-            d.1["status"].as_str().unwrap_or(""),
-            d.1.get("slack_virtual_box")
+            d.1[keys::STATUS].as_str().unwrap_or(""),
+            d.1.get(keys::SLACK_VIRTUAL_BOX)
                 .and_then(Value::as_str)
                 .unwrap_or(""),
-            d.1.get("slack_personal_space")
+            d.1.get(keys::SLACK_PERSONAL_SPACE)
                 .and_then(Value::as_str)
                 .unwrap_or(""),
-            d.1.get("cmd_v").and_then(Value::as_str).unwrap_or(""),
-            d.1.get("cmd_omega").and_then(Value::as_str).unwrap_or(""),
+            d.1.get(keys::CMD_V).and_then(Value::as_str).unwrap_or(""),
+            d.1.get(keys::CMD_OMEGA)
+                .and_then(Value::as_str)
+                .unwrap_or(""),
         );
     }
     println!("crossing: largest virtual-box slack σ {sigma_max:.3} m");
     let constrained: Vec<_> = diags
         .iter()
-        .filter(|d| d.1.contains_key("active_pedestrian_rows"))
-        .filter(|d| parse_f64(&d.1, "active_pedestrian_rows") > 0.0)
+        .filter(|d| d.1.contains_key(keys::ACTIVE_PEDESTRIAN_ROWS))
+        .filter(|d| parse_f64(&d.1, keys::ACTIVE_PEDESTRIAN_ROWS) > 0.0)
         .collect();
     assert!(
         constrained.len() > 3,
@@ -705,8 +694,8 @@ fn a_crossing_pedestrian_is_given_room_over_dds() {
         r.dump()
     );
     for d in &constrained {
-        assert_eq!(d.1["constrained_pedestrian_ids"], "7");
-        let slack = d.1["slack_personal_space"].as_str().unwrap_or("");
+        assert_eq!(d.1[keys::CONSTRAINED_PEDESTRIAN_IDS], "7");
+        let slack = d.1[keys::SLACK_PERSONAL_SPACE].as_str().unwrap_or("");
         if slack.is_empty() {
             continue; // a braking step (no solution, no slack)
         }
@@ -750,23 +739,30 @@ fn node_drives_a_cyclone_peer_along_its_plan() {
     let root = workspace_root();
     let python = std::env::var("FOLLA_PYTHON")
         .map(PathBuf::from)
-        .unwrap_or_else(|_| root.join(".venv/bin/python"));
+        .unwrap_or_else(|_| venv_python());
     assert!(
         python.exists(),
         "{} missing: run launch_scripts/setup",
         python.display()
     );
-    let out = Command::new(root.join("launch_scripts/netns"))
-        .arg(&python)
-        .arg(root.join("nodes/controller/tests/dds/controller_cyclone_check.py"))
-        .arg(env!("CARGO_BIN_EXE_folla_controller"))
-        .arg(root.join("params/mpc_controller.yaml"))
-        .env_remove("FOLLA_NETNS")
-        .output()
+    let argv = [
+        python,
+        root.join("nodes/controller/tests/dds/controller_cyclone_check.py"),
+        PathBuf::from(env!("CARGO_BIN_EXE_folla_controller")),
+        root.join("params/mpc_controller.yaml"),
+    ]
+    .map(|a| a.display().to_string());
+    let out = NetnsRun::new(Duration::from_secs(300))
+        .peer(Peer::new("cyclone", &argv))
+        .run()
         .expect("launch_scripts/netns runs");
-    let stdout = String::from_utf8_lossy(&out.stdout);
-    println!("{stdout}\n{}", String::from_utf8_lossy(&out.stderr));
-    assert!(out.status.success(), "the Cyclone check failed:\n{stdout}");
+    let cyclone = out.peer("cyclone");
+    let stdout = &cyclone.stdout;
+    println!("{stdout}\n{}{}", cyclone.stderr, out.shell_stderr);
+    assert!(
+        !out.timed_out && cyclone.code == Some(0),
+        "the Cyclone check failed:\n{stdout}"
+    );
     assert!(
         stdout.contains(" 0 failed") && stdout.contains("9 passed"),
         "no closing '9 passed, 0 failed' line:\n{stdout}"

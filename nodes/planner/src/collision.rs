@@ -352,8 +352,8 @@ impl InflatedGrid {
             return true;
         }
         let n = ceil_to_usize(len / (0.5 * self.resolution)).max(1);
-        let step = len / n as f64; // m between samples
-                                   // Sample spacing in cells.
+        // m between samples, and the same in cells.
+        let step = len / n as f64;
         let spacing = step / self.resolution;
         // Samples i ≤ ra / step are within ra of a; samples i ≥ n − rb / step within rb of b.
         // (Truncation is floor here, both operands being ≥ 0, without a libm call.)
@@ -388,6 +388,7 @@ impl InflatedGrid {
     }
 
     /// [`InflatedGrid::segment_free`] testing every sample (the reference of the tests).
+    #[cfg(test)]
     pub fn segment_free_every_sample(&self, a: Vec2, b: Vec2) -> bool {
         let len = (b - a).norm();
         let n = (len / (0.5 * self.resolution)).ceil().max(1.0) as usize;

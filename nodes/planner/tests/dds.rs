@@ -17,70 +17,41 @@
 //! target/<dir>/debug/folla_planner --load 30`.
 #![cfg(feature = "ros")]
 
-use std::io::Read;
-use std::os::unix::process::CommandExt;
 use std::path::PathBuf;
-use std::process::{Command, Stdio};
-use std::time::{Duration, Instant};
+use std::time::Duration;
+
+use folla_system_tests::{venv_python, workspace_root, NetnsRun, Peer};
 
 /// The whole check takes ≈ 13 s on an idle machine; generous for a loaded 2-core one.
 const TIMEOUT: Duration = Duration::from_secs(150);
 
 #[test]
 fn folla_planner_over_dds_with_a_cyclone_peer() {
-    let manifest = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
-    let root = manifest.join("../..");
     let python = std::env::var("FOLLA_PYTHON")
         .map(PathBuf::from)
-        .unwrap_or_else(|_| root.join(".venv/bin/python"));
+        .unwrap_or_else(|_| venv_python());
     assert!(
         python.exists(),
         "{} missing: run launch_scripts/setup",
         python.display()
     );
-    let mut child = Command::new(root.join("launch_scripts/netns"))
-        .arg(&python)
-        .arg(root.join("tests/dds/planner_dds_check.py"))
-        .arg(env!("CARGO_BIN_EXE_folla_planner"))
-        .env_remove("FOLLA_NETNS")
-        .stdin(Stdio::null())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        // Own process group: on a timeout the peer and the node are killed together.
-        .process_group(0)
-        .spawn()
+    let script = workspace_root().join("tests/dds/planner_dds_check.py");
+    let run = NetnsRun::new(TIMEOUT)
+        .peer(Peer::new(
+            "check",
+            &[
+                python.to_str().expect("UTF-8 path"),
+                script.to_str().expect("UTF-8 path"),
+                env!("CARGO_BIN_EXE_folla_planner"),
+            ],
+        ))
+        .run()
         .expect("launch_scripts/netns runs");
-    let mut out = child.stdout.take().expect("stdout piped");
-    let reader = std::thread::spawn(move || {
-        let mut s = String::new();
-        let _ = out.read_to_string(&mut s);
-        s
-    });
-    let mut err = child.stderr.take().expect("stderr piped");
-    let err_reader = std::thread::spawn(move || {
-        let mut s = String::new();
-        let _ = err.read_to_string(&mut s);
-        s
-    });
-    let start = Instant::now();
-    let status = loop {
-        if let Some(st) = child.try_wait().expect("wait on the check") {
-            break Some(st);
-        }
-        if start.elapsed() > TIMEOUT {
-            let _ = Command::new("kill")
-                .args(["-KILL", "--", &format!("-{}", child.id())])
-                .status();
-            let _ = child.wait();
-            break None;
-        }
-        std::thread::sleep(Duration::from_millis(100));
-    };
-    let stdout = reader.join().unwrap_or_default();
-    let stderr = err_reader.join().unwrap_or_default();
-    println!("{stdout}\n{stderr}");
-    let status = status.unwrap_or_else(|| panic!("the DDS check timed out:\n{stdout}"));
-    assert!(status.success(), "the DDS check failed:\n{stdout}");
+    let check = run.peer("check");
+    let stdout = &check.stdout;
+    println!("{stdout}\n{}\n{}", check.stderr, run.shell_stderr);
+    assert!(!run.timed_out, "the DDS check timed out:\n{stdout}");
+    assert_eq!(check.code, Some(0), "the DDS check failed:\n{stdout}");
     let fails: Vec<&str> = stdout.lines().filter(|l| l.starts_with("FAIL")).collect();
     assert!(fails.is_empty(), "{fails:?}");
     let summary = stdout

@@ -262,18 +262,24 @@ mod tests {
     use super::*;
     use folla_types::World;
 
-    #[test]
-    fn corridor_walls_give_parallel_planes() {
-        let world = World::new([0.0, 0.0, 10.0, 2.0], vec![]).unwrap();
+    /// The walls of an empty 10 m × `height` room (5 cm cells) and the selection the tests
+    /// use (radius 1.2 m, 8 sectors, `per_step` planes, wheelchair radius 0.45 m).
+    fn room(height: f64, per_step: usize) -> (WallMap, WallSelection) {
+        let world = World::new([0.0, 0.0, 10.0, height], vec![]).unwrap();
         let grid = GridMap::from_world(&world, 0.05).unwrap();
-        let map = WallMap::from_grid(&grid, 50, 1.0);
-        assert!(!map.is_empty());
         let sel = WallSelection {
             radius: 1.2,
             sectors: 8,
-            per_step: 2,
+            per_step,
             wheelchair_radius: 0.45,
         };
+        (WallMap::from_grid(&grid, 50, 1.0), sel)
+    }
+
+    #[test]
+    fn corridor_walls_give_parallel_planes() {
+        let (map, sel) = room(2.0, 2);
+        assert!(!map.is_empty());
         let c = Vec2::new(5.0, 0.9);
         let mut scratch = Vec::new();
         let cs = wall_constraints(&map, &sel, c, c, &mut scratch);
@@ -304,15 +310,7 @@ mod tests {
     /// forbid that), but never into contact.
     #[test]
     fn inside_the_margin_the_plane_leaves_room_to_stop_but_not_to_touch() {
-        let world = World::new([0.0, 0.0, 10.0, 4.0], vec![]).unwrap();
-        let grid = GridMap::from_world(&world, 0.05).unwrap();
-        let map = WallMap::from_grid(&grid, 50, 1.0);
-        let sel = WallSelection {
-            radius: 1.2,
-            sectors: 8,
-            per_step: 3,
-            wheelchair_radius: 0.45,
-        };
+        let (map, sel) = room(4.0, 3);
         let hd = 0.05 * std::f64::consts::FRAC_1_SQRT_2;
         let floor = 0.025 + 0.45 + hd; // y of the contact-free boundary above the bottom wall
         let mut scratch = Vec::new();
@@ -356,15 +354,7 @@ mod tests {
     /// one keeps the wall out.
     #[test]
     fn a_prediction_through_the_wall_keeps_the_chair_side() {
-        let world = World::new([0.0, 0.0, 10.0, 4.0], vec![]).unwrap();
-        let grid = GridMap::from_world(&world, 0.05).unwrap();
-        let map = WallMap::from_grid(&grid, 50, 1.0);
-        let sel = WallSelection {
-            radius: 1.2,
-            sectors: 8,
-            per_step: 3,
-            wheelchair_radius: 0.45,
-        };
+        let (map, sel) = room(4.0, 3);
         let c_now = Vec2::new(5.0, 0.6);
         let mut scratch = Vec::new();
         let mut planes = 0;

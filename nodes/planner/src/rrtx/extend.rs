@@ -119,7 +119,7 @@ impl Rrtx {
             self.cand_scratch = cand;
             return None;
         };
-        let id = self.add_node(v, cand.len());
+        let id = self.add_node(v, cand.len(), rho);
         self.graph.nodes[id as usize].lmc = lmc;
         let mut parent_edge = None;
         for &(u, len, cost) in &cand {

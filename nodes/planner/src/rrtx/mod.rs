@@ -138,7 +138,7 @@ impl Rrtx {
             scratch: Vec::new(),
             cand_scratch: Vec::new(),
         };
-        s.goal = s.add_node(goal, 0);
+        s.goal = s.add_node(goal, 0, s.map.free_radius(goal));
         let root = &mut s.graph.nodes[s.goal as usize];
         root.g = 0.0;
         root.lmc = 0.0;
@@ -228,12 +228,12 @@ impl Rrtx {
     }
 
     /// Adds a node at `p` to the graph and the indexes, with room for `edges` original
-    /// neighbours.
-    pub(crate) fn add_node(&mut self, p: Vec2, edges: usize) -> NodeId {
+    /// neighbours; `free_radius` is `self.map.free_radius(p)` (the caller may have it).
+    pub(crate) fn add_node(&mut self, p: Vec2, edges: usize, free_radius: f64) -> NodeId {
         let id = self.graph.add_node_with_capacity(p, edges);
         self.node_grid.insert(id, p);
         self.edge_grid.add_node(id, p);
-        self.free_radius.push(self.map.free_radius(p));
+        self.free_radius.push(free_radius);
         id
     }
 

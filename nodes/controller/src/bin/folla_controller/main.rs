@@ -420,7 +420,7 @@ fn publish_stale(
             name: "mpc".into(),
             message: why.to_string(),
             hardware_id: "mpc_controller".into(),
-            values: vec![KeyValue::new("status", "NoState")],
+            values: vec![KeyValue::new(ros_convert::diag_keys::STATUS, "NoState")],
         }],
     };
     if let Err(e) = diag_pub.publish(msg) {
