@@ -3,6 +3,7 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::builtin_interfaces::Time;
 use crate::geometry_msgs::{Point, Vector3};
 use crate::nav_msgs::Path;
 use crate::ros_type::{ros_message, RosService};
@@ -62,3 +63,27 @@ impl RosService for Replan {
     type Request = ReplanRequest;
     type Response = ReplanResponse;
 }
+
+/// folla_msgs/msg/InputRecord: one input of a node's core as the node received it, published
+/// on `~/inputs` when the node's `record_inputs` parameter is true, so that a recorded run can
+/// be replayed through the same core (`launch_scripts/replay`).
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+pub struct InputRecord {
+    /// The node clock when the input was handled (meaningless when `has_time` is false).
+    pub received: Time,
+    /// False before the node clock had a time (no `/clock` yet under `use_sim_time`).
+    pub has_time: bool,
+    /// 0, 1, 2, … per run of the node: a gap means a record was lost.
+    pub seq: u64,
+    /// What the input is: a topic (`"/odom"`), `"tick"`, `"/replan"`, …
+    pub input: String,
+    /// ROS 2 type of `data` (`"nav_msgs/msg/Odometry"`), empty when there is none.
+    #[serde(rename = "type")]
+    pub type_name: String,
+    /// The service call a request or reply belongs to, else 0.
+    pub call_id: u64,
+    /// The message in CDR, with its encapsulation header.
+    #[serde(with = "serde_bytes")]
+    pub data: Vec<u8>,
+}
+ros_message!(InputRecord, "folla_msgs", "InputRecord");

@@ -76,6 +76,7 @@ TYPES = [
     "diagnostic_msgs/msg/DiagnosticArray",
     "folla_msgs/msg/Obstacle",
     "folla_msgs/msg/ObstacleArray",
+    "folla_msgs/msg/InputRecord",
     "folla_msgs/srv/Replan_Request",
     "folla_msgs/srv/Replan_Response",
 ]
@@ -414,7 +415,7 @@ def typical_cases(ts):
 def typestore(store=Stores.ROS2_JAZZY):
     ts = get_typestore(store)
     add = {}
-    for name in ["Obstacle", "ObstacleArray"]:
+    for name in ["Obstacle", "ObstacleArray", "InputRecord"]:
         text = (ROS_PKG / "msg" / f"{name}.msg").read_text(encoding="utf-8")
         add.update(get_types_from_msg(text, f"folla_msgs/msg/{name}"))
     srv = (ROS_PKG / "srv" / "Replan.srv").read_text(encoding="utf-8")

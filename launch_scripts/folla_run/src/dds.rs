@@ -602,7 +602,7 @@ async fn run_async(
                 let t = clock.now_secs();
                 match h {
                     Heard::Plan(p) => {
-                        match folla_controller::ros_convert::trajectory_from_path(&p, &frame) {
+                        match folla_ros::convert::path::trajectory(&p, &frame) {
                             Ok(trajectory) => {
                                 let reason = if log.plans.is_empty() { "initial" } else { "replan" };
                                 log.plans.push(PlanEvent { t, reason: reason.into(), trajectory });

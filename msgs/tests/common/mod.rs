@@ -131,6 +131,10 @@ macro_rules! for_each_message {
             "folla_msgs/msg/ObstacleArray",
             ::folla_msgs::folla_msgs::ObstacleArray
         );
+        $m!(
+            "folla_msgs/msg/InputRecord",
+            ::folla_msgs::folla_msgs::InputRecord
+        );
     }};
 }
 

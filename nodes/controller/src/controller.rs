@@ -7,18 +7,16 @@ use crate::constraints::walls::{wall_constraints, WallBand, WallMap, WallSelecti
 use crate::constraints::PositionConstraint;
 use crate::error::ControllerError;
 use crate::feedback_linearization::{point_c, point_p, unicycle_command, velocity_of_p};
-use crate::mpc::{assemble, predict, shift_solution, MpcInputs};
+use crate::mpc::{assemble, predict, shift_solution, MpcInputs, Prediction};
 use crate::params::ControllerParams;
 use crate::personal_space::PersonalSpace;
-use crate::qp::{check_solution, QpData, QpLayout, QpSolver, RowBuilder};
+use crate::qp::{check_solution, QpData, QpLayout, QpSolution, QpSolver, RowBuilder};
 use clarabel::solver::SolverStatus;
+use folla_ros::core::{LogEvent, LogThrottle};
 use folla_types::{
     GridMap, NodeParameters, Obstacle, Pose2, Trajectory, TrajectoryPoint, Twist2, Vec2, World,
 };
 use nalgebra::DVector;
-use std::collections::BTreeMap;
-use std::sync::Arc;
-use tracing::{info, warn};
 
 /// Outcome of one QP solve, mapped from Clarabel's `SolverStatus`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -165,6 +163,8 @@ pub struct StepOutput {
     pub replan_request: Option<ReplanRequest>,
     pub goal_reached: bool,
     pub diagnostics: Diagnostics,
+    /// What the step had to say (throttled warnings, the goal, a replan), in order.
+    pub log: Vec<LogEvent>,
 }
 
 /// Braking within a_max along the current heading: `v ← sign(v) max(|v| − a_max τ, 0)`,
@@ -192,67 +192,44 @@ pub fn limit_wheel_speeds(cmd: Twist2, params: &ControllerParams) -> Twist2 {
     }
 }
 
-/// Warnings of the per-step path, throttled by sim time: the first of each kind is logged,
-/// then at most one every [`WARN_PERIOD`] of sim time with the number suppressed in between.
-#[derive(Debug, Default)]
-struct WarnThrottle {
-    /// kind → (time of the last logged warning, warnings suppressed since).
-    kinds: BTreeMap<&'static str, (f64, u64)>,
-    /// The last finite time seen (a step with a non-finite `t` is throttled by it).
-    last_t: f64,
-}
-
 /// Least sim time between two logged warnings of one kind, s.
 const WARN_PERIOD: f64 = 5.0;
 
-impl WarnThrottle {
-    /// `Some(suppressed)` when a warning of `kind` at `t` is to be logged now.
-    fn admit(&mut self, kind: &'static str, t: f64) -> Option<u64> {
-        if t.is_finite() {
-            self.last_t = t;
-        }
-        let t = self.last_t;
-        match self.kinds.get_mut(kind) {
-            None => {
-                self.kinds.insert(kind, (t, 0));
-                Some(0)
-            }
-            Some((last, suppressed)) => {
-                if t - *last >= WARN_PERIOD || t < *last {
-                    let n = *suppressed;
-                    *last = t;
-                    *suppressed = 0;
-                    Some(n)
-                } else {
-                    *suppressed += 1;
-                    None
-                }
-            }
-        }
-    }
+/// The reference at this step: what P must track now and over the horizon.
+struct Tracking {
+    /// ξ(k): P now.
+    xi: Vec2,
+    /// ε_tr = |P − P_ref(t)|, m.
+    error: f64,
+    /// P_ref(t).
+    reference: Vec2,
+    /// The trajectory's last point (the goal).
+    goal: Vec2,
+    /// Its end time, s.
+    end_time: f64,
+    /// Ξ_ref: P_ref at t + iτ, i = 1..=N, stacked (2N).
+    xi_ref: DVector<f64>,
+    /// u_ref at t + iτ, i = 0..N−1, stacked (2N); zero for the thesis cost.
+    u_ref: DVector<f64>,
 }
 
-/// Logs `$msg` through `warn!` unless the throttle suppresses warnings of `$kind` at `$t`.
-macro_rules! throttled_warn {
-    ($throttle:expr, $kind:literal, $t:expr, $($arg:tt)+) => {
-        if let Some(suppressed) = $throttle.admit($kind, $t) {
-            if suppressed > 0 {
-                warn!("{} ({suppressed} more like it since the last report)", format!($($arg)+));
-            } else {
-                warn!($($arg)+);
-            }
-        }
-    };
+/// This step's constraints and QP.
+struct Problem {
+    prediction: Prediction,
+    pedestrians: Vec<PedestrianConstraints>,
+    walls: Vec<Vec<PositionConstraint>>,
+    layout: QpLayout,
+    qp: QpData,
 }
 
 /// The MPC controller.
 #[derive(Debug)]
 pub struct Controller {
-    /// Shared so that a step holds them while it mutates the rest (no clone per step).
-    params: Arc<ControllerParams>,
+    params: ControllerParams,
     solver: QpSolver,
     rows: RowBuilder,
-    warnings: WarnThrottle,
+    warnings: LogThrottle,
+    log: Vec<LogEvent>,
     trajectory: Option<Trajectory>,
     walls: Option<WallMap>,
     prev_u: Option<Vec<Vec2>>,
@@ -273,8 +250,9 @@ impl Controller {
         Ok(Self {
             solver: QpSolver::new(params.max_iterations),
             rows: RowBuilder::default(),
-            warnings: WarnThrottle::default(),
-            params: Arc::new(params),
+            warnings: LogThrottle::new(WARN_PERIOD),
+            log: Vec::new(),
+            params,
             trajectory: None,
             walls: None,
             prev_u: None,
@@ -289,6 +267,24 @@ impl Controller {
 
     pub fn params(&self) -> &ControllerParams {
         &self.params
+    }
+
+    /// What the controller had to say since the last call (warnings throttled by sim time:
+    /// the first of each kind, then at most one every 5 s with the number suppressed). Each
+    /// [`StepOutput`] carries its step's lines; this drains the others (map, trajectories,
+    /// replans).
+    pub fn take_log(&mut self) -> Vec<LogEvent> {
+        std::mem::take(&mut self.log)
+    }
+
+    fn info(&mut self, message: String) {
+        self.log.push(LogEvent::info(message));
+    }
+
+    fn warn(&mut self, kind: &str, t: f64, message: String) {
+        if let Some(e) = self.warnings.warn(kind, Some(t), message) {
+            self.log.push(e);
+        }
     }
 
     /// Adopts a trajectory (from `/plan`); clears the goal latch.
@@ -309,7 +305,8 @@ impl Controller {
                 Ok(())
             }
             Err(e) => {
-                warn!("refusing trajectory: {e}");
+                self.log
+                    .push(LogEvent::warn(format!("refusing trajectory: {e}")));
                 Err(e.into())
             }
         }
@@ -324,7 +321,7 @@ impl Controller {
         let bucket = self.params.wall_radius.max(0.5);
         let walls = WallMap::from_grid(map, self.params.map_occupied_threshold, bucket)
             .with_band(WallBand::from_params(&self.params));
-        info!("map indexed: {} boundary cells", walls.len());
+        self.info(format!("map indexed: {} boundary cells", walls.len()));
         self.walls = Some(walls);
     }
 
@@ -350,10 +347,12 @@ impl Controller {
         self.replan_pending = false;
         match result {
             Ok(t) => {
-                info!("replan adopted: {} points", t.points().len());
+                self.info(format!("replan adopted: {} points", t.points().len()));
                 self.set_trajectory(t);
             }
-            Err(reason) => warn!("replan failed: {reason}"),
+            Err(reason) => self
+                .log
+                .push(LogEvent::warn(format!("replan failed: {reason}"))),
         }
     }
 
@@ -378,6 +377,7 @@ impl Controller {
             replan_request: None,
             goal_reached: status == StepStatus::GoalReached,
             diagnostics,
+            log: Vec::new(),
         }
     }
 
@@ -404,12 +404,15 @@ impl Controller {
         odom_stamp: f64,
         obstacles: &[Obstacle],
     ) -> StepOutput {
-        let out = self.step_inner(t, pose, twist, odom_stamp, obstacles);
+        let mut out = self.step_stages(t, pose, twist, odom_stamp, obstacles);
         self.last_cmd = Some(out.cmd);
+        out.log = self.take_log();
         out
     }
 
-    fn step_inner(
+    /// The step as its stages: check the state, the reference and the goal, the replan
+    /// trigger, select pedestrians, build the QP, solve, classify, command.
+    fn step_stages(
         &mut self,
         t: f64,
         pose: Pose2,
@@ -417,85 +420,164 @@ impl Controller {
         odom_stamp: f64,
         obstacles: &[Obstacle],
     ) -> StepOutput {
-        let params = Arc::clone(&self.params);
         let mut diag = Diagnostics::default();
-        if !(t.is_finite() && odom_stamp.is_finite() && pose.is_finite() && twist.is_finite()) {
-            throttled_warn!(
-                self.warnings,
-                "bad_state",
-                t,
-                "non-finite time, pose or twist: braking"
-            );
-            return self.brake(StepStatus::BadState, &twist, diag);
+        if let Err(status) = self.check_state(t, &pose, &twist, odom_stamp) {
+            return self.brake(status, &twist, diag);
         }
-        let age = t - odom_stamp;
-        if age > params.odom_timeout {
-            throttled_warn!(
-                self.warnings,
-                "stale_odometry",
-                t,
-                "odometry is {age:.3} s old (> {} s): braking",
-                params.odom_timeout
-            );
-            return self.brake(StepStatus::StaleOdometry { age }, &twist, diag);
-        }
-        let Some(traj) = self.trajectory.as_ref() else {
+        let Some(tracking) = self.track(t, &pose) else {
             return self.brake(StepStatus::NoTrajectory, &twist, diag);
         };
-        let eps = params.epsilon;
-        let n = params.horizon;
-        let xi = point_p(&pose, eps);
+        diag.tracking_error = Some(tracking.error);
+        diag.reference = Some(tracking.reference);
+        diag.p = Some(tracking.xi);
+        if self.goal_reached(t, &tracking) {
+            return self.brake(StepStatus::GoalReached, &twist, diag);
+        }
+        let replan_request = self.replan_trigger(t, tracking.error);
+        let peds = self.select_pedestrians(t, &pose, obstacles, &mut diag);
+        let problem = self.build_qp(&pose, &twist, &tracking, &peds);
+        describe_constraints(&problem, self.params.wall_constraints_per_step, &mut diag);
+        let sol = match self.solver.solve(&problem.qp) {
+            Ok(s) => s,
+            Err(e) => {
+                self.warn("solver_error", t, format!("QP solver error: {e}: braking"));
+                diag.predicted_p = problem.prediction.p.clone();
+                return self.finish_brake(MpcOutcome::Failed, &twist, diag, replan_request);
+            }
+        };
+        diag.solver_status = Some(sol.status);
+        diag.solver_iterations = sol.iterations;
+        diag.solver_rebuilt = sol.rebuilt;
+        let outcome = self.classify(t, &problem.qp, &sol);
+        if self.record_qp {
+            diag.qp = Some(Box::new(QpRecord {
+                qp: problem.qp.clone(),
+                z: sol.y.clone(),
+                status: sol.status,
+            }));
+        }
+        if outcome != MpcOutcome::Solved {
+            self.warn(
+                "mpc_braking",
+                t,
+                format!("MPC {outcome:?} ({:?}): braking", sol.status),
+            );
+            diag.predicted_p = problem.prediction.p.clone();
+            return self.finish_brake(outcome, &twist, diag, replan_request);
+        }
+        self.command(
+            &pose,
+            &twist,
+            &tracking,
+            &problem,
+            &sol,
+            diag,
+            replan_request,
+        )
+    }
+
+    /// Non-finite or stale state brakes (with the status saying why).
+    fn check_state(
+        &mut self,
+        t: f64,
+        pose: &Pose2,
+        twist: &Twist2,
+        odom_stamp: f64,
+    ) -> Result<(), StepStatus> {
+        if !(t.is_finite() && odom_stamp.is_finite() && pose.is_finite() && twist.is_finite()) {
+            self.warn(
+                "bad_state",
+                t,
+                "non-finite time, pose or twist: braking".to_string(),
+            );
+            return Err(StepStatus::BadState);
+        }
+        let age = t - odom_stamp;
+        if age > self.params.odom_timeout {
+            let limit = self.params.odom_timeout;
+            self.warn(
+                "stale_odometry",
+                t,
+                format!("odometry is {age:.3} s old (> {limit} s): braking"),
+            );
+            return Err(StepStatus::StaleOdometry { age });
+        }
+        Ok(())
+    }
+
+    /// The reference at `t` and over the horizon; `None` without a trajectory.
+    fn track(&self, t: f64, pose: &Pose2) -> Option<Tracking> {
+        let traj = self.trajectory.as_ref()?;
+        let (n, tau) = (self.params.horizon, self.params.tau);
+        let xi = point_p(pose, self.params.epsilon);
         let reference = traj.sample(t);
-        let tracking_error = (xi - reference.position).norm(); // ε_tr
-        diag.tracking_error = Some(tracking_error);
-        diag.reference = Some(reference.position);
-        diag.p = Some(xi);
-        let goal = traj.last().position;
         // The reference at t + iτ, i = 0..=N, sampled once for both ξ_ref and u_ref.
-        let ahead: Vec<TrajectoryPoint> = (0..=n)
-            .map(|i| traj.sample(t + i as f64 * params.tau))
-            .collect();
-        let u_ref = if params.track_reference_velocity {
+        let ahead: Vec<TrajectoryPoint> =
+            (0..=n).map(|i| traj.sample(t + i as f64 * tau)).collect();
+        let u_ref = if self.params.track_reference_velocity {
             DVector::from_fn(2 * n, |r, _| ahead[r / 2].velocity[r % 2])
         } else {
             DVector::zeros(2 * n)
         };
         let xi_ref = DVector::from_fn(2 * n, |r, _| ahead[r / 2 + 1].position[r % 2]);
+        Some(Tracking {
+            xi,
+            error: (xi - reference.position).norm(), // ε_tr
+            reference: reference.position,
+            goal: traj.last().position,
+            end_time: traj.end_time(),
+            xi_ref,
+            u_ref,
+        })
+    }
 
-        // Goal: P within the tolerance, and the time law there too (the reference at its
-        // end, or itself within the tolerance of the goal), so that passing near the goal
-        // ahead of the schedule does not stop the chair early.
-        let at_goal = (xi - goal).norm() <= params.goal_tolerance;
-        let schedule_done =
-            t >= traj.end_time() || (reference.position - goal).norm() <= params.goal_tolerance;
+    /// Goal: P within the tolerance, and the time law there too (the reference at its end,
+    /// or itself within the tolerance of the goal), so that passing near the goal ahead of
+    /// the schedule does not stop the chair early. Latched until a new trajectory.
+    fn goal_reached(&mut self, t: f64, tr: &Tracking) -> bool {
+        let tol = self.params.goal_tolerance;
+        let at_goal = (tr.xi - tr.goal).norm() <= tol;
+        let schedule_done = t >= tr.end_time || (tr.reference - tr.goal).norm() <= tol;
         if self.goal_latched || (at_goal && schedule_done) {
             if !self.goal_latched {
-                info!("goal reached at t = {t:.2} s");
+                self.info(format!("goal reached at t = {t:.2} s"));
             }
             self.goal_latched = true;
-            return self.brake(StepStatus::GoalReached, &twist, diag);
         }
+        self.goal_latched
+    }
 
-        // Replanning trigger.
-        let mut replan_request = None;
+    /// Replanning trigger (eq. 3.8): ε_tr > ε_max, no request pending, and the cooldown over.
+    fn replan_trigger(&mut self, t: f64, tracking_error: f64) -> Option<ReplanRequest> {
         let cooled = self
             .last_replan_t
-            .is_none_or(|lt| t - lt >= params.replan_cooldown);
-        if tracking_error > params.epsilon_max && !self.replan_pending && cooled {
-            info!(
-                "tracking error {tracking_error:.2} m > {} m: replan",
-                params.epsilon_max
-            );
-            self.replan_pending = true;
-            self.last_replan_t = Some(t);
-            replan_request = Some(ReplanRequest {
-                reason: ReplanReason::TrackingError,
-                tracking_error,
-            });
+            .is_none_or(|lt| t - lt >= self.params.replan_cooldown);
+        if tracking_error <= self.params.epsilon_max || self.replan_pending || !cooled {
+            return None;
         }
+        let limit = self.params.epsilon_max;
+        self.info(format!(
+            "tracking error {tracking_error:.2} m > {limit} m: replan"
+        ));
+        self.replan_pending = true;
+        self.last_replan_t = Some(t);
+        Some(ReplanRequest {
+            reason: ReplanReason::TrackingError,
+            tracking_error,
+        })
+    }
 
-        // Pedestrians: skip bad ones, keep the nearest max_pedestrians.
-        let c_now = point_c(xi, pose.yaw, eps);
+    /// The pedestrians to constrain: bad ones skipped (counted and warned), the nearest
+    /// `max_pedestrians` to C kept.
+    fn select_pedestrians<'o>(
+        &mut self,
+        t: f64,
+        pose: &Pose2,
+        obstacles: &'o [Obstacle],
+        diag: &mut Diagnostics,
+    ) -> Vec<&'o Obstacle> {
+        let eps = self.params.epsilon;
+        let c_now = point_c(point_p(pose, eps), pose.yaw, eps);
         let mut peds: Vec<&Obstacle> = Vec::with_capacity(obstacles.len());
         let mut refused = Vec::new();
         for o in obstacles {
@@ -506,33 +588,43 @@ impl Controller {
         }
         if !refused.is_empty() {
             diag.skipped_obstacles = refused.len();
-            throttled_warn!(
-                self.warnings,
-                "bad_obstacle",
-                t,
+            let message = format!(
                 "skipping {} obstacle(s): {}",
                 refused.len(),
                 refused.join("; ")
             );
+            self.warn("bad_obstacle", t, message);
         }
         peds.sort_by(|a, b| {
             let da = (a.position - c_now).norm() - a.radius;
             let db = (b.position - c_now).norm() - b.radius;
             da.total_cmp(&db).then(a.id.cmp(&b.id))
         });
-        peds.truncate(params.max_pedestrians);
+        peds.truncate(self.params.max_pedestrians);
+        peds
+    }
 
-        // Prediction from the previous solution (eq. 5.58–5.61).
-        let v0 = velocity_of_p(pose.yaw, eps, &twist);
+    /// The prediction from the previous solution (eq. 5.58–5.61), the pedestrian and wall
+    /// constraints along it, and the QP.
+    fn build_qp(
+        &mut self,
+        pose: &Pose2,
+        twist: &Twist2,
+        tracking: &Tracking,
+        peds: &[&Obstacle],
+    ) -> Problem {
+        let params = &self.params;
+        let (n, eps) = (params.horizon, params.epsilon);
+        let c_now = point_c(tracking.xi, pose.yaw, eps);
+        let v0 = velocity_of_p(pose.yaw, eps, twist);
         let u_pred = match &self.prev_u {
             Some(prev) if prev.len() == n => shift_solution(prev),
             _ => vec![v0; n],
         };
-        let pred = predict(&pose, &u_pred, &params);
-
-        let ped_cs: Vec<PedestrianConstraints> = peds
+        let prediction = predict(pose, &u_pred, params);
+        let pedestrians: Vec<PedestrianConstraints> = peds
             .iter()
-            .map(|o| pedestrian_constraints(o, &pred, &params))
+            .map(|o| pedestrian_constraints(o, &prediction, params))
             .filter(|pc| pc.active_steps() > 0)
             .collect();
         let walls: Vec<Vec<PositionConstraint>> = match &self.walls {
@@ -544,105 +636,49 @@ impl Controller {
                     wheelchair_radius: params.wheelchair_radius,
                 };
                 (1..=n)
-                    .map(|i| wall_constraints(map, &sel, pred.c[i], c_now, &mut self.scratch))
+                    .map(|i| wall_constraints(map, &sel, prediction.c[i], c_now, &mut self.scratch))
                     .collect()
             }
             None => Vec::new(),
         };
-        let layout = QpLayout {
-            horizon: n,
-            ped_slots: ped_cs.len(),
-            virtual_box_slacks: if params.s_c > 0.0 {
-                ped_cs.iter().map(PedestrianConstraints::active_steps).sum()
-            } else {
-                0
-            },
-            // Beyond the thesis (soft walls, ControllerParams::s_w): one σ per wall row.
-            wall_slacks: if params.s_w > 0.0 {
-                walls
-                    .iter()
-                    .map(|w| w.len().min(params.wall_constraints_per_step))
-                    .sum()
-            } else {
-                0
-            },
-        };
+        let layout = qp_layout(params, &pedestrians, &walls);
         let inputs = MpcInputs {
-            xi,
+            xi: tracking.xi,
             v0,
-            xi_ref,
-            u_ref,
-            prediction: &pred,
-            pedestrians: &ped_cs,
+            xi_ref: tracking.xi_ref.clone(),
+            u_ref: tracking.u_ref.clone(),
+            prediction: &prediction,
+            pedestrians: &pedestrians,
             walls: &walls,
         };
-        let qp: QpData = assemble(layout, &params, &inputs, &mut self.rows);
-        diag.qp_rows = qp.b.len();
-
-        // Diagnostics of the constraints.
-        for pc in &ped_cs {
-            diag.constrained_pedestrians.push(pc.id);
-            diag.active_pedestrian_rows += pc.active_steps();
-            if let Some(ps) = pc.personal_space {
-                diag.personal_spaces.push(ps);
-            }
-            for (k, s) in pc.steps.iter().enumerate() {
-                if let Some(s) = s {
-                    diag.constraint_lines.push(ConstraintLine {
-                        source: LineSource::Pedestrian { id: pc.id },
-                        step: k + 1,
-                        plane: s.plane,
-                        delta_l: s.delta_l,
-                    });
-                }
-            }
+        let qp = assemble(layout, params, &inputs, &mut self.rows);
+        Problem {
+            prediction,
+            pedestrians,
+            walls,
+            layout,
+            qp,
         }
-        for (k, ws) in walls.iter().enumerate() {
-            for w in ws.iter().take(params.wall_constraints_per_step) {
-                diag.active_wall_rows += 1;
-                diag.constraint_lines.push(ConstraintLine {
-                    source: LineSource::Wall,
-                    step: k + 1,
-                    plane: w.plane,
-                    delta_l: 0.0,
-                });
-            }
-        }
-        diag.predicted_c = pred.c.clone();
+    }
 
-        let sol = match self.solver.solve(&qp) {
-            Ok(s) => s,
-            Err(e) => {
-                throttled_warn!(
-                    self.warnings,
-                    "solver_error",
-                    t,
-                    "QP solver error: {e}: braking"
-                );
-                diag.predicted_p = pred.p.clone();
-                return self.finish_brake(MpcOutcome::Failed, &twist, diag, replan_request);
-            }
-        };
-        diag.solver_status = Some(sol.status);
-        diag.solver_iterations = sol.iterations;
-        diag.solver_rebuilt = sol.rebuilt;
-        let outcome = match sol.status {
+    /// The solver's status as an outcome: a solution is only `Solved` when it is finite and
+    /// keeps every row within `solution_tolerance`.
+    fn classify(&mut self, t: f64, qp: &QpData, sol: &QpSolution) -> MpcOutcome {
+        match sol.status {
             SolverStatus::Solved | SolverStatus::AlmostSolved => {
-                let violations = check_solution(&qp, &sol.y, params.solution_tolerance);
+                let violations = check_solution(qp, &sol.y, self.params.solution_tolerance);
                 if sol.y.iter().all(|v| v.is_finite()) && violations.is_empty() {
                     MpcOutcome::Solved
                 } else {
                     let worst = violations
                         .iter()
                         .max_by(|a, b| a.excess.total_cmp(&b.excess));
-                    throttled_warn!(
-                        self.warnings,
-                        "violated_rows",
-                        t,
+                    let message = format!(
                         "solution violates {} rows (worst: {:?})",
                         violations.len(),
                         worst.map(|v| (v.kind, v.excess))
                     );
+                    self.warn("violated_rows", t, message);
                     MpcOutcome::Failed
                 }
             }
@@ -651,44 +687,29 @@ impl Controller {
             | SolverStatus::AlmostPrimalInfeasible
             | SolverStatus::AlmostDualInfeasible => MpcOutcome::Infeasible,
             _ => MpcOutcome::Failed,
-        };
-        if self.record_qp {
-            diag.qp = Some(Box::new(QpRecord {
-                qp: qp.clone(),
-                z: sol.y.clone(),
-                status: sol.status,
-            }));
         }
-        if outcome != MpcOutcome::Solved {
-            throttled_warn!(
-                self.warnings,
-                "mpc_braking",
-                t,
-                "MPC {:?} ({:?}): braking",
-                outcome,
-                sol.status
-            );
-            diag.predicted_p = pred.p.clone();
-            return self.finish_brake(outcome, &twist, diag, replan_request);
-        }
+    }
+
+    /// The command of a solved QP: u(k) through eq. 5.30, the slacks in the diagnostics.
+    #[allow(clippy::too_many_arguments)]
+    fn command(
+        &mut self,
+        pose: &Pose2,
+        twist: &Twist2,
+        tracking: &Tracking,
+        problem: &Problem,
+        sol: &QpSolution,
+        mut diag: Diagnostics,
+        replan_request: Option<ReplanRequest>,
+    ) -> StepOutput {
+        let params = &self.params;
+        let qp = &problem.qp;
         let u: Vec<Vec2> = qp
             .inputs(&sol.y)
             .iter()
             .map(|u| Vec2::new(u[0], u[1]))
             .collect();
-        for (slot, pc) in ped_cs.iter().enumerate() {
-            diag.slack_personal_space
-                .push((pc.id, qp.slack_personal_space(&sol.y, slot)));
-            if layout.virtual_box_slacks > 0 {
-                diag.slack_virtual_box
-                    .push((pc.id, qp.slack_virtual_box(&sol.y, slot)));
-            }
-        }
-        diag.slack_acceleration = [
-            qp.slack_acceleration(&sol.y, 0),
-            qp.slack_acceleration(&sol.y, 1),
-        ];
-        diag.slack_wall = qp.slack_wall(&sol.y);
+        record_slacks(problem, &sol.y, &mut diag);
         let relaxed = diag
             .slack_personal_space
             .iter()
@@ -699,13 +720,13 @@ impl Controller {
             .any(|s| s > params.slack_active_threshold);
         // eq. 5.30, then a guard against the solver's last digits (a reduced-accuracy solve is
         // accepted within `solution_tolerance`): wheel speeds never exceed ω̄_M.
-        let cmd = limit_wheel_speeds(unicycle_command(pose.yaw, eps, u[0]), &params);
+        let cmd = limit_wheel_speeds(unicycle_command(pose.yaw, params.epsilon, u[0]), params);
         if !cmd.is_finite() {
-            diag.predicted_p = pred.p.clone();
-            return self.finish_brake(MpcOutcome::Failed, &twist, diag, replan_request);
+            diag.predicted_p = problem.prediction.p.clone();
+            return self.finish_brake(MpcOutcome::Failed, twist, diag, replan_request);
         }
-        let mut pp = Vec::with_capacity(n + 1);
-        let mut p = xi;
+        let mut pp = Vec::with_capacity(u.len() + 1);
+        let mut p = tracking.xi;
         pp.push(p);
         for ui in &u {
             p += ui * params.tau;
@@ -724,6 +745,7 @@ impl Controller {
             replan_request,
             goal_reached: false,
             diagnostics: diag,
+            log: Vec::new(),
         }
     }
 
@@ -738,4 +760,83 @@ impl Controller {
         out.replan_request = replan_request;
         out
     }
+}
+
+/// The QP's variables for these constraints: one personal-space slack per constrained
+/// pedestrian, one σ per pedestrian row with soft r_c, one per wall row with soft walls.
+fn qp_layout(
+    params: &ControllerParams,
+    pedestrians: &[PedestrianConstraints],
+    walls: &[Vec<PositionConstraint>],
+) -> QpLayout {
+    QpLayout {
+        horizon: params.horizon,
+        ped_slots: pedestrians.len(),
+        virtual_box_slacks: if params.s_c > 0.0 {
+            pedestrians
+                .iter()
+                .map(PedestrianConstraints::active_steps)
+                .sum()
+        } else {
+            0
+        },
+        // Beyond the thesis (soft walls, ControllerParams::s_w): one σ per wall row.
+        wall_slacks: if params.s_w > 0.0 {
+            walls
+                .iter()
+                .map(|w| w.len().min(params.wall_constraints_per_step))
+                .sum()
+        } else {
+            0
+        },
+    }
+}
+
+/// The constraint lines, pedestrians and rows of this step, for the diagnostics and markers.
+fn describe_constraints(problem: &Problem, per_step: usize, diag: &mut Diagnostics) {
+    diag.qp_rows = problem.qp.b.len();
+    for pc in &problem.pedestrians {
+        diag.constrained_pedestrians.push(pc.id);
+        diag.active_pedestrian_rows += pc.active_steps();
+        if let Some(ps) = pc.personal_space {
+            diag.personal_spaces.push(ps);
+        }
+        for (k, s) in pc.steps.iter().enumerate() {
+            if let Some(s) = s {
+                diag.constraint_lines.push(ConstraintLine {
+                    source: LineSource::Pedestrian { id: pc.id },
+                    step: k + 1,
+                    plane: s.plane,
+                    delta_l: s.delta_l,
+                });
+            }
+        }
+    }
+    for (k, ws) in problem.walls.iter().enumerate() {
+        for w in ws.iter().take(per_step) {
+            diag.active_wall_rows += 1;
+            diag.constraint_lines.push(ConstraintLine {
+                source: LineSource::Wall,
+                step: k + 1,
+                plane: w.plane,
+                delta_l: 0.0,
+            });
+        }
+    }
+    diag.predicted_c = problem.prediction.c.clone();
+}
+
+/// The slacks of a solution, per pedestrian and kind.
+fn record_slacks(problem: &Problem, y: &[f64], diag: &mut Diagnostics) {
+    let qp = &problem.qp;
+    for (slot, pc) in problem.pedestrians.iter().enumerate() {
+        diag.slack_personal_space
+            .push((pc.id, qp.slack_personal_space(y, slot)));
+        if problem.layout.virtual_box_slacks > 0 {
+            diag.slack_virtual_box
+                .push((pc.id, qp.slack_virtual_box(y, slot)));
+        }
+    }
+    diag.slack_acceleration = [qp.slack_acceleration(y, 0), qp.slack_acceleration(y, 1)];
+    diag.slack_wall = qp.slack_wall(y);
 }

@@ -45,10 +45,10 @@ mod controller;
 pub mod error;
 pub mod feedback_linearization;
 pub mod mpc;
+pub mod node;
 pub mod params;
 pub mod personal_space;
 pub mod qp;
-#[cfg(feature = "ros")]
 pub mod ros_convert;
 
 pub use controller::{
@@ -56,4 +56,5 @@ pub use controller::{
     MpcOutcome, QpRecord, ReplanReason, ReplanRequest, StepOutput, StepStatus,
 };
 pub use error::ControllerError;
+pub use node::{CmdVel, ControllerInput, ControllerNode, ControllerOutput};
 pub use params::ControllerParams;

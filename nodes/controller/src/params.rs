@@ -126,10 +126,17 @@ pub struct ControllerParams {
     /// Radius of the circle enclosing the wheelchair, m; enlarges each virtual box (4.2.2).
     /// Range (0, 5].
     pub wheelchair_radius: f64,
-    /// Publish `geometry_msgs/TwistStamped` instead of `Twist` on `/cmd_vel` (node only).
+    /// Publish `geometry_msgs/TwistStamped` instead of `Twist` on `/cmd_vel`.
     pub stamped_cmd_vel: bool,
-    /// Frame of planning and control (node only).
+    /// Frame of planning and control.
     pub global_frame: String,
+    /// Whether `/obstacles` constrain the MPC. `false` is a baseline for evaluations (the
+    /// chair tracks its plan blind to people: what the pedestrian constraints are worth);
+    /// never on a chair with a person in it.
+    pub pedestrian_constraints: bool,
+    /// Publish every input on `~/inputs` (`folla_msgs/InputRecord`) so that the run can be
+    /// replayed through the same core (`launch_scripts/replay`).
+    pub record_inputs: bool,
 }
 
 impl Default for ControllerParams {
@@ -173,6 +180,8 @@ impl Default for ControllerParams {
             wheelchair_radius: 0.45,
             stamped_cmd_vel: false,
             global_frame: "map".to_string(),
+            pedestrian_constraints: true,
+            record_inputs: false,
         }
     }
 }

@@ -1,156 +1,16 @@
-//! Conversions between `folla_msgs` and the controller's types (feature `ros`): the one module
-//! at that boundary, shared by the `folla_controller` binary and its tests. It uses the
-//! message structs only — no DDS.
+//! The controller's own output messages: `~/diagnostics` (the "mpc" status, its keys shared
+//! with every reader through [`diag_keys`]) and `~/markers`. Messages the controller shares
+//! with other nodes (`/plan`, `/odom`, `/obstacles`, `/cmd_vel`, `/map`) convert in
+//! `folla_ros::convert`.
 
 use folla_msgs::builtin_interfaces::Time;
 use folla_msgs::diagnostic_msgs::{DiagnosticArray, DiagnosticStatus, KeyValue};
-use folla_msgs::folla_msgs::ObstacleArray;
-use folla_msgs::geometry_msgs::{Point, Twist, TwistStamped, Vector3};
-use folla_msgs::nav_msgs::{OccupancyGrid, Odometry, Path};
+use folla_msgs::geometry_msgs::{Point, Vector3};
 use folla_msgs::std_msgs::{ColorRGBA, Header};
 use folla_msgs::visualization_msgs::{Marker, MarkerArray};
-use folla_types::{GridMap, Obstacle, Trajectory, TrajectoryPoint, Twist2, Vec2};
+use folla_types::Vec2;
 
 use crate::{Diagnostics, LineSource, StepOutput, StepStatus};
-
-/// Why a message was refused.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-pub enum ConvertError {
-    /// The message's frame is not the expected one.
-    #[error("frame `{got}`, expected `{expected}`")]
-    WrongFrame { got: String, expected: String },
-    /// A non-finite number.
-    #[error("non-finite value in {0}")]
-    NonFinite(&'static str),
-    /// Any other shape problem (empty path, non-increasing stamps, bad grid).
-    #[error("{0}")]
-    Invalid(String),
-}
-
-fn check_frame(got: &str, expected: &str) -> Result<(), ConvertError> {
-    if got.trim_start_matches('/') == expected.trim_start_matches('/') {
-        Ok(())
-    } else {
-        Err(ConvertError::WrongFrame {
-            got: got.to_string(),
-            expected: expected.to_string(),
-        })
-    }
-}
-
-/// `/plan` → trajectory. Each pose's `header.stamp` is the time law (CONTRACT.md); the path's
-/// frame (or a pose's own non-empty frame) must be `frame`. Refused: wrong frame, non-finite
-/// positions, fewer than one pose, non-increasing stamps (by [`Trajectory::new`]).
-///
-/// nav_msgs/Path carries no velocities: they are rebuilt from the positions and stamps —
-/// central differences inside, a forward difference at the first point, zero at the last
-/// (a plan ends at rest at the goal).
-pub fn trajectory_from_path(msg: &Path, frame: &str) -> Result<Trajectory, ConvertError> {
-    check_frame(&msg.header.frame_id, frame)?;
-    if msg.poses.is_empty() {
-        return Err(ConvertError::Invalid("empty path".into()));
-    }
-    let mut ts = Vec::with_capacity(msg.poses.len());
-    let mut ps = Vec::with_capacity(msg.poses.len());
-    for p in &msg.poses {
-        if !p.header.frame_id.is_empty() {
-            check_frame(&p.header.frame_id, frame)?;
-        }
-        let q = Vec2::new(p.pose.position.x, p.pose.position.y);
-        if !(q.x.is_finite() && q.y.is_finite()) {
-            return Err(ConvertError::NonFinite("path position"));
-        }
-        ts.push(p.header.stamp.as_seconds());
-        ps.push(q);
-    }
-    for w in ts.windows(2) {
-        if w[1] <= w[0] {
-            return Err(ConvertError::Invalid(format!(
-                "non-increasing stamps in the path ({} then {})",
-                w[0], w[1]
-            )));
-        }
-    }
-    let n = ps.len();
-    let velocity = |i: usize| -> Vec2 {
-        if n < 2 || i == n - 1 {
-            Vec2::zeros()
-        } else if i == 0 {
-            (ps[1] - ps[0]) / (ts[1] - ts[0])
-        } else {
-            (ps[i + 1] - ps[i - 1]) / (ts[i + 1] - ts[i - 1])
-        }
-    };
-    let points = (0..n)
-        .map(|i| TrajectoryPoint::new(ts[i], ps[i], velocity(i)))
-        .collect();
-    Trajectory::new(points).map_err(|e| ConvertError::Invalid(e.to_string()))
-}
-
-/// `/odom` → (twist in base_link, stamp s). Refused: non-finite twist or stamp.
-pub fn odometry(msg: &Odometry) -> Result<(Twist2, f64), ConvertError> {
-    let t = &msg.twist.twist;
-    let twist = Twist2::new(t.linear.x, t.angular.z);
-    let stamp = msg.header.stamp.as_seconds();
-    if !(twist.v.is_finite() && twist.omega.is_finite() && stamp.is_finite()) {
-        return Err(ConvertError::NonFinite("odometry twist or stamp"));
-    }
-    Ok((twist, stamp))
-}
-
-/// `/obstacles` → obstacles, frame checked. Invalid obstacles (NaN, negative radius) are
-/// passed on: the library skips them and counts them in `skipped_obstacles`.
-pub fn obstacles(msg: &ObstacleArray, frame: &str) -> Result<Vec<Obstacle>, ConvertError> {
-    check_frame(&msg.header.frame_id, frame)?;
-    Ok(msg
-        .obstacles
-        .iter()
-        .map(|o| {
-            Obstacle::new(
-                o.id,
-                Vec2::new(o.position.x, o.position.y),
-                Vec2::new(o.velocity.x, o.velocity.y),
-                o.radius,
-            )
-        })
-        .collect())
-}
-
-/// `/map` as a grid. Refused: wrong frame, and what [`folla_ros::occupancy::grid_map`] refuses.
-pub fn grid_map(msg: &OccupancyGrid, frame: &str) -> Result<GridMap, ConvertError> {
-    check_frame(&msg.header.frame_id, frame)?;
-    folla_ros::occupancy::grid_map(msg).map_err(|e| ConvertError::Invalid(e.to_string()))
-}
-
-/// The command as geometry_msgs/Twist; a non-finite command (never produced by the library)
-/// becomes zero.
-pub fn twist(cmd: &Twist2) -> Twist {
-    let (v, w) = if cmd.v.is_finite() && cmd.omega.is_finite() {
-        (cmd.v, cmd.omega)
-    } else {
-        (0.0, 0.0)
-    };
-    Twist {
-        linear: Vector3 {
-            x: v,
-            y: 0.0,
-            z: 0.0,
-        },
-        angular: Vector3 {
-            x: 0.0,
-            y: 0.0,
-            z: w,
-        },
-    }
-}
-
-/// The command as geometry_msgs/TwistStamped (frame `base_link`).
-pub fn twist_stamped(stamp: Time, cmd: &Twist2) -> TwistStamped {
-    TwistStamped {
-        header: Header::new(stamp, "base_link"),
-        twist: twist(cmd),
-    }
-}
 
 /// A short name of a step status.
 pub fn status_name(status: &StepStatus) -> String {

@@ -324,59 +324,54 @@ fn goal_waits_for_the_time_law() {
     assert!(out.goal_reached);
 }
 
-/// A `tracing` writer into a shared buffer.
-#[derive(Clone, Default)]
-struct Captured(std::sync::Arc<std::sync::Mutex<Vec<u8>>>);
-
-impl std::io::Write for Captured {
-    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
-        if let Ok(mut v) = self.0.lock() {
-            v.extend_from_slice(buf);
-        }
-        Ok(buf.len())
-    }
-    fn flush(&mut self) -> std::io::Result<()> {
-        Ok(())
-    }
-}
-
 #[test]
 fn per_step_warnings_are_throttled_by_sim_time() {
     // A NaN obstacle on every one of 60 steps (12 s of sim time): "skipping 1 obstacle(s)" is
     // logged at t = 0, 5, 10 only, the later two with the count of those suppressed; every
     // step still reports the skip in its diagnostics.
-    let buf = Captured::default();
-    let writer = buf.clone();
-    let subscriber = tracing_subscriber::fmt()
-        .with_writer(move || writer.clone())
-        .with_ansi(false)
-        .finish();
     let nan = Obstacle::new(2, Vec2::new(f64::NAN, 0.0), Vec2::zeros(), 0.3);
     let mut skipped = 0;
-    tracing::subscriber::with_default(subscriber, || {
-        let mut c = controller();
-        for k in 0..60 {
-            let t = k as f64 * 0.2;
-            let out = c.step(
-                t,
-                Pose2::new(0.0, 0.0, 0.0),
-                Twist2::new(0.0, 0.0),
-                t,
-                &[nan],
-            );
-            skipped += out.diagnostics.skipped_obstacles;
-        }
-    });
+    let mut lines = Vec::new();
+    let mut c = controller();
+    for k in 0..60 {
+        let t = k as f64 * 0.2;
+        let out = c.step(
+            t,
+            Pose2::new(0.0, 0.0, 0.0),
+            Twist2::new(0.0, 0.0),
+            t,
+            &[nan],
+        );
+        skipped += out.diagnostics.skipped_obstacles;
+        lines.extend(
+            out.log
+                .into_iter()
+                .filter(|e| {
+                    e.message
+                        .contains("skipping 1 obstacle(s): obstacle 2: non-finite")
+                })
+                .map(|e| (t, e)),
+        );
+    }
     assert_eq!(skipped, 60);
-    let text = String::from_utf8(buf.0.lock().unwrap().clone()).unwrap();
-    let lines: Vec<&str> = text
-        .lines()
-        .filter(|l| l.contains("skipping 1 obstacle(s): obstacle 2: non-finite"))
-        .collect();
-    assert_eq!(lines.len(), 3, "{text}");
-    assert!(!lines[0].contains("more like it"));
-    assert!(lines[1].contains("(24 more like it"), "{}", lines[1]);
-    assert!(lines[2].contains("(24 more like it"), "{}", lines[2]);
+    assert_eq!(lines.len(), 3, "{lines:?}");
+    let times: Vec<f64> = lines.iter().map(|(t, _)| *t).collect();
+    assert!(
+        (times[1] - 5.0).abs() < 1e-9 && (times[2] - 10.0).abs() < 1e-9,
+        "{times:?}"
+    );
+    assert_eq!(lines[0].1.level, folla_ros::core::Level::Warn);
+    assert!(!lines[0].1.message.contains("more like it"));
+    assert!(
+        lines[1].1.message.contains("(24 more like it"),
+        "{:?}",
+        lines[1]
+    );
+    assert!(
+        lines[2].1.message.contains("(24 more like it"),
+        "{:?}",
+        lines[2]
+    );
 }
 
 #[test]

@@ -376,8 +376,8 @@ fn tracks_a_plan_refuses_bad_input_and_brakes_on_stale_odometry() {
         "no obstacle warning\n{}",
         r.dump()
     );
-    // One (throttled) line per step names every skipped obstacle.
-    assert!(log.contains("skipping 2 obstacle(s): obstacle 7: non-finite"));
+    // One (throttled) line names every skipped obstacle.
+    assert!(log.contains("2 invalid obstacle(s) skipped: obstacle 7: non-finite"));
     assert!(log.contains("; obstacle 8: radius -0.2 m is negative"));
     // Bad plans and a wrong-frame /obstacles: refused with a warning.
     assert!(
@@ -541,7 +541,7 @@ fn without_a_planner_keeps_its_trajectory_to_the_end() {
         r.dump()
     );
     assert!(
-        log.contains("replan failed: /replan: no answer within 1.5 s"),
+        log.contains("replan failed: /replan: call 1 unanswered after 1.5 s"),
         "no timeout\n{}",
         r.dump()
     );

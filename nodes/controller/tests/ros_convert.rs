@@ -1,9 +1,8 @@
-//! The node's message conversions (feature `ros`): `/plan` → trajectory (bad stamps and wrong
-//! frames refused), `/odom`, `/obstacles`, the command never non-finite, diagnostics and
-//! markers.
-#![cfg(feature = "ros")]
+//! The controller's messages: `/plan` → trajectory (bad stamps and wrong frames refused),
+//! `/odom`, `/obstacles` (bad entries skipped and counted), the command never non-finite,
+//! diagnostics and markers.
 
-use folla_controller::ros_convert::{self, ConvertError, NodeFigures};
+use folla_controller::ros_convert::{self, NodeFigures};
 use folla_controller::{Controller, ControllerParams};
 use folla_msgs::folla_msgs::{Obstacle as ObstacleMsg, ObstacleArray};
 use folla_msgs::geometry_msgs::{Point, Pose, PoseStamped, Vector3};
@@ -11,6 +10,7 @@ use folla_msgs::nav_msgs::{Odometry, Path};
 use folla_msgs::std_msgs::Header;
 use folla_msgs::visualization_msgs::Marker;
 use folla_msgs::Time;
+use folla_ros::convert::{self, ConvertError};
 use folla_types::{Pose2, Twist2, Vec2};
 
 /// A straight line along x at `speed` m/s, one pose every `dt` s from `t0`.
@@ -32,7 +32,7 @@ fn line_path(frame: &str, t0: f64, dt: f64, n: usize, speed: f64) -> Path {
 #[test]
 fn path_becomes_a_trajectory_with_rebuilt_velocities() {
     let path = line_path("map", 10.0, 0.2, 11, 0.4);
-    let traj = ros_convert::trajectory_from_path(&path, "map").unwrap();
+    let traj = convert::path::trajectory(&path, "map").unwrap();
     assert_eq!(traj.points().len(), 11);
     assert!((traj.start_time() - 10.0).abs() < 1e-9);
     assert!((traj.end_time() - 12.0).abs() < 1e-9);
@@ -53,16 +53,16 @@ fn path_with_non_increasing_stamps_is_refused_and_the_old_trajectory_kept() {
     let good = line_path("map", 0.0, 0.2, 5, 0.3);
     let mut bad = line_path("map", 0.0, 0.2, 5, 0.3);
     bad.poses[3].header.stamp = bad.poses[2].header.stamp; // repeated stamp
-    let err = ros_convert::trajectory_from_path(&bad, "map").unwrap_err();
+    let err = convert::path::trajectory(&bad, "map").unwrap_err();
     assert!(matches!(err, ConvertError::Invalid(_)), "{err:?}");
     let mut backwards = line_path("map", 0.0, 0.2, 5, 0.3);
     backwards.poses[4].header.stamp = Time::from_seconds(0.1);
-    assert!(ros_convert::trajectory_from_path(&backwards, "map").is_err());
+    assert!(convert::path::trajectory(&backwards, "map").is_err());
 
     // As the node does: only a converted plan reaches the controller.
     let mut c = Controller::new(ControllerParams::default()).unwrap();
-    c.set_trajectory(ros_convert::trajectory_from_path(&good, "map").unwrap());
-    if let Ok(t) = ros_convert::trajectory_from_path(&bad, "map") {
+    c.set_trajectory(convert::path::trajectory(&good, "map").unwrap());
+    if let Ok(t) = convert::path::trajectory(&bad, "map") {
         c.set_trajectory(t);
     }
     assert_eq!(c.trajectory().unwrap().points().len(), 5);
@@ -72,7 +72,7 @@ fn path_with_non_increasing_stamps_is_refused_and_the_old_trajectory_kept() {
 #[test]
 fn path_in_a_wrong_frame_is_refused() {
     let path = line_path("odom", 0.0, 0.2, 5, 0.3);
-    let err = ros_convert::trajectory_from_path(&path, "map").unwrap_err();
+    let err = convert::path::trajectory(&path, "map").unwrap_err();
     assert_eq!(
         err,
         ConvertError::WrongFrame {
@@ -84,11 +84,11 @@ fn path_in_a_wrong_frame_is_refused() {
     let mut mixed = line_path("map", 0.0, 0.2, 5, 0.3);
     mixed.poses[2].header.frame_id = "base_link".into();
     assert!(matches!(
-        ros_convert::trajectory_from_path(&mixed, "map"),
+        convert::path::trajectory(&mixed, "map"),
         Err(ConvertError::WrongFrame { .. })
     ));
     // A leading slash is the same frame.
-    assert!(ros_convert::trajectory_from_path(&line_path("/map", 0.0, 0.2, 5, 0.3), "map").is_ok());
+    assert!(convert::path::trajectory(&line_path("/map", 0.0, 0.2, 5, 0.3), "map").is_ok());
 }
 
 #[test]
@@ -96,14 +96,14 @@ fn path_with_nan_or_no_poses_is_refused() {
     let mut nan = line_path("map", 0.0, 0.2, 5, 0.3);
     nan.poses[1].pose.position.y = f64::NAN;
     assert_eq!(
-        ros_convert::trajectory_from_path(&nan, "map"),
+        convert::path::trajectory(&nan, "map"),
         Err(ConvertError::NonFinite("path position"))
     );
     let empty = Path {
         header: Header::new(Time::from_seconds(0.0), "map"),
         poses: vec![],
     };
-    assert!(ros_convert::trajectory_from_path(&empty, "map").is_err());
+    assert!(convert::path::trajectory(&empty, "map").is_err());
 }
 
 #[test]
@@ -115,11 +115,11 @@ fn odometry_gives_twist_and_stamp_and_refuses_nan() {
     };
     o.twist.twist.linear.x = 0.4;
     o.twist.twist.angular.z = -0.2;
-    let (tw, stamp) = ros_convert::odometry(&o).unwrap();
+    let (tw, stamp) = convert::odometry::twist(&o).unwrap();
     assert_eq!((tw.v, tw.omega), (0.4, -0.2));
     assert!((stamp - 3.5).abs() < 1e-9);
     o.twist.twist.angular.z = f64::NAN;
-    assert!(ros_convert::odometry(&o).is_err());
+    assert!(convert::odometry::twist(&o).is_err());
 }
 
 #[test]
@@ -163,43 +163,41 @@ fn obstacles_keep_invalid_items_for_the_library_to_skip_and_check_the_frame() {
             },
         ],
     };
-    let obs = ros_convert::obstacles(&msg, "map").unwrap();
-    assert_eq!(obs.len(), 3);
-    assert_eq!(obs[0].id, 7);
-    assert_eq!(obs[0].velocity, Vec2::new(-0.2, 0.0));
-    assert!(obs[0].validate().is_ok());
-    assert!(obs[1].validate().is_err() && obs[2].validate().is_err());
+    let d = convert::obstacles::obstacles(&msg, "map").unwrap();
+    assert_eq!(d.obstacles.len(), 1);
+    assert_eq!(d.obstacles[0].id, 7);
+    assert_eq!(d.obstacles[0].velocity, Vec2::new(-0.2, 0.0));
+    assert_eq!(d.skipped.len(), 2, "{:?}", d.skipped);
 
-    // The library skips the two bad ones and still gives a finite command.
+    // The library is handed the good one and still gives a finite command.
     let mut c = Controller::new(ControllerParams::default()).unwrap();
     c.set_trajectory(
-        ros_convert::trajectory_from_path(&line_path("map", 0.0, 0.2, 41, 0.3), "map").unwrap(),
+        convert::path::trajectory(&line_path("map", 0.0, 0.2, 41, 0.3), "map").unwrap(),
     );
     let out = c.step(
         0.0,
         Pose2::new(0.0, 1.0, 0.0),
         Twist2::new(0.0, 0.0),
         0.0,
-        &obs,
+        &d.obstacles,
     );
-    assert_eq!(out.diagnostics.skipped_obstacles, 2);
     assert!(out.cmd.v.is_finite() && out.cmd.omega.is_finite());
 
     let mut wrong = msg.clone();
     wrong.header.frame_id = "odom".into();
     assert!(matches!(
-        ros_convert::obstacles(&wrong, "map"),
+        convert::obstacles::obstacles(&wrong, "map"),
         Err(ConvertError::WrongFrame { .. })
     ));
 }
 
 #[test]
 fn command_is_never_non_finite() {
-    let t = ros_convert::twist(&Twist2::new(f64::NAN, 0.3));
+    let t = convert::twist::twist(&Twist2::new(f64::NAN, 0.3));
     assert_eq!((t.linear.x, t.angular.z), (0.0, 0.0));
-    let t = ros_convert::twist(&Twist2::new(0.25, -0.5));
+    let t = convert::twist::twist(&Twist2::new(0.25, -0.5));
     assert_eq!((t.linear.x, t.angular.z), (0.25, -0.5));
-    let s = ros_convert::twist_stamped(Time::from_seconds(2.0), &Twist2::new(0.1, 0.0));
+    let s = convert::twist::twist_stamped(Time::from_seconds(2.0), &Twist2::new(0.1, 0.0));
     assert_eq!(s.header.frame_id, "base_link");
     assert_eq!(s.twist.linear.x, 0.1);
 }
@@ -208,7 +206,7 @@ fn command_is_never_non_finite() {
 fn diagnostics_and_markers_of_a_real_step() {
     let mut c = Controller::new(ControllerParams::default()).unwrap();
     c.set_trajectory(
-        ros_convert::trajectory_from_path(&line_path("map", 0.0, 0.2, 41, 0.3), "map").unwrap(),
+        convert::path::trajectory(&line_path("map", 0.0, 0.2, 41, 0.3), "map").unwrap(),
     );
     let ped = folla_types::Obstacle::new(3, Vec2::new(2.0, 1.2), Vec2::new(-0.2, 0.0), 0.3);
     let out = c.step(

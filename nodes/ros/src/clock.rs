@@ -76,6 +76,12 @@ impl Clock {
         Time::from_nanos(self.now_nanos())
     }
 
+    /// Now, or `None` while the clock has no time (sim time before the first `/clock`): the
+    /// time handed to a node core with each input.
+    pub fn now_opt(&self) -> Option<Time> {
+        self.has_time().then(|| self.now())
+    }
+
     /// Now, in seconds.
     pub fn now_secs(&self) -> f64 {
         self.now_nanos() as f64 * 1e-9

@@ -7,7 +7,9 @@
 //!   reason; no DDS ([`merge_parameters`] is what the headless runner calls).
 //!   [`param_server`] serves the values (read-only) to `ros2 param`.
 //! - [`qos`]: the contract's QoS presets.
-//! - [`occupancy`]: `/map` (OccupancyGrid) → `GridMap`, the one conversion all nodes use.
+//! - [`convert`]: message ⇄ library type, one module per message, both directions.
+//! - [`core`]: what every sans-IO node core shares (log events, a throttle on the node clock);
+//!   [`input_record`]: a node's inputs as records on `~/inputs`, for replay.
 //! - [`Clock`]: wall or `/clock` time; [`tf`]: the tf buffer (pure) and its listener.
 //! - [`logging`]: `tracing` to stderr and `/rosout`, [`Throttle`]/[`warn_throttled!`].
 //! - [`Shutdown`]: SIGINT/SIGTERM → one cancellation signal.
@@ -59,10 +61,14 @@
 
 pub mod args;
 pub mod clock;
+pub mod convert;
+pub mod core;
+#[cfg(feature = "dds")]
+pub mod driver;
+pub mod input_record;
 #[cfg(feature = "dds")]
 pub mod logging;
 pub mod names;
-pub mod occupancy;
 #[cfg(feature = "dds")]
 pub mod param_server;
 pub mod params;

@@ -111,6 +111,16 @@ pub const fn service() -> QosProfile {
         .history(keep_last(10))
 }
 
+/// `~/inputs` (a node's input records, for replay): reliable, transient local, keep last
+/// 1000, so a recorder that joins a moment late still gets the first records (the parameters),
+/// and a burst of scans waits in the history instead of being dropped.
+pub const fn input_log() -> QosProfile {
+    QosProfile::publisher_default()
+        .reliability(RELIABLE)
+        .durability(Durability::TransientLocal)
+        .history(keep_last(1000))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -3,7 +3,7 @@
 //! Every node crate (`folla_perception`, `folla_planner`, `folla_controller`, `folla_sim`)
 //! speaks these types at its library boundary, so that the ROS 2 binaries and the headless
 //! scenario runner feed the algorithms the very same values. Nothing here knows about DDS or
-//! ROS messages; conversions to `folla_msgs` live in the node binaries.
+//! ROS messages; conversions to `folla_msgs` live in `folla_ros::convert`.
 //!
 //! Units are SI, angles in radians, positions in the `map` frame unless a doc says otherwise.
 //!
@@ -20,6 +20,7 @@ mod grid;
 mod obstacle;
 mod params;
 mod pose;
+pub mod stats;
 mod trajectory;
 mod vehicle;
 mod world;

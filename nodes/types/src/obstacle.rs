@@ -62,6 +62,14 @@ impl Obstacle {
     pub fn predict(&self, dt: f64) -> Vec2 {
         self.position + self.velocity * dt
     }
+
+    /// The same obstacle moved `dt` seconds ahead at its velocity (eq. 4.15).
+    pub fn advanced(&self, dt: f64) -> Self {
+        Self {
+            position: self.predict(dt),
+            ..*self
+        }
+    }
 }
 
 #[cfg(test)]

@@ -37,9 +37,9 @@ pub fn cloud_error_kind(e: &PointCloudError) -> &'static str {
     }
 }
 
-/// `/map` as a grid: [`folla_ros::occupancy::grid_map`].
+/// `/map` as a grid: [`folla_ros::convert::occupancy::grid_map`].
 pub fn grid_map(msg: &OccupancyGrid) -> Result<GridMap, String> {
-    folla_ros::occupancy::grid_map(msg).map_err(|e| e.to_string())
+    folla_ros::convert::occupancy::grid_map(msg).map_err(|e| e.to_string())
 }
 
 /// `/obstacles`.

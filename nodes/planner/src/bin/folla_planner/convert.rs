@@ -13,7 +13,7 @@ use folla_planner::Markers;
 use folla_types::{GridMap, Obstacle, Trajectory, Vec2};
 
 /// `/map` → a validated grid. Refused: a frame other than `global_frame`, and what
-/// [`folla_ros::occupancy::grid_map`] refuses (rotated or non-finite origin, zero or
+/// [`folla_ros::convert::occupancy::grid_map`] refuses (rotated or non-finite origin, zero or
 /// non-finite resolution, data size ≠ width × height).
 pub fn grid_map(msg: &OccupancyGrid, global_frame: &str) -> Result<GridMap, String> {
     if msg.header.frame_id != global_frame {
@@ -22,7 +22,7 @@ pub fn grid_map(msg: &OccupancyGrid, global_frame: &str) -> Result<GridMap, Stri
             msg.header.frame_id
         ));
     }
-    folla_ros::occupancy::grid_map(msg).map_err(|e| e.to_string())
+    folla_ros::convert::occupancy::grid_map(msg).map_err(|e| e.to_string())
 }
 
 /// `/goal_pose` → (frame, position). Only the shape is checked here (finite position); the
