@@ -56,12 +56,7 @@ pub struct Sample {
 }
 
 /// p50/p99/max of a timing, ms (filled by the runner from the nodes' figures).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct Percentiles {
-    pub p50: f64,
-    pub p99: f64,
-    pub max: f64,
-}
+pub use folla_types::stats::Percentiles;
 
 /// report.json of one run. The simulator fills the ground-truth fields; `replans`,
 /// `max_tracking_error_m`, `controller_step_ms` and `planner_replan_ms` come from the

@@ -15,10 +15,10 @@
 //! loopback-only network.
 
 use crate::headless::{Variant, GOAL_TIME};
-use crate::log::{Limits, PlanEvent, RunLog, StepRecord};
+use crate::log::{Limits, RunLog};
 use crate::node_params::{self, RunParams};
 use anyhow::{bail, Context as _};
-use folla_msgs::diagnostic_msgs::{DiagnosticArray, DiagnosticStatus};
+use folla_msgs::diagnostic_msgs::DiagnosticArray;
 use folla_msgs::folla_msgs::ObstacleArray;
 use folla_msgs::geometry_msgs::{Point, Pose, PoseStamped, Quaternion};
 use folla_msgs::nav_msgs::{Odometry, Path as PathMsg};
@@ -316,14 +316,17 @@ impl Proc {
     }
 }
 
-/// `out/params.yaml`: `use_sim_time` for the nodes the simulator drives, and the scenario's
+/// `out/params.yaml`: `use_sim_time` (and `record_inputs` when recording) for the nodes the
+/// simulator drives, and the scenario's
 /// `parameters:` (with `--set` applied) for every node, in the ROS 2 parameter file format.
-fn write_overrides(scenario: &Scenario, path: &Path) -> anyhow::Result<()> {
+fn write_overrides(scenario: &Scenario, path: &Path, record: bool) -> anyhow::Result<()> {
     let mut doc = serde_yaml::Mapping::new();
     for role in [Role::Perception, Role::Planner, Role::Controller, Role::Sim] {
         let mut params = serde_yaml::Mapping::new();
         if role != Role::Sim {
             params.insert("use_sim_time".into(), true.into());
+            // What replay needs: every input as the node handled it, in run.mcap.
+            params.insert("record_inputs".into(), record.into());
         }
         for (name, value) in scenario.parameters.get(role.node()).into_iter().flatten() {
             params.insert(name.as_str().into(), value.clone());
@@ -399,20 +402,6 @@ fn tagged<M: RosMessage + Send + Sync + 'static>(
         .boxed()
 }
 
-fn value<'a>(status: &'a DiagnosticStatus, key: &str) -> Option<&'a str> {
-    status
-        .values
-        .iter()
-        .find(|kv| kv.key == key)
-        .map(|kv| kv.value.as_str())
-}
-
-fn number(status: &DiagnosticStatus, key: &str) -> Option<f64> {
-    value(status, key)
-        .and_then(|v| v.parse::<f64>().ok())
-        .filter(|v| v.is_finite())
-}
-
 /// The live state the progress line shows.
 #[derive(Default)]
 struct Live {
@@ -480,7 +469,7 @@ async fn run_async(
 ) -> anyhow::Result<DdsRun> {
     let started = Instant::now();
     let overrides = opts.out.join("params.yaml");
-    write_overrides(scenario, &overrides)?;
+    write_overrides(scenario, &overrides, opts.record)?;
     for f in ["sim_report.json", "ground_truth.json", "run.mcap"] {
         let _ = std::fs::remove_file(opts.out.join(f));
     }
@@ -602,40 +591,12 @@ async fn run_async(
                 let t = clock.now_secs();
                 match h {
                     Heard::Plan(p) => {
-                        match folla_ros::convert::path::trajectory(&p, &frame) {
-                            Ok(trajectory) => {
-                                let reason = if log.plans.is_empty() { "initial" } else { "replan" };
-                                log.plans.push(PlanEvent { t, reason: reason.into(), trajectory });
-                            }
-                            Err(e) => events.push((t, format!("/plan not readable: {e}"))),
+                        if let Err(e) = log.on_plan(t, &p, &frame) {
+                            events.push((t, format!("/plan not readable: {e}")));
                         }
                     }
-                    Heard::ControllerDiag(d) => {
-                        use folla_controller::ros_convert::diag_keys as keys;
-                        for s in d.status.iter().filter(|s| s.name == "mpc") {
-                            if let Some(r) = controller_step(&d.header, s) {
-                                if let Some(ms) = number(s, keys::SOLVE_TIME_MS) {
-                                    log.controller_step_ms.push(ms);
-                                }
-                                // "replans" counts the node's calls so far: one time each.
-                                let n = number(s, keys::REPLANS).map_or(0, |n| n as usize);
-                                while log.replan_times.len() < n {
-                                    log.replan_times.push(r.t);
-                                }
-                                log.steps.push(r);
-                            }
-                        }
-                    }
-                    Heard::PlannerDiag(d) => {
-                        for s in d.status.iter().filter(|s| s.name == "rrtx") {
-                            let event = value(s, "event").unwrap_or("");
-                            if matches!(event, "goal" | "replan") {
-                                if let Some(ms) = number(s, "plan_ms") {
-                                    log.planner_replan_ms.push(ms);
-                                }
-                            }
-                        }
-                    }
+                    Heard::ControllerDiag(d) => log.on_controller_diagnostics(&d),
+                    Heard::PlannerDiag(d) => log.on_planner_diagnostics(&d),
                     Heard::Odom(o) => {
                         // map → odom is the identity in the simulator.
                         let p = &o.pose.pose.position;
@@ -783,24 +744,6 @@ fn read_json<T: serde::de::DeserializeOwned>(path: &Path) -> anyhow::Result<T> {
     let text =
         std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
     serde_json::from_str(&text).with_context(|| format!("parsing {}", path.display()))
-}
-
-/// One controller step from its diagnostics status (None for a status without a stamp).
-fn controller_step(header: &Header, s: &DiagnosticStatus) -> Option<StepRecord> {
-    use folla_controller::ros_convert::diag_keys as keys;
-    let t = header.stamp.sec as f64 + header.stamp.nanosec as f64 * 1e-9;
-    let status = value(s, keys::STATUS)?.to_string();
-    Some(StepRecord {
-        t,
-        tracking_error: number(s, keys::TRACKING_ERROR),
-        v: number(s, keys::CMD_V).unwrap_or(0.0),
-        omega: number(s, keys::CMD_OMEGA).unwrap_or(0.0),
-        braking: !matches!(status.as_str(), "Solved" | "Relaxed"),
-        status,
-        slack_personal_space_max: number(s, keys::SLACK_PERSONAL_SPACE_MAX).unwrap_or(0.0),
-        constrained_pedestrians: value(s, keys::CONSTRAINED_PEDESTRIAN_IDS)
-            .map_or(0, |v| v.split(',').filter(|x| !x.trim().is_empty()).count()),
-    })
 }
 
 fn goal_message(stamp: folla_msgs::Time, frame: &str, goal: (f64, f64)) -> PoseStamped {

@@ -24,4 +24,5 @@ pub mod headless;
 pub mod log;
 pub mod node_params;
 pub mod plots;
+pub mod replay;
 pub mod report;

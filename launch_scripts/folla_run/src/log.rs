@@ -2,7 +2,9 @@
 //! (every plan, every controller step), from which report.json and the plots are made.
 
 use crate::headless::Variant;
-use folla_controller::StepOutput;
+use folla_controller::ros_convert::diag_keys as keys;
+use folla_msgs::diagnostic_msgs::{DiagnosticArray, DiagnosticStatus};
+use folla_msgs::nav_msgs::Path as PathMsg;
 use folla_sim::{scenario::Scenario, Percentiles, RunReport, Sample, Simulation};
 use folla_types::Trajectory;
 use serde::Serialize;
@@ -28,26 +30,6 @@ pub struct StepRecord {
     pub status: String,
     pub slack_personal_space_max: f64,
     pub constrained_pedestrians: usize,
-}
-
-impl StepRecord {
-    pub fn of(t: f64, out: &StepOutput) -> Self {
-        let d = &out.diagnostics;
-        Self {
-            t,
-            tracking_error: d.tracking_error,
-            v: out.cmd.v,
-            omega: out.cmd.omega,
-            braking: out.status.is_braking(),
-            status: format!("{:?}", out.status),
-            slack_personal_space_max: d
-                .slack_personal_space
-                .iter()
-                .map(|(_, s)| *s)
-                .fold(0.0, f64::max),
-            constrained_pedestrians: d.constrained_pedestrians.len(),
-        }
-    }
 }
 
 /// The limits the plots draw (from the nodes' parameters).
@@ -99,6 +81,48 @@ impl RunLog {
         }
     }
 
+    /// A `/plan` heard at `t`: the first is the initial plan, later ones replans. The
+    /// trajectory is the one the controller reads from it.
+    pub fn on_plan(&mut self, t: f64, msg: &PathMsg, frame: &str) -> Result<(), String> {
+        let trajectory = folla_ros::convert::path::trajectory(msg, frame).map_err(|e| e.to_string())?;
+        let reason = if self.plans.is_empty() { "initial" } else { "replan" };
+        self.plans.push(PlanEvent {
+            t,
+            reason: reason.into(),
+            trajectory,
+        });
+        Ok(())
+    }
+
+    /// The controller's `~/diagnostics`: one step record per "mpc" status, its solve time,
+    /// and the time of each new replan call (the node's `replans` count).
+    pub fn on_controller_diagnostics(&mut self, d: &DiagnosticArray) {
+        for s in d.status.iter().filter(|s| s.name == "mpc") {
+            let Some(r) = controller_step(d, s) else {
+                continue;
+            };
+            if let Some(ms) = number(s, keys::SOLVE_TIME_MS) {
+                self.controller_step_ms.push(ms);
+            }
+            let n = number(s, keys::REPLANS).map_or(0, |n| n as usize);
+            while self.replan_times.len() < n {
+                self.replan_times.push(r.t);
+            }
+            self.steps.push(r);
+        }
+    }
+
+    /// The planner's `~/diagnostics`: the time of every plan made for a goal or a replan.
+    pub fn on_planner_diagnostics(&mut self, d: &DiagnosticArray) {
+        for s in d.status.iter().filter(|s| s.name == "rrtx") {
+            if matches!(value(s, "event"), Some("goal" | "replan")) {
+                if let Some(ms) = number(s, "plan_ms") {
+                    self.planner_replan_ms.push(ms);
+                }
+            }
+        }
+    }
+
     /// Takes the simulator's ground truth and completes the report with the nodes' figures.
     pub fn finish(&mut self, sim: &Simulation) {
         self.finish_with(sim.report(), sim.record().samples().to_vec());
@@ -119,18 +143,41 @@ impl RunLog {
     }
 }
 
-/// p50 / p99 / max of a sample (nearest-rank), None when empty.
+/// p50 / p99 / max of a sample (`folla_types::stats`' nearest rank), None when empty.
 pub fn percentiles(values: &[f64]) -> Option<Percentiles> {
-    if values.is_empty() {
-        return None;
-    }
-    let mut v = values.to_vec();
-    v.sort_by(f64::total_cmp);
-    let rank = |q: f64| v[((q * v.len() as f64).ceil() as usize).clamp(1, v.len()) - 1];
-    Some(Percentiles {
-        p50: rank(0.50),
-        p99: rank(0.99),
-        max: v[v.len() - 1],
+    folla_types::stats::Percentiles::of(values)
+}
+
+/// A KeyValue of a diagnostics status.
+pub fn value<'a>(status: &'a DiagnosticStatus, key: &str) -> Option<&'a str> {
+    status
+        .values
+        .iter()
+        .find(|kv| kv.key == key)
+        .map(|kv| kv.value.as_str())
+}
+
+/// A finite number KeyValue of a diagnostics status.
+pub fn number(status: &DiagnosticStatus, key: &str) -> Option<f64> {
+    value(status, key)
+        .and_then(|v| v.parse::<f64>().ok())
+        .filter(|v| v.is_finite())
+}
+
+/// One controller step from its diagnostics status (None for a status without a `status`
+/// key: the node's "no state yet" ticks).
+fn controller_step(d: &DiagnosticArray, s: &DiagnosticStatus) -> Option<StepRecord> {
+    let status = value(s, keys::STATUS)?.to_string();
+    Some(StepRecord {
+        t: d.header.stamp.as_seconds(),
+        tracking_error: number(s, keys::TRACKING_ERROR),
+        v: number(s, keys::CMD_V).unwrap_or(0.0),
+        omega: number(s, keys::CMD_OMEGA).unwrap_or(0.0),
+        braking: !matches!(status.as_str(), "Solved" | "Relaxed"),
+        status,
+        slack_personal_space_max: number(s, keys::SLACK_PERSONAL_SPACE_MAX).unwrap_or(0.0),
+        constrained_pedestrians: value(s, keys::CONSTRAINED_PEDESTRIAN_IDS)
+            .map_or(0, |v| v.split(',').filter(|x| !x.trim().is_empty()).count()),
     })
 }
 

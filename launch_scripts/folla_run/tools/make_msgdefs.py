@@ -30,13 +30,14 @@ TYPES = [
     "diagnostic_msgs/msg/DiagnosticArray",
     "folla_msgs/msg/Obstacle",
     "folla_msgs/msg/ObstacleArray",
+    "folla_msgs/msg/InputRecord",
 ]
 
 
 def main() -> None:
     store = get_typestore(Stores.ROS2_JAZZY)
     add = {}
-    for name in ("Obstacle", "ObstacleArray"):
+    for name in ("Obstacle", "ObstacleArray", "InputRecord"):
         text = (FOLLA_MSGS / "msg" / f"{name}.msg").read_text()
         add.update(get_types_from_msg(text, f"folla_msgs/msg/{name}"))
     store.register(add)

@@ -25,6 +25,7 @@ defs! {
     "geometry_msgs/msg/PoseStamped" => "geometry_msgs__msg__PoseStamped.msg",
     "folla_msgs/msg/Obstacle" => "folla_msgs__msg__Obstacle.msg",
     "folla_msgs/msg/ObstacleArray" => "folla_msgs__msg__ObstacleArray.msg",
+    "folla_msgs/msg/InputRecord" => "folla_msgs__msg__InputRecord.msg",
     "visualization_msgs/msg/MarkerArray" => "visualization_msgs__msg__MarkerArray.msg",
     "rcl_interfaces/msg/Log" => "rcl_interfaces__msg__Log.msg",
     "diagnostic_msgs/msg/DiagnosticArray" => "diagnostic_msgs__msg__DiagnosticArray.msg",

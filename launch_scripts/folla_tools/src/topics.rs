@@ -13,6 +13,9 @@ pub enum QosKind {
     /// Reliable, transient local: a late-joining recorder still gets the latched sample
     /// (`/tf_static`, `/map`, `/plan`); a volatile reader would not.
     Latched,
+    /// A node's input records (`~/inputs`): reliable, transient local and deep, so the
+    /// history the node kept for a late reader arrives whole (replay needs every record).
+    InputLog,
 }
 
 /// One recorded topic.
@@ -98,6 +101,23 @@ pub const CONTRACT_TOPICS: &[TopicSpec] = &[
     // ROS's rosout writers are reliable and transient local; a volatile reliable reader
     // matches them and volatile ones alike (a transient-local reader would refuse the latter).
     t("/rosout", "rcl_interfaces/msg/Log", QosKind::Reliable),
+    // Not the contract's: every navigation node's inputs as it handled them, for replay
+    // (published when the node's `record_inputs` parameter is true).
+    t(
+        "/perception/inputs",
+        "folla_msgs/msg/InputRecord",
+        QosKind::InputLog,
+    ),
+    t(
+        "/global_planner/inputs",
+        "folla_msgs/msg/InputRecord",
+        QosKind::InputLog,
+    ),
+    t(
+        "/mpc_controller/inputs",
+        "folla_msgs/msg/InputRecord",
+        QosKind::InputLog,
+    ),
 ];
 
 /// The contract's topics with `/cmd_vel` as `geometry_msgs/msg/TwistStamped` (the
@@ -126,7 +146,7 @@ mod tests {
         sorted.sort_unstable();
         sorted.dedup();
         assert_eq!(sorted.len(), names.len(), "duplicate topic");
-        assert_eq!(names.len(), 19);
+        assert_eq!(names.len(), 22);
         for s in CONTRACT_TOPICS {
             let latched = matches!(s.name, "/tf_static" | "/map" | "/plan");
             assert_eq!(s.qos == QosKind::Latched, latched, "{}", s.name);

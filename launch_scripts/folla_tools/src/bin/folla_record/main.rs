@@ -23,7 +23,7 @@ use anyhow::{bail, Context as _};
 use folla_msgs::{
     cdr,
     diagnostic_msgs::DiagnosticArray,
-    folla_msgs::ObstacleArray,
+    folla_msgs::{InputRecord, ObstacleArray},
     geometry_msgs::{PoseStamped, Twist, TwistStamped},
     nav_msgs::{OccupancyGrid, Odometry, Path},
     rosgraph_msgs::Clock as ClockMsg,
@@ -62,6 +62,11 @@ fn profile(kind: QosKind) -> QosProfile {
         QosKind::Latched => base
             .reliability(reliable)
             .durability(Durability::TransientLocal),
+        // As deep as the nodes' `~/inputs` history (folla_ros::qos::input_log).
+        QosKind::InputLog => base
+            .reliability(reliable)
+            .durability(Durability::TransientLocal)
+            .history(History::KeepLast { depth: 1000 }),
     }
 }
 
@@ -212,6 +217,9 @@ fn main() -> ExitCode {
                     record::<MarkerArray, _>(&mut rt, name, spec.qos, ch, tx)
                 }
                 "rcl_interfaces/msg/Log" => record::<Log, _>(&mut rt, name, spec.qos, ch, tx),
+                "folla_msgs/msg/InputRecord" => {
+                    record::<InputRecord, _>(&mut rt, name, spec.qos, ch, tx)
+                }
                 "diagnostic_msgs/msg/DiagnosticArray" => {
                     record::<DiagnosticArray, _>(&mut rt, name, spec.qos, ch, tx)
                 }
