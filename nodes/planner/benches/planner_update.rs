@@ -10,7 +10,8 @@
 //! the first one (all pedestrians appearing at once) included.
 //!
 //! `cargo bench -p folla_planner --no-default-features --bench planner_update`
-//! (`FOLLA_BENCH_CASE=10000/20` runs one case only, e.g. under a profiler).
+//! (`FOLLA_BENCH_CASE=10000/20` runs one case only and `FOLLA_BENCH_UPDATES=100` fewer
+//! updates, e.g. under a profiler).
 
 use cpu_time::ThreadTime;
 use folla_planner::{PlanOutcome, Planner, PlannerParams};
@@ -21,7 +22,7 @@ use std::path::PathBuf;
 
 const NODES: [u32; 2] = [3000, 10_000];
 const PEDESTRIANS: [u32; 3] = [5, 10, 20];
-const UPDATES: usize = 300;
+const DEFAULT_UPDATES: usize = 300;
 const REPLAN_EVERY: usize = 7;
 /// Perception period, s.
 const DT: f64 = 1.0 / 15.0;
@@ -87,13 +88,13 @@ fn full_planner(nodes: u32) -> Planner {
 }
 
 /// Update CPU times (ms) of one case.
-fn run_case(nodes: u32, pedestrians: u32) -> Vec<f64> {
+fn run_case(nodes: u32, pedestrians: u32, updates: usize) -> Vec<f64> {
     let mut p = full_planner(nodes);
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
     let mut peds = crowd(pedestrians, &mut rng);
     let mut robot = Vec2::new(0.5, 5.0);
-    let mut times = Vec::with_capacity(UPDATES);
-    for k in 0..UPDATES {
+    let mut times = Vec::with_capacity(updates);
+    for k in 0..updates {
         let t = k as f64 * DT;
         if k % REPLAN_EVERY == 0 {
             if let Ok(PlanOutcome::Found(path)) = p.plan(t, robot, 0.3) {
@@ -133,6 +134,10 @@ fn load_average() -> String {
 
 fn main() {
     let only = std::env::var("FOLLA_BENCH_CASE").ok();
+    let updates = std::env::var("FOLLA_BENCH_UPDATES")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(DEFAULT_UPDATES);
     println!("node-mode obstacle update (update_obstacles), thread CPU ms");
     println!("load average before: {}", load_average());
     let mut cases = Vec::new();
@@ -142,7 +147,10 @@ fn main() {
             if only.as_ref().is_some_and(|o| *o != case) {
                 continue;
             }
-            let mut t = run_case(nodes, peds);
+            let mut t = run_case(nodes, peds, updates);
+            if t.is_empty() {
+                continue;
+            }
             let mean = t.iter().sum::<f64>() / t.len() as f64;
             t.sort_by(f64::total_cmp);
             let c = Case {

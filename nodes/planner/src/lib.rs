@@ -40,6 +40,7 @@
 //! ```
 
 pub mod collision;
+pub mod edge_cost;
 pub mod error;
 pub mod params;
 pub mod planner;

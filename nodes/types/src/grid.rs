@@ -1,6 +1,8 @@
 //! An occupancy grid in the layout of `nav_msgs/OccupancyGrid`: row-major from the origin
 //! cell, 0 free, 100 occupied, −1 unknown.
 
+pub mod edt;
+
 use crate::{Vec2, World};
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
@@ -145,6 +147,14 @@ impl GridMap {
             .is_none_or(|(c, r)| self.value(c, r) >= threshold)
     }
 
+    /// Squared distance, in cells², from each cell centre to the centre of the nearest cell
+    /// whose value `is_site` accepts (infinite when none does), row-major like the data:
+    /// [`edt::squared_distance_transform`] of that mask.
+    pub fn squared_distance_transform(&self, is_site: impl Fn(i8) -> bool) -> Vec<f64> {
+        let sites: Vec<bool> = self.data.iter().map(|&v| is_site(v)).collect();
+        edt::squared_distance_transform(&sites, self.width as usize, self.height as usize)
+    }
+
     /// Centres of all cells with value ≥ `threshold`, row by row.
     pub fn occupied_centers(&self, threshold: i8) -> Vec<Vec2> {
         let mut out = Vec::new();
@@ -197,5 +207,16 @@ mod tests {
         assert!(g.is_occupied_at(Vec2::new(0.01, 1.0), 50));
         assert!(!g.is_occupied_at(Vec2::new(1.0, 1.0), 50));
         assert!(g.is_occupied_at(Vec2::new(-5.0, 1.0), 50));
+    }
+
+    #[test]
+    fn distance_transform_of_the_occupied_cells() {
+        // 3 × 2 cells, one occupied and one unknown: the unknown one is a site only when
+        // the predicate says so.
+        let g = GridMap::new(0.1, 3, 2, Vec2::zeros(), vec![100, 0, 0, 0, 0, -1]).unwrap();
+        let occupied = g.squared_distance_transform(|v| v >= 50);
+        assert_eq!(occupied, vec![0.0, 1.0, 4.0, 1.0, 2.0, 5.0]);
+        let not_free = g.squared_distance_transform(|v| v != 0);
+        assert_eq!(not_free, vec![0.0, 1.0, 1.0, 1.0, 1.0, 0.0]);
     }
 }

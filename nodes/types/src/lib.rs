@@ -24,7 +24,7 @@ mod trajectory;
 mod vehicle;
 mod world;
 
-pub use grid::{GridError, GridMap};
+pub use grid::{edt, GridError, GridMap};
 pub use obstacle::{Obstacle, ObstacleError};
 pub use params::{check_positive, check_range, NodeParameters, ParamError};
 pub use pose::{normalize_angle, Pose2, Twist2};

@@ -1,6 +1,6 @@
-//! Points near occupied cells of an occupancy grid: an inflated occupancy mask from an exact
-//! Euclidean distance transform (Felzenszwalb & Huttenlocher, "Distance Transforms of Sampled
-//! Functions", 2012), computed once per map, O(cells).
+//! Points near occupied cells of an occupancy grid: an inflated occupancy mask from the
+//! grid's exact Euclidean distance transform ([`GridMap::squared_distance_transform`]),
+//! computed once per map, O(cells).
 
 use folla_types::{GridMap, Vec2};
 
@@ -27,33 +27,7 @@ impl StaticMap {
     /// grid's edge, seen with noise).
     pub fn new(map: &GridMap, margin: f64, occupied_threshold: i8) -> Self {
         let (w, h) = (map.width() as usize, map.height() as usize);
-        let mut f: Vec<f64> = map
-            .data()
-            .iter()
-            .map(|&v| {
-                if v >= occupied_threshold {
-                    0.0
-                } else {
-                    f64::INFINITY
-                }
-            })
-            .collect();
-        // Columns, then rows (the 2-D squared EDT separates).
-        let n = w.max(h);
-        let mut buf = Dt1d::new(n);
-        let mut line = vec![0.0; n];
-        for col in 0..w {
-            for row in 0..h {
-                line[row] = f[row * w + col];
-            }
-            buf.transform(&mut line[..h]);
-            for row in 0..h {
-                f[row * w + col] = line[row];
-            }
-        }
-        for row in 0..h {
-            buf.transform(&mut f[row * w..(row + 1) * w]);
-        }
+        let f = map.squared_distance_transform(|v| v >= occupied_threshold);
         let res = map.resolution();
         let limit = (margin / res).powi(2) + 1e-9;
         Self {
@@ -109,71 +83,6 @@ impl StaticMap {
         } else {
             d
         }
-    }
-}
-
-/// Scratch space of the 1-D squared distance transform (lower envelope of parabolas).
-struct Dt1d {
-    v: Vec<usize>,
-    z: Vec<f64>,
-    out: Vec<f64>,
-}
-
-impl Dt1d {
-    fn new(n: usize) -> Self {
-        Self {
-            v: vec![0; n],
-            z: vec![0.0; n + 1],
-            out: vec![0.0; n],
-        }
-    }
-
-    /// In place: `f[q] ← min_p (q − p)² + f[p]`. Infinite entries are sites that do not exist.
-    fn transform(&mut self, f: &mut [f64]) {
-        let n = f.len();
-        // Only finite sites take part; with none, everything stays infinite.
-        let mut k: usize = 0;
-        let mut any = false;
-        for q in 0..n {
-            if !f[q].is_finite() {
-                continue;
-            }
-            if !any {
-                self.v[0] = q;
-                self.z[0] = f64::NEG_INFINITY;
-                self.z[1] = f64::INFINITY;
-                any = true;
-                continue;
-            }
-            loop {
-                let p = self.v[k];
-                let s = ((f[q] + (q * q) as f64) - (f[p] + (p * p) as f64))
-                    / (2.0 * (q as f64 - p as f64));
-                // z[0] = −inf, so this never steps below k = 0.
-                if s <= self.z[k] {
-                    k -= 1;
-                } else {
-                    k += 1;
-                    self.v[k] = q;
-                    self.z[k] = s;
-                    self.z[k + 1] = f64::INFINITY;
-                    break;
-                }
-            }
-        }
-        if !any {
-            return;
-        }
-        let mut j = 0;
-        for q in 0..n {
-            while self.z[j + 1] < q as f64 {
-                j += 1;
-            }
-            let p = self.v[j];
-            let d = q as f64 - p as f64;
-            self.out[q] = d * d + f[p];
-        }
-        f.copy_from_slice(&self.out[..n]);
     }
 }
 

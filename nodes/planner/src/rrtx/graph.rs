@@ -25,25 +25,30 @@ pub struct Adj {
 }
 
 /// A node of G.
+///
+/// The fields the rewiring cascade reads of every neighbour it scans (`lmc`, `parent`,
+/// `orphan`) come first and the record is cache-line aligned, so that a scan loads one line
+/// per neighbour.
 #[derive(Debug, Clone)]
+#[repr(C, align(64))]
 pub struct Node {
-    pub pos: Vec2,
-    /// Cost-to-goal through the tree, as last made consistent.
-    pub g: f64,
     /// One-step look-ahead cost-to-goal `lmc(v) = min_u d_π(v, u) + lmc(u)`.
     pub lmc: f64,
+    /// Cost-to-goal through the tree, as last made consistent.
+    pub g: f64,
     /// p⁺_T(v), or [`NONE`].
     pub parent: NodeId,
     /// The edge v → parent (meaningless when there is no parent).
     pub parent_edge: EdgeId,
+    /// Member of the orphan set V_T^c (only between addNewObstacle and propagateDescendants).
+    pub orphan: bool,
+    pub pos: Vec2,
     /// C⁻_T(v).
     pub children: Vec<NodeId>,
     pub out0: Vec<Adj>,
     pub outr: Vec<Adj>,
     pub in0: Vec<Adj>,
     pub inr: Vec<Adj>,
-    /// Member of the orphan set V_T^c (only between addNewObstacle and propagateDescendants).
-    pub orphan: bool,
     /// The ball radius and parent of the last cullNeighbours pass over `outr`, cleared when
     /// `outr` gains an entry: a pass with the same radius and parent would cull nothing, so
     /// it is skipped (the cascade calls cullNeighbours on the same nodes many times at one
@@ -80,18 +85,15 @@ impl Node {
     }
 }
 
-/// An edge of G (both directions of one pair of nodes).
+/// An edge of G (both directions of one pair of nodes): its ends. Its length and cost are
+/// kept apart ([`Graph::len`], [`Graph::cost`]), packed, since the cascade reads the cost
+/// of every neighbour edge it scans and little else.
 #[derive(Debug, Clone, Copy)]
 pub struct Edge {
     /// The node that was inserted when the edge was made.
     pub a: NodeId,
     /// The older node.
     pub b: NodeId,
-    /// Original length ‖a − b‖, m.
-    pub len: f64,
-    /// Current cost d_π: the length, inflated by predicted pedestrian areas (eq. 3.9), or ∞
-    /// while a pedestrian's current virtual box blocks it.
-    pub cost: f64,
     /// The direction `b → a` (a running out-neighbour of b) has not been culled.
     pub ba_alive: bool,
 }
@@ -101,6 +103,11 @@ pub struct Edge {
 pub struct Graph {
     pub nodes: Vec<Node>,
     pub edges: Vec<Edge>,
+    /// Per edge, its original length ‖a − b‖, m.
+    lens: Vec<f64>,
+    /// Per edge, its current cost d_π: the length, inflated by predicted pedestrian areas
+    /// (eq. 3.9), or ∞ while a pedestrian's current virtual box blocks it.
+    costs: Vec<f64>,
 }
 
 impl Graph {
@@ -127,10 +134,10 @@ impl Graph {
         self.edges.push(Edge {
             a,
             b,
-            len,
-            cost,
             ba_alive: true,
         });
+        self.lens.push(len);
+        self.costs.push(cost);
         self.nodes[a as usize].out0.push(Adj { node: b, edge: e });
         let nb = &mut self.nodes[b as usize];
         nb.inr.push(Adj { node: a, edge: e });
@@ -141,11 +148,15 @@ impl Graph {
     }
 
     pub fn cost(&self, e: EdgeId) -> f64 {
-        self.edges[e as usize].cost
+        self.costs[e as usize]
+    }
+
+    pub fn set_cost(&mut self, e: EdgeId, cost: f64) {
+        self.costs[e as usize] = cost;
     }
 
     pub fn len(&self, e: EdgeId) -> f64 {
-        self.edges[e as usize].len
+        self.lens[e as usize]
     }
 
     /// makeParentOf(p, v): v's parent becomes p through edge `e` (v → p).

@@ -16,8 +16,9 @@ mod rewire;
 mod robot;
 pub mod spatial;
 
+pub use crate::collision::PedestrianShape;
+pub use crate::edge_cost::edge_cost;
 pub use graph::{EdgeId, NodeId, NONE};
-pub use obstacles::{edge_cost, PedestrianShape};
 pub use robot::{Join, PathFailure, TreePath};
 
 use crate::collision::StaticMap;
@@ -92,6 +93,9 @@ pub struct Rrtx {
     pub(crate) edge_grid: EdgeGrid,
     /// Per node, its [`StaticMap::free_radius`] (the map never changes).
     pub(crate) free_radius: Vec<f64>,
+    /// Per node, its position: the nodes' own copies, packed, for the obstacle update's
+    /// pass over tens of thousands of edges (a node record spans several cache lines).
+    pub(crate) positions: Vec<Vec2>,
     pub(crate) goal: NodeId,
     pub(crate) v_bot: Option<NodeId>,
     /// Current shrinking-ball radius r.
@@ -105,6 +109,7 @@ pub struct Rrtx {
     scratch: Vec<NodeId>,
     /// extend's candidate edges (neighbour, length, cost), kept to reuse the allocation.
     cand_scratch: Vec<(NodeId, f64, f64)>,
+    update_scratch: obstacles::UpdateScratch,
 }
 
 impl Rrtx {
@@ -124,6 +129,7 @@ impl Rrtx {
             node_grid: NodeGrid::new(bounds, node_cell),
             edge_grid: EdgeGrid::new(bounds, edge_cell),
             free_radius: Vec::new(),
+            positions: Vec::new(),
             cfg,
             map,
             graph: Graph::default(),
@@ -137,6 +143,7 @@ impl Rrtx {
             work: Work::default(),
             scratch: Vec::new(),
             cand_scratch: Vec::new(),
+            update_scratch: Default::default(),
         };
         s.goal = s.add_node(goal, 0, s.map.free_radius(goal));
         let root = &mut s.graph.nodes[s.goal as usize];
@@ -234,6 +241,7 @@ impl Rrtx {
         self.node_grid.insert(id, p);
         self.edge_grid.add_node(id, p);
         self.free_radius.push(free_radius);
+        self.positions.push(p);
         id
     }
 

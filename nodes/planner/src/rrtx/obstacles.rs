@@ -11,71 +11,31 @@
 
 use super::graph::{EdgeId, NodeId};
 use super::{ObstacleUpdateReport, Rrtx};
-use crate::collision::{distance_point_segment, Capsule, PreparedCapsule};
-use folla_types::{Obstacle, Vec2};
+use crate::collision::PedestrianShape;
+use crate::edge_cost::{edge_cost_packed, PackedBoxes};
 
-/// One pedestrian as the planner sees it.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct PedestrianShape {
-    pub id: u32,
-    /// Current centre, m.
-    pub position: Vec2,
-    /// Velocity, m/s.
-    pub velocity: Vec2,
-    /// Radius of the enlarged virtual box: pedestrian radius + wheelchair radius, m.
-    pub box_radius: f64,
-    /// The box swept from the current position over the prediction horizon (with its
-    /// bounding box and axis computed once, for the many edges clipped against it).
-    pub predicted: PreparedCapsule,
-}
-
-impl PedestrianShape {
-    /// The shapes of a (validated) obstacle.
-    pub fn new(o: &Obstacle, wheelchair_radius: f64, horizon: f64) -> Self {
-        let box_radius = o.radius + wheelchair_radius;
-        Self {
-            id: o.id,
-            position: o.position,
-            velocity: o.velocity,
-            box_radius,
-            predicted: PreparedCapsule::new(Capsule {
-                a: o.position,
-                b: o.predict(horizon),
-                radius: box_radius,
-            }),
-        }
-    }
-
-    /// Does the current virtual box block the straight edge `a`–`b`?
-    pub fn blocks(&self, a: Vec2, b: Vec2) -> bool {
-        distance_point_segment(self.position, a, b) < self.box_radius
-    }
-}
-
-/// Cost d_π of the straight edge `a`–`b` of length `len` among `peds`: ∞ when a current
-/// virtual box blocks it; otherwise the length multiplied, for each predicted area it
-/// crosses, by `1 + 1/d_pr` (eq. 3.9), d_pr being the distance from the pedestrian's current
-/// position to the nearest point of the edge inside that area, floored at `d_pr_min`.
-///
-/// With several pedestrians eq. 3.9 is applied once per pedestrian (the factors multiply);
-/// the thesis does not say how they combine.
-pub fn edge_cost(len: f64, a: Vec2, b: Vec2, peds: &[PedestrianShape], d_pr_min: f64) -> f64 {
-    let edge_box = [a.x.min(b.x), a.y.min(b.y), a.x.max(b.x), a.y.max(b.y)];
-    let mut factor = 1.0;
-    for p in peds {
-        if p.predicted.bbox_disjoint(&edge_box) {
-            continue;
-        }
-        if p.blocks(a, b) {
-            return f64::INFINITY;
-        }
-        if let Some((s0, s1)) = p.predicted.clip_segment(a, b) {
-            let (q0, q1) = (a + (b - a) * s0, a + (b - a) * s1);
-            let d_pr = distance_point_segment(p.position, q0, q1).max(d_pr_min);
-            factor *= 1.0 + 1.0 / d_pr; // eq. 3.9
-        }
-    }
-    len * factor
+/// The buffers of one obstacle update, kept between updates to reuse their allocations.
+#[derive(Debug, Clone, Default)]
+pub(crate) struct UpdateScratch {
+    /// Bounding boxes of the predicted areas of the pedestrians that vanished or moved, as
+    /// they were.
+    old_areas: Vec<[f64; 4]>,
+    /// Per current pedestrian: it appeared or moved.
+    moved: Vec<bool>,
+    /// The current pedestrians' predicted areas' bounding boxes.
+    boxes: PackedBoxes,
+    /// Per node: inside a current virtual box by more than the rounding allowance
+    /// ([`PedestrianShape::holds_deeply`]), so that every edge from it is blocked.
+    deep: Vec<bool>,
+    /// The nodes set in `deep`, to clear them.
+    deep_nodes: Vec<NodeId>,
+    /// Candidate edges (in the index cells of the changed areas), ascending.
+    edges: Vec<EdgeId>,
+    /// Edges whose cost went down / up, with the new cost, ascending.
+    decreased: Vec<(EdgeId, f64)>,
+    increased: Vec<(EdgeId, f64)>,
+    /// removeObstacle's nodes to updateLMC.
+    starts: Vec<NodeId>,
 }
 
 impl Rrtx {
@@ -88,60 +48,98 @@ impl Rrtx {
         let mut new = new;
         new.sort_by_key(|p| p.id);
         let mut rep = ObstacleUpdateReport::default();
-        // Areas to look at: each pedestrian that changed, before and after.
-        let mut boxes: Vec<[f64; 4]> = Vec::new();
-        for old in &self.peds {
-            match new.binary_search_by_key(&old.id, |p| p.id) {
-                Ok(i) if new[i] == *old => {}
-                _ => boxes.push(old.predicted.bbox),
-            }
-        }
-        for p in &new {
-            match self.peds.binary_search_by_key(&p.id, |q| q.id) {
-                Ok(i) if self.peds[i] == *p => {}
-                _ => boxes.push(p.predicted.bbox),
-            }
-        }
+        let mut s = std::mem::take(&mut self.update_scratch);
+        changed_areas(&self.peds, &new, &mut s.old_areas, &mut s.moved);
         self.peds = new;
-        if boxes.is_empty() {
-            return rep;
+        if !s.old_areas.is_empty() || s.moved.contains(&true) {
+            for bb in &s.old_areas {
+                self.edge_grid.mark_bbox(*bb);
+            }
+            for (p, _) in self.peds.iter().zip(&s.moved).filter(|(_, m)| **m) {
+                self.edge_grid.mark_bbox(p.predicted.bbox);
+            }
+            s.edges.clear();
+            self.edge_grid.take_marked(&mut s.edges);
+            rep.edges_examined = s.edges.len();
+            self.changed_costs(&mut s);
+            rep.decreased = s.decreased.len();
+            rep.increased = s.increased.len();
+            self.repair(&mut s, &mut rep);
         }
-        let mut edges: Vec<EdgeId> = Vec::new();
-        for bb in &boxes {
-            self.edge_grid.mark_bbox(*bb);
-        }
-        self.edge_grid.take_marked(&mut edges); // ascending ids
-        rep.edges_examined = edges.len();
-        let mut decreased: Vec<(EdgeId, f64)> = Vec::new();
-        let mut increased: Vec<(EdgeId, f64)> = Vec::new();
-        for &e in &edges {
-            let ed = self.graph.edges[e as usize];
-            let (pa, pb) = (
-                self.graph.nodes[ed.a as usize].pos,
-                self.graph.nodes[ed.b as usize].pos,
-            );
-            let c = edge_cost(ed.len, pa, pb, &self.peds, self.cfg.d_pr_min);
-            if c < ed.cost {
-                decreased.push((e, c));
-            } else if c > ed.cost {
-                increased.push((e, c));
+        self.update_scratch = s;
+        rep
+    }
+
+    /// The new costs of the candidate edges `s.edges` that changed, into `s.decreased` and
+    /// `s.increased` (ascending edge ids).
+    ///
+    /// An edge from a node deep inside a virtual box is blocked, ∞ whatever the other
+    /// pedestrians do, and [`edge_cost_packed`] would say so (that box meets the edge and
+    /// blocks it): it is set without a computation. A third of the candidates near a crowd
+    /// are such edges.
+    fn changed_costs(&self, s: &mut UpdateScratch) {
+        s.boxes.rebuild(&self.peds);
+        self.mark_deep_nodes(&mut s.deep, &mut s.deep_nodes);
+        s.decreased.clear();
+        s.increased.clear();
+        for &e in &s.edges {
+            let ed = &self.graph.edges[e as usize];
+            let c = if s.deep[ed.a as usize] || s.deep[ed.b as usize] {
+                f64::INFINITY
+            } else {
+                let (pa, pb) = (self.positions[ed.a as usize], self.positions[ed.b as usize]);
+                let len = self.graph.len(e);
+                edge_cost_packed(len, pa, pb, &self.peds, &s.boxes, self.cfg.d_pr_min)
+            };
+            let old = self.graph.cost(e);
+            if c < old {
+                s.decreased.push((e, c));
+            } else if c > old {
+                s.increased.push((e, c));
             }
         }
-        rep.decreased = decreased.len();
-        rep.increased = increased.len();
-        if !decreased.is_empty() {
-            self.remove_obstacle(&decreased);
+    }
+
+    /// Sets `deep` (sized to the nodes) for the nodes deep inside a current virtual box,
+    /// `deep_nodes` listing them, after clearing those of the last call.
+    fn mark_deep_nodes(&self, deep: &mut Vec<bool>, deep_nodes: &mut Vec<NodeId>) {
+        for &v in deep_nodes.iter() {
+            deep[v as usize] = false;
+        }
+        deep.resize(self.graph.nodes.len(), false);
+        deep_nodes.clear();
+        for p in &self.peds {
+            let start = deep_nodes.len();
+            self.node_grid.near(p.position, p.box_radius, deep_nodes);
+            let mut kept = start;
+            for i in start..deep_nodes.len() {
+                let v = deep_nodes[i];
+                if !deep[v as usize] && p.holds_deeply(self.positions[v as usize]) {
+                    deep[v as usize] = true;
+                    deep_nodes[kept] = v;
+                    kept += 1;
+                }
+            }
+            deep_nodes.truncate(kept);
+        }
+    }
+
+    /// The tree repair for the changed costs: decreases first (the "vanished" branch, then
+    /// reduceInconsistency), then increases (the "appeared" branch: propagateDescendants,
+    /// verifyQueue(v_bot), reduceInconsistency).
+    fn repair(&mut self, s: &mut UpdateScratch, rep: &mut ObstacleUpdateReport) {
+        if !s.decreased.is_empty() {
+            self.remove_obstacle(&s.decreased, &mut s.starts);
             self.reduce_inconsistency();
         }
-        if !increased.is_empty() {
-            rep.orphaned = self.add_new_obstacle(&increased);
+        if !s.increased.is_empty() {
+            rep.orphaned = self.add_new_obstacle(&s.increased);
             rep.orphaned_total = self.propagate_descendants();
             if let Some(b) = self.v_bot {
                 self.verify_queue(b);
             }
             self.reduce_inconsistency();
         }
-        rep
     }
 
     /// removeObstacle (figure 3.8), for edges whose cost went down: set the new cost, then
@@ -152,11 +150,11 @@ impl Rrtx {
     /// child of v). The out-edges of v that did not change cannot have become better, so
     /// the result is the same, without scanning the neighbourhood of every endpoint of the
     /// tens of thousands of edges a crowd changes at each update.
-    fn remove_obstacle(&mut self, changed: &[(EdgeId, f64)]) {
+    fn remove_obstacle(&mut self, changed: &[(EdgeId, f64)], starts: &mut Vec<NodeId>) {
         for &(e, c) in changed {
-            self.graph.edges[e as usize].cost = c;
+            self.graph.set_cost(e, c);
         }
-        let mut starts: Vec<NodeId> = Vec::new();
+        starts.clear();
         for &(e, c) in changed {
             let ed = self.graph.edges[e as usize];
             let dirs = [(ed.a, ed.b, true), (ed.b, ed.a, ed.ba_alive)];
@@ -169,7 +167,7 @@ impl Rrtx {
         }
         starts.sort_unstable();
         starts.dedup();
-        for v in starts {
+        for &v in starts.iter() {
             self.update_lmc(v);
             let n = &self.graph.nodes[v as usize];
             if n.lmc != n.g {
@@ -187,8 +185,8 @@ impl Rrtx {
     fn add_new_obstacle(&mut self, changed: &[(EdgeId, f64)]) -> usize {
         let before = self.orphans.len();
         for &(e, c) in changed {
-            let ed = &mut self.graph.edges[e as usize];
-            ed.cost = c;
+            self.graph.set_cost(e, c);
+            let ed = &self.graph.edges[e as usize];
             let (a, b) = (ed.a, ed.b);
             for (v, u) in [(a, b), (b, a)] {
                 let n = &self.graph.nodes[v as usize];
@@ -263,39 +261,25 @@ impl Rrtx {
     }
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    fn ped(x: f64, y: f64, vx: f64, vy: f64) -> PedestrianShape {
-        PedestrianShape::new(
-            &Obstacle::new(1, Vec2::new(x, y), Vec2::new(vx, vy), 0.3),
-            0.45,
-            2.0,
-        )
+/// What differs between the pedestrians `old` and `new` (both sorted by id): into
+/// `old_areas` the bounding boxes of the predicted areas of those that vanished or moved, as
+/// they were; into `moved`, per new pedestrian, whether it appeared or moved.
+fn changed_areas(
+    old: &[PedestrianShape],
+    new: &[PedestrianShape],
+    old_areas: &mut Vec<[f64; 4]>,
+    moved: &mut Vec<bool>,
+) {
+    old_areas.clear();
+    for o in old {
+        match new.binary_search_by_key(&o.id, |p| p.id) {
+            Ok(i) if new[i] == *o => {}
+            _ => old_areas.push(o.predicted.bbox),
+        }
     }
-
-    #[test]
-    fn box_blocks_and_prediction_inflates_by_eq_3_9() {
-        let p = ped(0.0, 0.0, 1.0, 0.0); // box radius 0.75, predicted area to x = 2
-        let (a, b) = (Vec2::new(-1.0, 0.5), Vec2::new(1.0, 0.5));
-        assert_eq!(edge_cost(2.0, a, b, &[p], 0.1), f64::INFINITY);
-        // A vertical edge at x = 1.5 crosses the area for y in [-0.75, 0.75]; the nearest
-        // point inside to the pedestrian is (1.5, 0): d_pr = 1.5.
-        let (a, b) = (Vec2::new(1.5, -2.0), Vec2::new(1.5, 2.0));
-        let c = edge_cost(4.0, a, b, &[p], 0.1);
-        assert!((c - 4.0 * (1.0 + 1.0 / 1.5)).abs() < 1e-12, "{c}");
-        // An edge clear of the area keeps its length.
-        let (a, b) = (Vec2::new(-1.0, 2.0), Vec2::new(1.0, 2.0));
-        assert_eq!(edge_cost(2.0, a, b, &[p], 0.1), 2.0);
-        // Two pedestrians multiply their factors.
-        let mut q = ped(3.0, 0.0, -1.0, 0.0);
-        q.id = 2;
-        let (a, b) = (Vec2::new(1.5, -2.0), Vec2::new(1.5, 2.0));
-        let c2 = edge_cost(4.0, a, b, &[p, q], 0.1);
-        assert!(
-            (c2 - 4.0 * (1.0f64 + 1.0 / 1.5).powi(2)).abs() < 1e-12,
-            "{c2}"
-        );
-    }
+    moved.clear();
+    moved.extend(new.iter().map(|p| {
+        old.binary_search_by_key(&p.id, |q| q.id)
+            .map_or(true, |i| old[i] != *p)
+    }));
 }

@@ -13,27 +13,49 @@ impl Rrtx {
     /// removed from there, so that `u`'s in-neighbour set never offers a culled edge (which
     /// would let rewireNeighbours give `u`'s neighbour a parent that is not its
     /// out-neighbour).
+    ///
+    /// A pass at the radius of the last one only has the last pass's parent to look at:
+    /// since then `outr` has gained nothing (a new entry clears the mark) and kept only
+    /// entries within r, and that parent's, which is culled now if it is no longer the
+    /// parent and lies beyond r. The same entries go as in a full pass, in the same order.
     pub(crate) fn cull_neighbours(&mut self, v: NodeId) {
         let r = self.r;
-        let parent = self.graph.nodes[v as usize].parent;
-        // A pass at this radius with this parent already left only entries it keeps.
-        if self.graph.nodes[v as usize].culled_at == Some((r, parent)) {
-            return;
-        }
-        self.graph.nodes[v as usize].culled_at = Some((r, parent));
-        let mut i = 0;
-        while i < self.graph.nodes[v as usize].outr.len() {
-            let adj = self.graph.nodes[v as usize].outr[i];
-            if r < self.graph.len(adj.edge) && adj.node != parent {
-                self.graph.nodes[v as usize].outr.swap_remove(i);
-                self.graph.edges[adj.edge as usize].ba_alive = false;
-                let in0 = &mut self.graph.nodes[adj.node as usize].in0;
-                if let Some(j) = in0.iter().position(|a| a.edge == adj.edge) {
-                    in0.swap_remove(j);
+        let node = &mut self.graph.nodes[v as usize];
+        let parent = node.parent;
+        let last = node.culled_at.replace((r, parent));
+        match last {
+            Some((last_r, last_parent)) if last_r == r => {
+                if last_parent == parent || last_parent == NONE {
+                    return;
                 }
-            } else {
-                i += 1;
+                let outr = &self.graph.nodes[v as usize].outr;
+                if let Some(i) = outr.iter().position(|a| a.node == last_parent) {
+                    if r < self.graph.len(outr[i].edge) {
+                        self.cull_entry(v, i);
+                    }
+                }
             }
+            _ => {
+                let mut i = 0;
+                while i < self.graph.nodes[v as usize].outr.len() {
+                    let adj = self.graph.nodes[v as usize].outr[i];
+                    if r < self.graph.len(adj.edge) && adj.node != parent {
+                        self.cull_entry(v, i);
+                    } else {
+                        i += 1;
+                    }
+                }
+            }
+        }
+    }
+
+    /// Drops the running out-neighbour `outr[i]` of `v` and its far end's entry.
+    fn cull_entry(&mut self, v: NodeId, i: usize) {
+        let adj = self.graph.nodes[v as usize].outr.swap_remove(i);
+        self.graph.edges[adj.edge as usize].ba_alive = false;
+        let in0 = &mut self.graph.nodes[adj.node as usize].in0;
+        if let Some(j) = in0.iter().position(|a| a.edge == adj.edge) {
+            in0.swap_remove(j);
         }
     }
 
