@@ -50,7 +50,8 @@ pub struct GrowReport {
 /// What one obstacle update changed.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub struct ObstacleUpdateReport {
-    /// Edges near the old and new predicted areas whose cost was recomputed.
+    /// Candidate edges whose cost was checked: those registered in the edge-index cells
+    /// overlapping the old and new predicted areas of the pedestrians that changed.
     pub edges_examined: usize,
     /// Edges whose cost went down (removeObstacle path).
     pub decreased: usize,

@@ -1,11 +1,12 @@
 //! Pedestrians as RRTx obstacles (thesis 3.1.3) and updateObstacles (figures 3.7–3.10):
 //! removeObstacle, addNewObstacle, propagateDescendants, verifyOrphan.
 //!
-//! Each pedestrian has two shapes. Its current enlarged virtual box (radius + wheelchair
-//! radius) blocks an edge (cost ∞). Its predicted area — the box swept at constant velocity
-//! over the prediction horizon, a capsule — inflates the cost of the edges crossing it by
-//! eq. 3.9. Updates are incremental: only edges near an old or a new predicted area are
-//! recomputed, and only those whose cost changed are touched. A cost decrease is handled as
+//! Each pedestrian ([`PedestrianShape`]) has two shapes. Its current enlarged virtual box
+//! (radius + wheelchair radius) blocks an edge (cost ∞). Its predicted area — the box swept
+//! at constant velocity over the prediction horizon, a capsule — inflates the cost of the
+//! edges crossing it by eq. 3.9 ([`crate::edge_cost`]). Updates are incremental: only edges
+//! near an old or a new predicted area are checked, and only those whose cost changed are
+//! touched. A cost decrease is handled as
 //! an obstacle vanishing (removeObstacle: updateLMC, verifyQueue), an increase as one
 //! appearing (addNewObstacle: verifyOrphan, then propagateDescendants).
 
@@ -282,4 +283,64 @@ fn changed_areas(
         old.binary_search_by_key(&p.id, |q| q.id)
             .map_or(true, |i| old[i] != *p)
     }));
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::collision::{InflatedWorld, StaticMap};
+    use crate::edge_cost::edge_cost;
+    use crate::params::PlannerParams;
+    use folla_types::{Obstacle, Vec2, World};
+    use rand::{Rng, SeedableRng};
+
+    /// After a run of updates with pedestrians moving, appearing and vanishing, every edge
+    /// holds, to the bit, the cost [`edge_cost`] gives among the current pedestrians.
+    #[test]
+    fn incremental_costs_equal_costs_from_scratch() {
+        let world = World::new([0.0, 0.0, 10.0, 10.0], vec![]).unwrap();
+        let map = StaticMap::World(InflatedWorld::new(world, 0.45));
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(4);
+        let cfg = PlannerParams::default();
+        let d_pr_min = cfg.d_pr_min;
+        let mut rrtx = Rrtx::new(cfg, map, Vec2::new(9.0, 5.0), vec![], rng.clone());
+        rrtx.grow(2000);
+        let mut obstacles: Vec<Obstacle> = (0..8)
+            .map(|i| {
+                let p = Vec2::new(rng.gen_range(1.0..9.0), rng.gen_range(1.0..9.0));
+                let v = Vec2::new(rng.gen_range(-0.5..0.5), rng.gen_range(-0.5..0.5));
+                Obstacle::new(i, p, v, 0.3)
+            })
+            .collect();
+        let (mut deep, mut changed) = (0, 0);
+        for k in 0..30 {
+            for o in &mut obstacles {
+                o.position += o.velocity / 15.0;
+            }
+            // One pedestrian is seen every other update, one stands still.
+            obstacles[7].velocity = Vec2::zeros();
+            let seen = if k % 2 == 0 { 8 } else { 7 };
+            let shapes = obstacles[..seen]
+                .iter()
+                .map(|o| PedestrianShape::new(o, 0.45, 3.0))
+                .collect();
+            let rep = rrtx.update_pedestrians(shapes);
+            changed += rep.increased + rep.decreased;
+            deep += rrtx.update_scratch.deep_nodes.len();
+            for (e, ed) in rrtx.graph.edges.iter().enumerate() {
+                let (a, b) = (rrtx.positions[ed.a as usize], rrtx.positions[ed.b as usize]);
+                let e = e as EdgeId;
+                let want = edge_cost(rrtx.graph.len(e), a, b, &rrtx.peds, d_pr_min);
+                assert_eq!(
+                    rrtx.graph.cost(e).to_bits(),
+                    want.to_bits(),
+                    "edge {e}, update {k}"
+                );
+            }
+        }
+        assert!(
+            changed > 1000 && deep > 1000,
+            "{changed} changed, {deep} deep"
+        );
+    }
 }

@@ -189,3 +189,52 @@ impl Rrtx {
         (p != NONE).then_some(p)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::collision::{InflatedWorld, StaticMap};
+    use crate::params::PlannerParams;
+    use folla_types::{Vec2, World};
+    use rand::SeedableRng;
+
+    /// The cull pass that only looks at the last parent leaves the neighbour sets a full
+    /// pass leaves, as after propagateDescendants detaches orphans from their parents.
+    #[test]
+    fn short_cull_pass_culls_what_a_full_pass_culls() {
+        let world = World::new([0.0, 0.0, 10.0, 10.0], vec![]).unwrap();
+        let map = StaticMap::World(InflatedWorld::new(world, 0.45));
+        let rng = rand_chacha::ChaCha8Rng::seed_from_u64(2);
+        let mut rrtx = Rrtx::new(
+            PlannerParams::default(),
+            map,
+            Vec2::new(9.0, 5.0),
+            vec![],
+            rng,
+        );
+        rrtx.grow(5000);
+        let n = rrtx.node_count() as NodeId;
+        for v in 0..n {
+            rrtx.cull_neighbours(v);
+        }
+        // Every third node loses its parent, which may lie beyond the ball now.
+        for v in (1..n).step_by(3) {
+            rrtx.graph.detach_from_parent(v);
+        }
+        let mut full = rrtx.clone();
+        for node in &mut full.graph.nodes {
+            node.culled_at = None;
+        }
+        let before: usize = rrtx.graph.nodes.iter().map(|n| n.outr.len()).sum();
+        for v in 0..n {
+            rrtx.cull_neighbours(v);
+            full.cull_neighbours(v);
+        }
+        let after: usize = rrtx.graph.nodes.iter().map(|n| n.outr.len()).sum();
+        assert!(before - after > 20, "{before} → {after}: nothing culled");
+        for (a, b) in rrtx.graph.nodes.iter().zip(&full.graph.nodes) {
+            assert_eq!(a.outr, b.outr);
+            assert_eq!(a.in0, b.in0);
+        }
+    }
+}
