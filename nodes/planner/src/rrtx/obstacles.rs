@@ -6,9 +6,9 @@
 //! at constant velocity over the prediction horizon, a capsule — inflates the cost of the
 //! edges crossing it by eq. 3.9 ([`crate::edge_cost`]). Updates are incremental: only edges
 //! near an old or a new predicted area are checked, and only those whose cost changed are
-//! touched. A cost decrease is handled as
-//! an obstacle vanishing (removeObstacle: updateLMC, verifyQueue), an increase as one
-//! appearing (addNewObstacle: verifyOrphan, then propagateDescendants).
+//! touched. A cost decrease is handled as an obstacle vanishing (removeObstacle: updateLMC,
+//! verifyQueue), an increase as one appearing (addNewObstacle: verifyOrphan, then
+//! propagateDescendants).
 
 use super::graph::{EdgeId, NodeId};
 use super::{ObstacleUpdateReport, Rrtx};
@@ -76,8 +76,7 @@ impl Rrtx {
     ///
     /// An edge from a node deep inside a virtual box is blocked, ∞ whatever the other
     /// pedestrians do, and [`edge_cost_packed`] would say so (that box meets the edge and
-    /// blocks it): it is set without a computation. A third of the candidates near a crowd
-    /// are such edges.
+    /// blocks it): it is set without a computation, since near a crowd such edges are many.
     fn changed_costs(&self, s: &mut UpdateScratch) {
         s.boxes.rebuild(&self.peds);
         self.mark_deep_nodes(&mut s.deep, &mut s.deep_nodes);
