@@ -117,13 +117,17 @@ fn percentile(sorted: &[f64], q: f64) -> f64 {
 }
 
 /// `$CARGO_TARGET_DIR`, or the target directory holding this bench binary
-/// (`target/release/deps/…`).
+/// (`<target>/<profile>/deps/…`); `None` for a binary run from elsewhere.
 fn target_dir() -> Option<PathBuf> {
     if let Some(d) = std::env::var_os("CARGO_TARGET_DIR") {
         return Some(PathBuf::from(d));
     }
     let exe = std::env::current_exe().ok()?;
-    Some(exe.parent()?.parent()?.parent()?.to_path_buf())
+    let deps = exe.parent()?;
+    if deps.file_name()? != "deps" {
+        return None;
+    }
+    Some(deps.parent()?.parent()?.to_path_buf())
 }
 
 fn load_average() -> String {
