@@ -254,7 +254,7 @@ pub fn run_timed(
         lap(clock, &mut times.controller);
         log.controller_step_ms.push(step_s * 1e3);
         sim.set_command(t, out.cmd);
-        log.steps.push(StepRecord::of(t, &out));
+        log.steps.push(step_record(t, &out));
         if let Some(req) = out.replan_request {
             log.replan_times.push(t);
             let reason = req.reason.as_str();
@@ -382,4 +382,23 @@ fn sweep_of(tf: &TfBuffer, scan: &folla_sim::LaserScan, frame: &str) -> Option<S
         ranges: &scan.ranges,
     };
     scan_to_sweep(&raw, &pose).ok()
+}
+
+/// Until the headless runner drives the node cores: a step record from the library's output.
+fn step_record(t: f64, out: &StepOutput) -> StepRecord {
+    let d = &out.diagnostics;
+    StepRecord {
+        t,
+        tracking_error: d.tracking_error,
+        v: out.cmd.v,
+        omega: out.cmd.omega,
+        braking: out.status.is_braking(),
+        status: format!("{:?}", out.status),
+        slack_personal_space_max: d
+            .slack_personal_space
+            .iter()
+            .map(|(_, s)| *s)
+            .fold(0.0, f64::max),
+        constrained_pedestrians: d.constrained_pedestrians.len(),
+    }
 }

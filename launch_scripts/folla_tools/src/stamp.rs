@@ -2,7 +2,7 @@
 
 use folla_msgs::{
     diagnostic_msgs::DiagnosticArray,
-    folla_msgs::ObstacleArray,
+    folla_msgs::{InputRecord, ObstacleArray},
     geometry_msgs::{PoseStamped, Twist, TwistStamped},
     nav_msgs::{OccupancyGrid, Odometry, Path},
     rosgraph_msgs::Clock,
@@ -58,6 +58,13 @@ impl Stamped for MarkerArray {
 impl Stamped for Clock {
     fn stamp(&self) -> Option<Time> {
         Some(self.clock)
+    }
+}
+
+impl Stamped for InputRecord {
+    /// The node clock when the node handled the input.
+    fn stamp(&self) -> Option<Time> {
+        self.has_time.then_some(self.received)
     }
 }
 
