@@ -53,6 +53,10 @@ perception:
     # Map value from which a cell counts as occupied (0..=100, nav_msgs/OccupancyGrid). Unknown
     # cells (−1) are never occupied. Range [1, 100].
     occupied_threshold: 50
+    # A cycle runs at each scan of the first of `scan_topics` (15 Hz for a TiM561); when that
+    # topic has sent nothing for this long (by the stamps), at every scan or cloud instead, s (the
+    # front lidar's driver died: the rear lidar still sees people). Range (0, 10].
+    primary_scan_timeout: 0.2
     # Spectral density q of the white acceleration driving the constant-velocity Kalman filter,
     # m²/s³. Range (0, 100].
     process_noise: 0.2
@@ -61,6 +65,9 @@ perception:
     publish_coast_time: 1.0
     # Gain of the low-pass filter on a track's radius (1 = last measurement). Range (0, 1].
     radius_filter_gain: 0.3
+    # Publish every input on `~/inputs` (`folla_msgs/InputRecord`) so that the run can be replayed
+    # through the same core (`launch_scripts/replay`).
+    record_inputs: false
     # LaserScan topics to subscribe (each moved into `global_frame` through tf at its stamp).
     scan_topics: ["/scan_front", "/scan_rear"]
     # Consecutive scan points farther apart than this start a new run, m. Range (0, 5].

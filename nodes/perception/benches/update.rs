@@ -1,12 +1,22 @@
 //! One perception cycle: two TiM561 scans (2 × 811 beams) of a 10 × 10 m room with 20
 //! pedestrians, map loaded, 20 tracks live. Target: under 150 µs.
+//!
+//! Thread-CPU percentiles of the library ([`Perception::update`], and with the scans' conversion
+//! to sweeps) and of the node core ([`PerceptionNode::handle`]: `/tf`, the rear and the front
+//! scan as messages in, `/obstacles` and `~/markers` out), so the core's overhead over the
+//! library shows.
 
 #[path = "../tests/common/mod.rs"]
 mod common;
 
-use common::{cast_ranges, mounts, raw, SCAN_RATE};
+use common::{cast_ranges, mounts, raw, scan_msg, SCAN_RATE};
 use criterion::{criterion_group, criterion_main, Criterion};
-use folla_perception::{scan_to_sweep, Perception, PerceptionParams};
+use folla_msgs::Time;
+use folla_perception::{
+    scan_to_sweep, Perception, PerceptionInput, PerceptionNode, PerceptionOutput, PerceptionParams,
+};
+use folla_ros::convert::{occupancy::occupancy_grid, tf::tf_message};
+use folla_types::stats::Percentiles;
 use folla_types::{GridMap, Pose2, Vec2, World};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -79,6 +89,16 @@ fn bench(c: &mut Criterion) {
         stamp += 1e-6;
         black_box(perception.update(stamp, black_box(&sweeps)).unwrap());
     });
+    cpu_time_report("2 scans to sweeps + update (thread CPU time)", 5000, || {
+        stamp += 1e-6;
+        let sweeps: Vec<_> = ranges
+            .iter()
+            .zip(&poses)
+            .map(|(r, p)| scan_to_sweep(&raw(r), p).unwrap())
+            .collect();
+        black_box(perception.update(stamp, black_box(&sweeps)).unwrap());
+    });
+    node_cycle(&world, &base, &poses, &peds, &walls);
     c.bench_function("cycle: 2 scans to sweeps + update (20 pedestrians)", |b| {
         b.iter(|| {
             stamp += 1e-6;
@@ -109,6 +129,97 @@ fn bench(c: &mut Criterion) {
     });
 }
 
+/// The node core's two-scan cycle through [`PerceptionNode::handle`], in the same scene:
+/// warmed up like the library, then the last scans again every 1/15 s (the messages are
+/// cloned outside the timed batches).
+fn node_cycle(
+    world: &World,
+    base: &Pose2,
+    poses: &[Pose2],
+    peds: &[(Vec2, Vec2)],
+    walls: &[folla_types::Segment],
+) {
+    use PerceptionInput as I;
+    let mut node = PerceptionNode::new(PerceptionParams::default()).unwrap();
+    let map = GridMap::from_world(world, 0.05).unwrap();
+    let [front, rear] = mounts();
+    let statics = tf_message(
+        Time::default(),
+        [
+            ("map", "odom", &Pose2::default()),
+            ("base_link", "laser_front", &front),
+            ("base_link", "laser_rear", &rear),
+        ],
+    );
+    let t0 = Time::from_seconds(1.0);
+    node.handle(Some(t0), I::Map(occupancy_grid(t0, "map", &map)));
+    node.handle(Some(t0), I::TfStatic(statics));
+    let mut rng = ChaCha8Rng::seed_from_u64(1);
+    let cycle = |k: u64, ranges: &[Vec<f32>]| -> (Time, [I; 3]) {
+        let t = Time::from_nanos(1_000_000_000 + (k as f64 * 1e9 / SCAN_RATE) as i64);
+        let scan = |topic: &str, frame: &str, r: &Vec<f32>| I::Scan {
+            topic: topic.into(),
+            msg: scan_msg(t, frame, r.clone()),
+        };
+        let inputs = [
+            I::Tf(tf_message(t, [("odom", "base_link", base)])),
+            scan("/scan_rear", "laser_rear", &ranges[1]),
+            scan("/scan_front", "laser_front", &ranges[0]),
+        ];
+        (t, inputs)
+    };
+    let mut ranges = Vec::new();
+    for k in 0..30 {
+        let s = k as f64 / SCAN_RATE;
+        let now: Vec<(Vec2, f64)> = peds.iter().map(|(p, v)| (p + v * s, 0.3)).collect();
+        ranges = poses
+            .iter()
+            .map(|p| cast_ranges(p, &now, walls, 0.02, &mut rng))
+            .collect();
+        let (t, inputs) = cycle(k, &ranges);
+        for i in inputs {
+            node.handle(Some(t), i);
+        }
+    }
+    let published = |out: &[PerceptionOutput]| {
+        out.iter()
+            .find_map(|o| match o {
+                PerceptionOutput::Obstacles(m) => Some(m.obstacles.len()),
+                _ => None,
+            })
+            .unwrap_or(0)
+    };
+    let (t, inputs) = cycle(30, &ranges);
+    let out: Vec<_> = inputs
+        .into_iter()
+        .flat_map(|i| node.handle(Some(t), i))
+        .collect();
+    eprintln!(
+        "node: {} obstacles published, {} outputs per cycle, {} tracks",
+        published(&out),
+        out.len(),
+        node.perception().tracks().len()
+    );
+    let mut k = 31;
+    cpu_time_batches(
+        "node core: /tf + 2 scans through handle (thread CPU time)",
+        50,
+        || {
+            (0..100)
+                .map(|_| {
+                    k += 1;
+                    cycle(k, &ranges)
+                })
+                .collect()
+        },
+        |(t, inputs)| {
+            for i in inputs {
+                black_box(node.handle(Some(t), black_box(i)));
+            }
+        },
+    );
+}
+
 /// This thread's CPU time, ns (Linux `/proc/thread-self/schedstat`, first field), so that the
 /// figure does not depend on how many other builds share the 2 cores.
 fn thread_cpu_ns() -> Option<u64> {
@@ -119,22 +230,36 @@ fn thread_cpu_ns() -> Option<u64> {
 /// Runs `f` in batches of 100 and prints the per-call CPU time: mean, p50 and p99 of batches
 /// (schedstat is updated at scheduler ticks, so a batch must span several of them).
 fn cpu_time_report(name: &str, calls: usize, mut f: impl FnMut()) {
+    cpu_time_batches(name, calls / 100, || vec![(); 100], |()| f());
+}
+
+/// Runs `f` on each item of `batches` batches made by `prepare` (outside the timing) and
+/// prints the per-item CPU time: mean, p50 and p99 of batches.
+fn cpu_time_batches<T>(
+    name: &str,
+    batches: usize,
+    mut prepare: impl FnMut() -> Vec<T>,
+    mut f: impl FnMut(T),
+) {
     let mut per_call = Vec::new();
-    for _ in 0..calls / 100 {
+    for _ in 0..batches {
+        let items = prepare();
+        let n = items.len().max(1) as f64;
         let Some(a) = thread_cpu_ns() else { return };
-        for _ in 0..100 {
-            f();
+        for item in items {
+            f(item);
         }
         let Some(b) = thread_cpu_ns() else { return };
-        per_call.push((b - a) as f64 / 100.0 / 1000.0);
+        per_call.push((b - a) as f64 / n / 1000.0);
     }
-    per_call.sort_by(f64::total_cmp);
-    let q = |p: f64| per_call[((p * per_call.len() as f64) as usize).min(per_call.len() - 1)];
+    let Some(p) = Percentiles::of(&per_call) else {
+        return;
+    };
     let mean = per_call.iter().sum::<f64>() / per_call.len() as f64;
     eprintln!(
         "{name}: mean {mean:.1} µs, p50 {:.1} µs, p99 {:.1} µs per call ({} batches of 100)",
-        q(0.5),
-        q(0.99),
+        p.p50,
+        p.p99,
         per_call.len()
     );
 }

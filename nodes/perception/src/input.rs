@@ -1,6 +1,5 @@
-//! Checks on when an input was measured, before its data is used: the node runs them on every
-//! scan and cloud against its clock (`use_sim_time` honoured), the headless runner needs none
-//! (it feeds the core in lockstep).
+//! Checks on when an input was measured, before its data is used: the node core
+//! ([`crate::PerceptionNode`]) runs them on every scan and cloud against the node clock.
 //!
 //! - A stamp older than `max_input_age` is stale: the world has moved on since.
 //! - A stamp ahead of the clock by more than `max_input_lead` comes from a sensor clock gone

@@ -1,8 +1,10 @@
 //! Perception: lidar points clustered into pedestrians' virtual boxes, tracked over time
 //! (thesis 4.2: the constant-velocity pedestrian model and the virtual box).
 //!
-//! Pure and deterministic, no DDS: the `folla_perception` node and the headless scenario
-//! runner feed it the same data. The pipeline, one module per step:
+//! Pure and deterministic, no DDS. [`PerceptionNode`] ([`node`]) is the whole node sans IO:
+//! messages with the node clock's time in, `/obstacles`, `~/markers` and log lines out; the
+//! `folla_perception` binary, the headless scenario runner and the replay tool all drive it.
+//! Under it, the pipeline, one module per step:
 //!
 //! 1. [`scan`]: a raw scan (or an already-converted point list) and the sensor's pose in the
 //!    global frame → a [`Sweep`] of global-frame points; bad readings skipped and counted,
@@ -16,7 +18,8 @@
 //!    M-of-N birth, timeout death, stable ids.
 //!
 //! [`input`] judges a message's stamp against the node clock (stale, ahead, out of order)
-//! before the node uses it.
+//! before the node uses it; [`ros_convert`] holds the node's own message conversions (a
+//! `LaserScan` as a [`RawScan`], `~/markers`).
 //!
 //! [`Perception`] chains them: [`Perception::update`] takes one cycle's sweeps from every
 //! sensor and returns the [`folla_types::Obstacle`]s to publish on `/obstacles`.
@@ -62,8 +65,10 @@
 pub mod clustering;
 pub mod error;
 pub mod input;
+pub mod node;
 pub mod params;
 mod perception;
+pub mod ros_convert;
 pub mod scan;
 pub mod static_filter;
 pub mod tracker;
@@ -71,6 +76,7 @@ pub mod virtual_box;
 
 pub use error::{PerceptionError, ScanError};
 pub use input::{check_stamp, on_time_backwards, BackwardsAction, StampVerdict};
+pub use node::{PerceptionInput, PerceptionNode, PerceptionOutput};
 pub use params::PerceptionParams;
 pub use perception::{CycleStats, Perception};
 pub use scan::{points_to_sweep, scan_to_sweep, RawScan, SkipCounts, Sweep};

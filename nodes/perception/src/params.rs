@@ -21,6 +21,10 @@ pub struct PerceptionParams {
     /// A scan or cloud stamped ahead of the node clock by more than this is dropped, s (a
     /// sensor clock gone wrong; used, it would hold back every later scan). Range [0, 10].
     pub max_input_lead: f64,
+    /// A cycle runs at each scan of the first of `scan_topics` (15 Hz for a TiM561); when that
+    /// topic has sent nothing for this long (by the stamps), at every scan or cloud instead,
+    /// s (the front lidar's driver died: the rear lidar still sees people). Range (0, 10].
+    pub primary_scan_timeout: f64,
 
     /// Body radius of a pedestrian, m: the virtual box is never smaller (thesis 4.2.2,
     /// THESIS-NOTES 0.30). Range (0, 2].
@@ -96,6 +100,9 @@ pub struct PerceptionParams {
     /// larger than this factor × `body_radius` is split between them (pedestrians passing
     /// close). Range [1, 10].
     pub merged_cluster_factor: f64,
+    /// Publish every input on `~/inputs` (`folla_msgs/InputRecord`) so that the run can be
+    /// replayed through the same core (`launch_scripts/replay`).
+    pub record_inputs: bool,
 }
 
 impl Default for PerceptionParams {
@@ -106,6 +113,7 @@ impl Default for PerceptionParams {
             global_frame: "map".into(),
             max_input_age: 1.0,
             max_input_lead: 0.5,
+            primary_scan_timeout: 0.2,
             body_radius: 0.30,
             box_point_tolerance: 0.02,
             max_obstacle_radius: 1.2,
@@ -131,6 +139,7 @@ impl Default for PerceptionParams {
             publish_coast_time: 1.0,
             radius_filter_gain: 0.3,
             merged_cluster_factor: 1.3,
+            record_inputs: false,
         }
     }
 }
@@ -156,6 +165,12 @@ impl NodeParameters for PerceptionParams {
         }
         check_range("max_input_age", self.max_input_age, f64::MIN_POSITIVE, 60.0)?;
         check_range("max_input_lead", self.max_input_lead, 0.0, 10.0)?;
+        check_range(
+            "primary_scan_timeout",
+            self.primary_scan_timeout,
+            f64::MIN_POSITIVE,
+            10.0,
+        )?;
         check_range("body_radius", self.body_radius, f64::MIN_POSITIVE, 2.0)?;
         check_range("box_point_tolerance", self.box_point_tolerance, 0.0, 0.5)?;
         check_range(

@@ -347,10 +347,12 @@ fn good_data_gives_no_warning_of_its_own() {
         "stale input dropped",
         "input from the future dropped",
     ];
+    // The node's own warnings: its core's (logged through folla_ros::core) and its binary's.
     let unexpected: Vec<&str> = o
         .node_stderr()
         .lines()
-        .filter(|l| l.contains("WARN") && l.contains("folla_perception"))
+        .filter(|l| l.contains("WARN"))
+        .filter(|l| l.contains("folla_ros::core") || l.contains("folla_perception"))
         .filter(|l| !expected.iter().any(|e| l.contains(e)))
         .filter(|l| !tf_warning_stamp(l).is_some_and(|t| t < warm_end))
         .collect();
@@ -362,7 +364,7 @@ fn good_data_gives_no_warning_of_its_own() {
 
 #[test]
 fn tf_warning_stamps_are_read() {
-    let line = "WARN folla_perception: /scan_front: dropped, no transform map ← \"laser_front\" \
+    let line = "WARN folla_ros::core: /scan_front: dropped, no transform map ← \"laser_front\" \
                 at 1000.067 s: no tf path from `laser_front` to `map`";
     assert_eq!(tf_warning_stamp(line), Some(1000.067));
     assert_eq!(tf_warning_stamp("WARN stale input dropped"), None);

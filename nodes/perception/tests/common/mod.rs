@@ -177,3 +177,43 @@ pub fn percentile(values: &[f64], p: f64) -> f64 {
     let rank = ((p / 100.0) * v.len() as f64).ceil().max(1.0) as usize;
     v[rank.min(v.len()) - 1]
 }
+
+/// A `sensor_msgs/LaserScan` of `ranges` with the geometry of [`raw`], in `frame` at `stamp`.
+pub fn scan_msg(
+    stamp: folla_msgs::Time,
+    frame: &str,
+    ranges: Vec<f32>,
+) -> folla_msgs::sensor_msgs::LaserScan {
+    let inc = FOV / (BEAMS - 1) as f64;
+    folla_msgs::sensor_msgs::LaserScan {
+        header: folla_msgs::std_msgs::Header::new(stamp, frame),
+        angle_min: (-FOV / 2.0) as f32,
+        angle_max: (FOV / 2.0) as f32,
+        angle_increment: inc as f32,
+        scan_time: (1.0 / SCAN_RATE) as f32,
+        range_min: RANGE_MIN as f32,
+        range_max: RANGE_MAX as f32,
+        ranges,
+        ..Default::default()
+    }
+}
+
+/// The returns of `ranges` (geometry of [`raw`]) as points in the sensor frame: what a 2-D
+/// lidar driver puts in a PointCloud2.
+pub fn scan_points(ranges: &[f32]) -> Vec<folla_msgs::point_cloud::CloudPoint> {
+    let inc = FOV / (BEAMS - 1) as f64;
+    ranges
+        .iter()
+        .enumerate()
+        .filter(|(_, r)| r.is_finite())
+        .map(|(i, &r)| {
+            let a = -FOV / 2.0 + i as f64 * inc;
+            folla_msgs::point_cloud::CloudPoint {
+                x: f64::from(r) * a.cos(),
+                y: f64::from(r) * a.sin(),
+                z: 0.0,
+                intensity: 0.0,
+            }
+        })
+        .collect()
+}

@@ -1,18 +1,17 @@
-//! Conversions between `folla_msgs` and the perception library's types: the one module at
-//! that boundary.
+//! The perception node's own message conversions: a `LaserScan` as the library's
+//! [`RawScan`], the kinds of point cloud faults, and `~/markers`. Messages other nodes share
+//! (`/obstacles`, `/map`, `/tf`) convert in [`folla_ros::convert`].
 
-use folla_msgs::builtin_interfaces::Time;
-use folla_msgs::folla_msgs::{Obstacle as ObstacleMsg, ObstacleArray};
+use crate::{RawScan, Track};
 use folla_msgs::geometry_msgs::{Point, Pose, Vector3};
-use folla_msgs::nav_msgs::OccupancyGrid;
 use folla_msgs::point_cloud::PointCloudError;
 use folla_msgs::sensor_msgs::LaserScan;
 use folla_msgs::std_msgs::{ColorRGBA, Header};
 use folla_msgs::visualization_msgs::{Marker, MarkerArray};
-use folla_perception::{RawScan, Track};
-use folla_types::{GridMap, Obstacle};
+use folla_msgs::Time;
+use folla_types::Obstacle;
 
-/// The library's view of a LaserScan.
+/// The library's view of a LaserScan (borrowed: the ranges are not copied).
 pub fn raw_scan(msg: &LaserScan) -> RawScan<'_> {
     RawScan {
         angle_min: f64::from(msg.angle_min),
@@ -37,44 +36,16 @@ pub fn cloud_error_kind(e: &PointCloudError) -> &'static str {
     }
 }
 
-/// `/map` as a grid: [`folla_ros::convert::occupancy::grid_map`].
-pub fn grid_map(msg: &OccupancyGrid) -> Result<GridMap, String> {
-    folla_ros::convert::occupancy::grid_map(msg).map_err(|e| e.to_string())
-}
-
-/// `/obstacles`.
-pub fn obstacle_array(stamp: Time, frame: &str, obstacles: &[Obstacle]) -> ObstacleArray {
-    ObstacleArray {
-        header: Header::new(stamp, frame),
-        obstacles: obstacles
-            .iter()
-            .map(|o| ObstacleMsg {
-                id: o.id,
-                position: Point {
-                    x: o.position.x,
-                    y: o.position.y,
-                    z: 0.0,
-                },
-                velocity: Vector3 {
-                    x: o.velocity.x,
-                    y: o.velocity.y,
-                    z: 0.0,
-                },
-                radius: o.radius,
-            })
-            .collect(),
-    }
-}
-
 fn color(r: f32, g: f32, b: f32, a: f32) -> ColorRGBA {
     ColorRGBA { r, g, b, a }
 }
 
-/// `~/markers`: a DELETEALL, then per published track a flat cylinder (the virtual box), a
-/// velocity arrow and its id; tentative or coasting tracks in grey.
+/// `~/markers`: a DELETEALL, then per live track a flat cylinder (the virtual box), a
+/// velocity arrow and its id; tracks not in `published` (tentative, coasting) in grey.
 pub fn markers(stamp: Time, frame: &str, tracks: &[Track], published: &[Obstacle]) -> MarkerArray {
     let header = Header::new(stamp, frame);
-    let mut out = vec![Marker::delete_all(header.clone(), "perception")];
+    let mut out = Vec::with_capacity(1 + 3 * tracks.len());
+    out.push(Marker::delete_all(header.clone(), "perception"));
     for (k, t) in tracks.iter().enumerate() {
         let shown = t.id.is_some_and(|id| published.iter().any(|o| o.id == id));
         let c = if shown {
@@ -82,102 +53,65 @@ pub fn markers(stamp: Time, frame: &str, tracks: &[Track], published: &[Obstacle
         } else {
             color(0.6, 0.6, 0.6, 0.3)
         };
-        let p = t.position();
-        let v = t.velocity();
-        let base = 3 * k as i32;
-        let at = |z: f64| Pose {
-            position: Point { x: p.x, y: p.y, z },
-            ..Pose::default()
-        };
-        out.push(Marker {
+        out.extend(track_markers(&header, 3 * k as i32, t, c));
+    }
+    MarkerArray { markers: out }
+}
+
+/// The three markers of one track, ids `base`, `base + 1`, `base + 2`.
+fn track_markers(header: &Header, base: i32, t: &Track, c: ColorRGBA) -> [Marker; 3] {
+    let p = t.position();
+    let v = t.velocity();
+    let at = |z: f64| Pose {
+        position: Point::new(p.x, p.y, z),
+        ..Pose::default()
+    };
+    [
+        Marker {
             header: header.clone(),
             ns: "virtual_box".into(),
             id: base,
             type_: Marker::CYLINDER,
             action: Marker::ADD,
             pose: at(0.05),
-            scale: Vector3 {
-                x: 2.0 * t.radius,
-                y: 2.0 * t.radius,
-                z: 0.1,
-            },
+            scale: Vector3::new(2.0 * t.radius, 2.0 * t.radius, 0.1),
             color: c,
             ..Marker::default()
-        });
-        out.push(Marker {
+        },
+        Marker {
             header: header.clone(),
             ns: "velocity".into(),
             id: base + 1,
             type_: Marker::ARROW,
             action: Marker::ADD,
             points: vec![
-                Point {
-                    x: p.x,
-                    y: p.y,
-                    z: 0.1,
-                },
-                Point {
-                    x: p.x + v.x,
-                    y: p.y + v.y,
-                    z: 0.1,
-                },
+                Point::new(p.x, p.y, 0.1),
+                Point::new(p.x + v.x, p.y + v.y, 0.1),
             ],
-            scale: Vector3 {
-                x: 0.05,
-                y: 0.1,
-                z: 0.1,
-            },
+            scale: Vector3::new(0.05, 0.1, 0.1),
             color: c,
             ..Marker::default()
-        });
-        out.push(Marker {
+        },
+        Marker {
             header: header.clone(),
             ns: "id".into(),
             id: base + 2,
             type_: Marker::TEXT_VIEW_FACING,
             action: Marker::ADD,
             pose: at(0.6),
-            scale: Vector3 {
-                x: 0.0,
-                y: 0.0,
-                z: 0.3,
-            },
+            scale: Vector3::new(0.0, 0.0, 0.3),
             color: color(1.0, 1.0, 1.0, 0.9),
             text: t.id.map_or_else(|| "?".to_string(), |id| id.to_string()),
             ..Marker::default()
-        });
-    }
-    MarkerArray { markers: out }
+        },
+    ]
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use folla_msgs::nav_msgs::MapMetaData;
-    use folla_msgs::quaternion;
-    use folla_perception::{Perception, PerceptionParams, Sweep};
+    use crate::{Perception, PerceptionParams, Sweep};
     use folla_types::Vec2;
-
-    fn grid(yaw: f64, cells: usize) -> OccupancyGrid {
-        OccupancyGrid {
-            info: MapMetaData {
-                resolution: 0.1,
-                width: 4,
-                height: 3,
-                origin: Pose {
-                    position: Point {
-                        x: -1.0,
-                        y: 2.0,
-                        z: 0.0,
-                    },
-                    orientation: quaternion::from_yaw(yaw),
-                },
-                ..MapMetaData::default()
-            },
-            data: vec![0; cells],
-            ..OccupancyGrid::default()
-        }
-    }
 
     #[test]
     fn cloud_fault_kinds_are_distinct() {
@@ -209,31 +143,27 @@ mod tests {
     }
 
     #[test]
-    fn maps_are_converted_or_refused() {
-        let g = grid_map(&grid(0.0, 12)).unwrap();
-        assert_eq!((g.width(), g.height()), (4, 3));
-        assert_eq!(g.origin(), Vec2::new(-1.0, 2.0));
-        assert!(grid_map(&grid(0.3, 12)).unwrap_err().contains("rotated"));
-        assert!(grid_map(&grid(0.0, 11)).is_err());
+    fn a_scan_is_viewed_with_its_fields_widened() {
+        let msg = LaserScan {
+            angle_min: -1.5,
+            angle_max: 1.5,
+            angle_increment: 0.25,
+            range_min: 0.05,
+            range_max: 10.0,
+            ranges: vec![1.0; 13],
+            ..LaserScan::default()
+        };
+        let r = raw_scan(&msg);
+        assert_eq!(
+            (r.angle_min, r.angle_max, r.angle_increment),
+            (-1.5, 1.5, 0.25)
+        );
+        assert_eq!((r.range_min, r.range_max), (f64::from(0.05f32), 10.0));
+        assert_eq!(r.ranges.len(), 13);
     }
 
     #[test]
-    fn obstacles_and_markers_carry_the_tracks() {
-        let obs = [Obstacle::new(
-            7,
-            Vec2::new(1.0, 2.0),
-            Vec2::new(0.5, 0.0),
-            0.3,
-        )];
-        let msg = obstacle_array(Time::from_seconds(3.5), "map", &obs);
-        assert_eq!(msg.header.frame_id, "map");
-        assert_eq!(msg.obstacles.len(), 1);
-        let o = &msg.obstacles[0];
-        assert_eq!(
-            (o.id, o.position.x, o.position.y, o.velocity.x, o.radius),
-            (7, 1.0, 2.0, 0.5, 0.3)
-        );
-
+    fn markers_carry_the_tracks() {
         // Three cycles of a point cluster: one confirmed track → DELETEALL + 3 markers.
         let mut p = Perception::new(PerceptionParams::default()).unwrap();
         let sweep = Sweep {
@@ -254,7 +184,12 @@ mod tests {
         let m = markers(Time::from_seconds(0.2), "map", p.tracks(), &published);
         assert_eq!(m.markers.len(), 4);
         assert_eq!(m.markers[0].action, Marker::DELETEALL);
+        assert_eq!(m.markers[1].ns, "virtual_box");
+        assert_eq!(m.markers[1].color.r, 0.9, "a published track is coloured");
         assert_eq!(m.markers[3].text, published[0].id.to_string());
         assert!((m.markers[1].scale.x - 2.0 * published[0].radius).abs() < 1e-12);
+        // Not published: grey.
+        let grey = markers(Time::from_seconds(0.2), "map", p.tracks(), &[]);
+        assert_eq!(grey.markers[1].color.r, 0.6);
     }
 }
