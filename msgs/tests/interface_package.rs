@@ -72,6 +72,7 @@ fn package_builds_its_interfaces_with_rosidl() {
         "<buildtool_depend>rosidl_default_generators</buildtool_depend>",
         "<exec_depend>rosidl_default_runtime</exec_depend>",
         "<member_of_group>rosidl_interface_packages</member_of_group>",
+        "<depend>builtin_interfaces</depend>",
         "<depend>geometry_msgs</depend>",
         "<depend>nav_msgs</depend>",
         "<depend>std_msgs</depend>",
@@ -83,10 +84,11 @@ fn package_builds_its_interfaces_with_rosidl() {
     for needle in [
         "project(folla_msgs)",
         "rosidl_generate_interfaces(${PROJECT_NAME}",
+        "\"msg/InputRecord.msg\"",
         "\"msg/Obstacle.msg\"",
         "\"msg/ObstacleArray.msg\"",
         "\"srv/Replan.srv\"",
-        "DEPENDENCIES geometry_msgs nav_msgs std_msgs",
+        "DEPENDENCIES builtin_interfaces geometry_msgs nav_msgs std_msgs",
         "ament_package()",
     ] {
         assert!(cmake.contains(needle), "CMakeLists.txt lacks {needle}");
