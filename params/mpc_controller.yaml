@@ -49,6 +49,12 @@ mpc_controller:
     proximity_margin: 0.3
     # State weight q, Q = q I (eq. 5.16, 6.2). Range (0, 1e6].
     q: 1.0
+    # Beyond the thesis: the QP solver, `active_set` (a warm-started dual active-set method
+    # exploiting the QP's band structure; Clarabel takes over in the same tick whenever it does
+    # not return a checked solution) or `clarabel` (interior point, the reference). Both give the
+    # same solutions (cross-checked in `tests/active_set_crosscheck.rs`). One of `active_set`,
+    # `clarabel`.
+    qp_solver: "active_set"
     # Input weight r, R = r I (eq. 5.16, 6.2). Range (0, 1e6].
     r: 1.0
     # Publish every input on `~/inputs` (`folla_msgs/InputRecord`) so that the run can be replayed

@@ -1,9 +1,14 @@
-//! The whole controller step (constraints + Clarabel solve) at 0, 5, 10 and 20 pedestrians.
+//! The whole controller step (constraints + QP solve) with Clarabel and with the active-set
+//! fast path, at 0–80 pedestrians.
 //!
-//! First a closed-loop run per crowd size is timed step by step and p50/p99/max printed (the
-//! figures the report quotes), then criterion measures one step on a fixed state.
+//! First a closed-loop run per crowd size and solver is timed step by step and p50/p99/max
+//! printed (the figures the report quotes; also written to
+//! `$CARGO_TARGET_DIR/folla-bench/controller_step.json`), then the solvers alone on the same
+//! recorded QPs (with each warm start), then criterion measures one step on a fixed state.
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
+use folla_controller::qp::warm_start::WarmStartMode;
+use folla_controller::qp::{MpcQpSolver, QpData, QpSolver, QpSolverKind};
 use folla_controller::{Controller, ControllerParams, MpcOutcome, StepStatus};
 use folla_types::{Obstacle, Pose2, Trajectory, TrajectoryPoint, Twist2, Vec2, World};
 use std::time::Instant;
@@ -38,10 +43,6 @@ fn crowd(n: usize) -> Vec<Obstacle> {
         .collect()
 }
 
-fn controller() -> Controller {
-    controller_with(ControllerParams::default())
-}
-
 fn controller_with(params: ControllerParams) -> Controller {
     let mut c = Controller::new(params).unwrap();
     let world = World::new([0.0, 0.0, 14.0, 8.0], vec![]).unwrap();
@@ -66,36 +67,171 @@ fn percentile(sorted: &[f64], p: f64) -> f64 {
     sorted[i]
 }
 
-fn closed_loop_figures() {
-    println!("controller step, closed loop 30 s (150 steps), per-thread CPU:");
-    for &n in &[0usize, 5, 10, 20] {
-        closed_loop(n, ControllerParams::default());
+/// Crowd sizes of the closed-loop table (at most `max_pedestrians` = 20 get constraints).
+const CROWDS: [usize; 6] = [0, 5, 10, 20, 40, 80];
+
+fn params_for(solver: QpSolverKind) -> ControllerParams {
+    ControllerParams {
+        qp_solver: solver,
+        ..Default::default()
     }
-    // Sensitivity: the thesis's hard r_c (no virtual-box slacks).
-    println!("same crowds with the thesis's hard r_c (s_c = 0):");
-    for &n in &[10usize, 20] {
-        closed_loop(
-            n,
+}
+
+fn solver_name(solver: QpSolverKind) -> &'static str {
+    match solver {
+        QpSolverKind::ActiveSet => "fast",
+        QpSolverKind::Clarabel => "clarabel",
+    }
+}
+
+fn closed_loop_figures() -> Vec<Case> {
+    println!("controller step, closed loop 30 s (150 steps), per-thread CPU ms:");
+    let mut cases = Vec::new();
+    let mut p99 = std::collections::BTreeMap::new();
+    for &n in &CROWDS {
+        for solver in [QpSolverKind::Clarabel, QpSolverKind::ActiveSet] {
+            let f = closed_loop(n, params_for(solver));
+            println!(
+                "  {:8} {n:2} pedestrians: {}",
+                solver_name(solver),
+                f.line()
+            );
+            p99.insert((n, solver_name(solver)), (f.cpu_p50, f.cpu_p99, f.cpu_max));
+            cases.push(f.case(format!("{}/{n}", solver_name(solver))));
+        }
+        let (c, a) = (p99[&(n, "clarabel")], p99[&(n, "fast")]);
+        println!(
+            "  ratio fast/clarabel {n:2} pedestrians: p50 {:.2} p99 {:.2} max {:.2}",
+            a.0 / c.0,
+            a.1 / c.1,
+            a.2 / c.2
+        );
+    }
+    // Sensitivity: the thesis's hard r_c (no virtual-box slacks), and soft wall rows.
+    for (label, base) in [
+        (
+            "hard r_c (s_c = 0)",
             ControllerParams {
                 s_c: 0.0,
                 ..Default::default()
             },
-        );
-    }
-    // Sensitivity: soft wall rows (one slack per wall row; the default is hard, s_w = 0).
-    println!("same crowds with soft walls (s_w = 1e12):");
-    for &n in &[10usize, 20] {
-        closed_loop(
-            n,
+        ),
+        (
+            "soft walls (s_w = 1e12)",
             ControllerParams {
                 s_w: 1e12,
                 ..Default::default()
             },
-        );
+        ),
+    ] {
+        println!("same crowds with {label}:");
+        for &n in &[10usize, 20] {
+            for solver in [QpSolverKind::Clarabel, QpSolverKind::ActiveSet] {
+                let f = closed_loop(
+                    n,
+                    ControllerParams {
+                        qp_solver: solver,
+                        ..base.clone()
+                    },
+                );
+                println!(
+                    "  {:8} {n:2} pedestrians: {}",
+                    solver_name(solver),
+                    f.line()
+                );
+            }
+        }
+    }
+    cases
+}
+
+/// Figures of one closed-loop run.
+struct Figures {
+    cpu: Vec<f64>,
+    cpu_p50: f64,
+    cpu_p99: f64,
+    cpu_max: f64,
+    wall_p50: f64,
+    wall_p99: f64,
+    iterations_mean: f64,
+    iterations_max: f64,
+    rows_mean: f64,
+    rows_max: f64,
+    rebuilt: usize,
+    fallbacks: usize,
+    relaxed: usize,
+    soft_rc: usize,
+    soft_wall: usize,
+    braking: usize,
+    statuses: std::collections::BTreeMap<String, usize>,
+}
+
+impl Figures {
+    fn line(&self) -> String {
+        format!(
+            "CPU p50 {:.3} p99 {:.3} max {:.3} | wall p50 {:.3} p99 {:.3} | iterations mean \
+             {:.1} max {} | fallbacks {} | rows mean {:.0} max {} | Clarabel built {} times | \
+             relaxed {} (σ > 0: {}, wall σ > 0: {}) | braking {} | statuses {:?}",
+            self.cpu_p50,
+            self.cpu_p99,
+            self.cpu_max,
+            self.wall_p50,
+            self.wall_p99,
+            self.iterations_mean,
+            self.iterations_max,
+            self.fallbacks,
+            self.rows_mean,
+            self.rows_max,
+            self.rebuilt,
+            self.relaxed,
+            self.soft_rc,
+            self.soft_wall,
+            self.braking,
+            self.statuses
+        )
+    }
+
+    fn case(&self, case: String) -> Case {
+        Case {
+            case,
+            p50: self.cpu_p50,
+            p99: self.cpu_p99,
+            max: self.cpu_max,
+            n: self.cpu.len(),
+        }
     }
 }
 
-fn closed_loop(n: usize, params: ControllerParams) {
+/// One entry of `controller_step.json`.
+struct Case {
+    case: String,
+    p50: f64,
+    p99: f64,
+    max: f64,
+    n: usize,
+}
+
+/// The pedestrians of `peds0` at time t.
+fn crowd_at(peds0: &[Obstacle], t: f64) -> Vec<Obstacle> {
+    peds0
+        .iter()
+        .map(|o| Obstacle {
+            position: o.predict(t),
+            ..*o
+        })
+        .collect()
+}
+
+/// Drives the unicycle with the step's command for τ (20 sub-steps).
+fn drive(pose: &mut Pose2, tw: &Twist2) {
+    for _ in 0..20 {
+        pose.x += tw.v * pose.yaw.cos() * 0.01;
+        pose.y += tw.v * pose.yaw.sin() * 0.01;
+        pose.yaw += tw.omega * 0.01;
+    }
+}
+
+fn closed_loop(n: usize, params: ControllerParams) -> Figures {
     let mut c = controller_with(params);
     let peds0 = crowd(n);
     let mut pose = Pose2::new(0.5, 4.0, 0.0);
@@ -103,17 +239,12 @@ fn closed_loop(n: usize, params: ControllerParams) {
     let mut ms = Vec::new();
     let mut cpu = Vec::new();
     let (mut braking, mut relaxed, mut rebuilt, mut soft_rc, mut soft_wall) = (0, 0, 0, 0, 0);
+    let mut fallbacks = 0;
     let (mut iters, mut rows) = (Vec::new(), Vec::new());
     let mut statuses = std::collections::BTreeMap::<String, usize>::new();
     for k in 0..150 {
         let t = k as f64 * 0.2;
-        let peds: Vec<Obstacle> = peds0
-            .iter()
-            .map(|o| Obstacle {
-                position: o.predict(t),
-                ..*o
-            })
-            .collect();
+        let peds = crowd_at(&peds0, t);
         let t0 = Instant::now();
         let c0 = thread_cpu_time();
         let out = c.step(t, pose, tw, t, &peds);
@@ -123,43 +254,163 @@ fn closed_loop(n: usize, params: ControllerParams) {
         braking += usize::from(out.status.is_braking());
         relaxed += usize::from(out.status == StepStatus::Mpc(MpcOutcome::Relaxed));
         rebuilt += usize::from(d.solver_rebuilt);
+        fallbacks += usize::from(d.solver_fallback.is_some());
         soft_rc += usize::from(d.slack_virtual_box.iter().any(|s| s.1 > 1e-4));
         soft_wall += usize::from(d.slack_wall > 1e-4);
         iters.push(d.solver_iterations as f64);
         rows.push(d.qp_rows as f64);
-        let key = format!("{:?}", d.solver_status);
+        let key = match d.solver_fallback {
+            Some(f) => format!("{:?} after {f:?}", d.solver_status),
+            None => format!("{:?}", d.solver_status),
+        };
         *statuses.entry(key).or_default() += 1;
         tw = out.cmd;
-        for _ in 0..20 {
-            pose.x += tw.v * pose.yaw.cos() * 0.01;
-            pose.y += tw.v * pose.yaw.sin() * 0.01;
-            pose.yaw += tw.omega * 0.01;
-        }
+        drive(&mut pose, &tw);
     }
     ms.sort_by(f64::total_cmp);
     cpu.sort_by(f64::total_cmp);
     let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len().max(1) as f64;
     let max = |v: &[f64]| v.iter().copied().fold(0.0, f64::max);
-    println!(
-        "  {n:2} pedestrians: CPU p50 {:.3} ms p99 {:.3} ms max {:.3} ms | wall p50 {:.3} ms \
-         p99 {:.3} ms | iterations mean {:.1} max {} | rows mean {:.0} max {} | solver built \
-         {rebuilt} times | relaxed {relaxed} (σ > 0: {soft_rc}, wall σ > 0: {soft_wall}) | \
-         braking {braking}",
-        percentile(&cpu, 0.5),
-        percentile(&cpu, 0.99),
-        cpu[cpu.len() - 1],
-        percentile(&ms, 0.5),
-        percentile(&ms, 0.99),
-        mean(&iters),
-        max(&iters),
-        mean(&rows),
-        max(&rows),
-    );
-    println!("      solver statuses: {statuses:?}");
+    Figures {
+        cpu_p50: percentile(&cpu, 0.5),
+        cpu_p99: percentile(&cpu, 0.99),
+        cpu_max: cpu[cpu.len() - 1],
+        cpu,
+        wall_p50: percentile(&ms, 0.5),
+        wall_p99: percentile(&ms, 0.99),
+        iterations_mean: mean(&iters),
+        iterations_max: max(&iters),
+        rows_mean: mean(&rows),
+        rows_max: max(&rows),
+        rebuilt,
+        fallbacks,
+        relaxed,
+        soft_rc,
+        soft_wall,
+        braking,
+        statuses,
+    }
+}
+
+/// The QPs of one closed loop driven by the fast path, in tick order.
+fn recorded_qps(n: usize) -> Vec<QpData> {
+    let mut c = controller_with(params_for(QpSolverKind::ActiveSet));
+    c.set_record_qp(true);
+    let peds0 = crowd(n);
+    let mut pose = Pose2::new(0.5, 4.0, 0.0);
+    let mut tw = Twist2::new(0.0, 0.0);
+    let mut out_qps = Vec::new();
+    for k in 0..150 {
+        let t = k as f64 * 0.2;
+        let out = c.step(t, pose, tw, t, &crowd_at(&peds0, t));
+        if let Some(rec) = out.diagnostics.qp {
+            out_qps.push(rec.qp);
+        }
+        tw = out.cmd;
+        drive(&mut pose, &tw);
+    }
+    out_qps
+}
+
+/// The solvers alone on the same recorded QPs: Clarabel (reused while its pattern stays, as in
+/// the controller) and the active-set solver with each warm start.
+fn replay_figures() {
+    println!("solvers alone on the QPs of the fast closed loop, in tick order, per-thread CPU ms:");
+    for &n in &[10usize, 20] {
+        let qps = recorded_qps(n);
+        let mut clarabel = QpSolver::new(ControllerParams::default().max_iterations);
+        let (times, iters) = time_each(&qps, |qp| {
+            clarabel.solve(qp).map(|s| s.iterations).unwrap_or(0)
+        });
+        println!(
+            "  {n:2} pedestrians, {} QPs: clarabel {}",
+            qps.len(),
+            summary(&times, &iters)
+        );
+        for mode in [
+            WarmStartMode::Cold,
+            WarmStartMode::SameStep,
+            WarmStartMode::Shifted,
+        ] {
+            let p = ControllerParams::default();
+            let mut s = MpcQpSolver::new(
+                QpSolverKind::ActiveSet,
+                p.max_iterations,
+                p.solution_tolerance,
+            );
+            s.set_warm_start_mode(mode);
+            let (times, iters) =
+                time_each(&qps, |qp| s.solve(qp).map(|s| s.iterations).unwrap_or(0));
+            println!(
+                "      active set, warm start {mode:?}: {} | fallbacks {}",
+                summary(&times, &iters),
+                s.fallbacks
+            );
+        }
+    }
+}
+
+fn time_each(qps: &[QpData], mut solve: impl FnMut(&QpData) -> u32) -> (Vec<f64>, Vec<f64>) {
+    let (mut times, mut iters) = (Vec::new(), Vec::new());
+    for qp in qps {
+        let c0 = thread_cpu_time();
+        let it = solve(qp);
+        times.push((thread_cpu_time() - c0) * 1e3);
+        iters.push(f64::from(it));
+    }
+    (times, iters)
+}
+
+fn summary(times: &[f64], iters: &[f64]) -> String {
+    let mut t = times.to_vec();
+    t.sort_by(f64::total_cmp);
+    let mean = iters.iter().sum::<f64>() / iters.len().max(1) as f64;
+    let max = iters.iter().copied().fold(0.0, f64::max);
+    format!(
+        "p50 {:.3} p99 {:.3} max {:.3} | iterations mean {mean:.1} max {max}",
+        percentile(&t, 0.5),
+        percentile(&t, 0.99),
+        t[t.len() - 1]
+    )
+}
+
+/// `$CARGO_TARGET_DIR/folla-bench/controller_step.json` (the target directory from the
+/// environment, else from this executable's path, `target/release/deps/…`).
+fn write_json(cases: &[Case]) {
+    let target = std::env::var_os("CARGO_TARGET_DIR")
+        .map(std::path::PathBuf::from)
+        .or_else(|| {
+            let exe = std::env::current_exe().ok()?;
+            Some(exe.parent()?.parent()?.parent()?.to_path_buf())
+        });
+    let Some(target) = target else {
+        eprintln!("no target directory: controller_step.json not written");
+        return;
+    };
+    let dir = target.join("folla-bench");
+    let json = serde_json::json!({
+        "name": "controller_step",
+        "unit": "ms (thread CPU)",
+        "cases": cases.iter().map(|c| serde_json::json!({
+            "case": c.case, "p50": c.p50, "p99": c.p99, "max": c.max, "n": c.n,
+        })).collect::<Vec<_>>(),
+    });
+    let written = std::fs::create_dir_all(&dir).and_then(|()| {
+        std::fs::write(
+            dir.join("controller_step.json"),
+            serde_json::to_string_pretty(&json).unwrap_or_default(),
+        )
+    });
+    match written {
+        Ok(()) => println!("wrote {}", dir.join("controller_step.json").display()),
+        Err(e) => eprintln!("controller_step.json not written: {e}"),
+    }
 }
 
 fn bench_step(cr: &mut Criterion) {
-    closed_loop_figures();
+    let cases = closed_loop_figures();
+    write_json(&cases);
+    replay_figures();
     let mut g = cr.benchmark_group("controller_step");
     g.sample_size(30);
     g.measurement_time(std::time::Duration::from_secs(3));
@@ -173,10 +424,11 @@ fn bench_step(cr: &mut Criterion) {
             .collect();
         let pose = Pose2::new(2.0, 4.0, 0.0);
         let tw = Twist2::new(0.5, 0.0);
-        let mut c = controller();
-        g.bench_with_input(BenchmarkId::new("step", n), &n, |b, _| {
-            b.iter(|| c.step(6.0, pose, tw, 6.0, &peds))
-        });
+        for solver in [QpSolverKind::Clarabel, QpSolverKind::ActiveSet] {
+            let mut c = controller_with(params_for(solver));
+            let id = BenchmarkId::new(format!("step_{}", solver_name(solver)), n);
+            g.bench_with_input(id, &n, |b, _| b.iter(|| c.step(6.0, pose, tw, 6.0, &peds)));
+        }
     }
     g.finish();
 }

@@ -10,7 +10,10 @@ use crate::feedback_linearization::{point_c, point_p, unicycle_command, velocity
 use crate::mpc::{assemble, predict, shift_solution, MpcInputs, Prediction};
 use crate::params::ControllerParams;
 use crate::personal_space::PersonalSpace;
-use crate::qp::{check_solution, QpData, QpLayout, QpSolution, QpSolver, RowBuilder};
+use crate::qp::active_set::ActiveSetStatus;
+use crate::qp::{
+    check_solution, MpcQpSolver, QpData, QpLayout, QpSolution, QpSolverKind, RowBuilder,
+};
 use clarabel::solver::SolverStatus;
 use folla_ros::core::{LogEvent, LogThrottle};
 use folla_types::{
@@ -134,6 +137,10 @@ pub struct Diagnostics {
     /// True when the solve needed a new solver (a new sparsity pattern) instead of a data
     /// update.
     pub solver_rebuilt: bool,
+    /// The solver whose solution this tick used.
+    pub qp_solver: Option<QpSolverKind>,
+    /// Why the active-set solver handed this tick's QP to Clarabel, if it did.
+    pub solver_fallback: Option<ActiveSetStatus>,
     /// Rows of this tick's QP.
     pub qp_rows: usize,
     /// Pedestrians with at least one active constraint row, and the number of such rows.
@@ -226,7 +233,7 @@ struct Problem {
 #[derive(Debug)]
 pub struct Controller {
     params: ControllerParams,
-    solver: QpSolver,
+    solver: MpcQpSolver,
     rows: RowBuilder,
     warnings: LogThrottle,
     log: Vec<LogEvent>,
@@ -248,7 +255,11 @@ impl Controller {
     pub fn new(params: ControllerParams) -> Result<Self, ControllerError> {
         params.validate()?;
         Ok(Self {
-            solver: QpSolver::new(params.max_iterations),
+            solver: MpcQpSolver::new(
+                params.qp_solver,
+                params.max_iterations,
+                params.solution_tolerance,
+            ),
             rows: RowBuilder::default(),
             warnings: LogThrottle::new(WARN_PERIOD),
             log: Vec::new(),
@@ -448,6 +459,8 @@ impl Controller {
         diag.solver_status = Some(sol.status);
         diag.solver_iterations = sol.iterations;
         diag.solver_rebuilt = sol.rebuilt;
+        diag.qp_solver = Some(sol.solver);
+        diag.solver_fallback = sol.fallback;
         let outcome = self.classify(t, &problem.qp, &sol);
         if self.record_qp {
             diag.qp = Some(Box::new(QpRecord {

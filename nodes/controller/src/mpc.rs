@@ -306,7 +306,14 @@ pub fn assemble(
     }
     let p = position_hessian(&layout, params);
     let q = position_gradient(&layout, params, inputs.xi, &inputs.xi_ref, &inputs.u_ref);
-    rows.finish(layout, scales, params.tau, p, q)
+    let mut qp = rows.finish(layout, scales, params.tau, p, q);
+    qp.pedestrian_ids = inputs
+        .pedestrians
+        .iter()
+        .take(layout.ped_slots)
+        .map(|p| p.id)
+        .collect();
+    qp
 }
 
 #[cfg(test)]

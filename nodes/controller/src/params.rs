@@ -1,5 +1,6 @@
 //! The controller's parameters: the one place their defaults and documentation live.
 
+use crate::qp::QpSolverKind;
 use folla_types::{check_positive, check_range, NodeParameters, ParamError};
 use serde::{Deserialize, Serialize};
 
@@ -119,6 +120,12 @@ pub struct ControllerParams {
     pub solution_tolerance: f64,
     /// Interior-point iteration limit of the QP solver. Range [5, 1000].
     pub max_iterations: u32,
+    /// Beyond the thesis: the QP solver, `active_set` (a warm-started dual active-set method
+    /// exploiting the QP's band structure; Clarabel takes over in the same tick whenever it
+    /// does not return a checked solution) or `clarabel` (interior point, the reference). Both
+    /// give the same solutions (cross-checked in `tests/active_set_crosscheck.rs`). One of
+    /// `active_set`, `clarabel`.
+    pub qp_solver: QpSolverKind,
     /// Drive wheel radius R, m (eq. 5.31). Range (0, 2].
     pub wheel_radius: f64,
     /// Wheel separation d, m (eq. 5.31). Range (0, 5].
@@ -175,6 +182,7 @@ impl Default for ControllerParams {
             slack_active_threshold: 1e-4,
             solution_tolerance: 1e-3,
             max_iterations: 100,
+            qp_solver: QpSolverKind::ActiveSet,
             wheel_radius: 0.17,
             wheel_separation: 0.56,
             wheelchair_radius: 0.45,
@@ -318,6 +326,19 @@ mod tests {
             ..Default::default()
         };
         assert_eq!(p.validate().unwrap_err().name, "horizon");
+    }
+
+    #[test]
+    fn qp_solver_takes_the_two_names_only() {
+        let p: ControllerParams = serde_yaml::from_str("qp_solver: clarabel").unwrap();
+        assert_eq!(p.qp_solver, QpSolverKind::Clarabel);
+        let p: ControllerParams = serde_yaml::from_str("qp_solver: active_set").unwrap();
+        assert_eq!(p.qp_solver, QpSolverKind::ActiveSet);
+        assert!(serde_yaml::from_str::<ControllerParams>("qp_solver: osqp").is_err());
+        assert_eq!(
+            serde_json::to_value(ControllerParams::default()).unwrap()["qp_solver"],
+            "active_set"
+        );
     }
 
     #[test]

@@ -24,10 +24,24 @@
 //! pattern stays the same (no pedestrian or wall row appearing or vanishing); otherwise it
 //! builds a new one, which at this size costs about as much as one solve.
 //!
+//! **Solvers.** [`MpcQpSolver`] solves with the one [`crate::ControllerParams::qp_solver`]
+//! names: the warm-started dual active-set solver of [`active_set`] (the default, Clarabel in
+//! the same tick when it fails) or Clarabel alone, the reference.
+//!
 //! Scaling (THESIS-NOTES on eq. 5.26 vs 5.70): the objective is `J = Σ‖ξ − ξ_ref‖²_{Q,S} +
 //! Σ‖u − u_ref‖²_R + s_p‖u_sl_p‖² + s_a‖Δv_sl‖² + s_c Σσ_c + s_w Σσ_w` minus its constant, i.e. Clarabel's
 //! `P = ∇²J`.
 
+pub mod active_set;
+pub mod banded_cholesky;
+pub mod gram_ldl;
+pub mod mpc_solver;
+pub mod soft_rows;
+pub mod warm_start;
+
+pub use mpc_solver::{MpcQpSolver, QpSolverKind};
+
+use active_set::ActiveSetStatus;
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{
     DefaultSettings, DefaultSettingsBuilder, DefaultSolver, IPSolver, NonnegativeConeT,
@@ -151,6 +165,8 @@ pub struct QpData {
     pub a: CscMatrix<f64>,
     pub b: Vec<f64>,
     pub kinds: Vec<RowKind>,
+    /// The pedestrian id of each slot (what identifies a pedestrian row from tick to tick).
+    pub pedestrian_ids: Vec<u32>,
 }
 
 impl QpData {
@@ -290,6 +306,7 @@ impl RowBuilder {
             a: CscMatrix::new(m, n, colptr, rowval, nzval),
             b: std::mem::take(&mut self.b),
             kinds: std::mem::take(&mut self.kinds),
+            pedestrian_ids: Vec::new(),
         }
     }
 }
@@ -333,8 +350,12 @@ pub struct QpSolution {
     /// The solution in the QP's own variables `y`.
     pub y: Vec<f64>,
     pub iterations: u32,
-    /// True when this solve had to build a new solver (a new sparsity pattern).
+    /// True when this solve had to build a new Clarabel solver (a new sparsity pattern).
     pub rebuilt: bool,
+    /// The solver that produced `y`.
+    pub solver: QpSolverKind,
+    /// Why the active-set solver handed this QP to Clarabel, if it did.
+    pub fallback: Option<ActiveSetStatus>,
 }
 
 /// The sparsity pattern a built solver was made for.
@@ -400,6 +421,27 @@ impl QpSolver {
         }
     }
 
+    /// A solver with tolerances far below the defaults (1e-8): duality gap and feasibility
+    /// 1e-12 (cross-checks, where the default's last digits would hide a difference).
+    pub fn precise(max_iterations: u32) -> Self {
+        let settings = DefaultSettingsBuilder::default()
+            .verbose(false)
+            .presolve_enable(false)
+            .input_sparse_dropzeros(false)
+            .max_iter(max_iterations)
+            .tol_gap_abs(1e-12)
+            .tol_gap_rel(1e-12)
+            .tol_feas(1e-12)
+            .tol_ktratio(1e-10)
+            .build()
+            .unwrap_or_default();
+        Self {
+            settings,
+            built: None,
+            builds: 0,
+        }
+    }
+
     /// Solves `qp`, reusing the solver when the sparsity pattern is unchanged.
     pub fn solve(&mut self, qp: &QpData) -> Result<QpSolution, String> {
         let reuse = self.built.as_ref().is_some_and(|(_, pat)| pat.matches(qp));
@@ -428,6 +470,8 @@ impl QpSolver {
             y: sol.x.clone(),
             iterations: sol.iterations,
             rebuilt: !reuse,
+            solver: QpSolverKind::Clarabel,
+            fallback: None,
         })
     }
 }

@@ -3,7 +3,7 @@
 mod common;
 
 use common::*;
-use folla_controller::qp::check_solution;
+use folla_controller::qp::{check_solution, QpSolverKind};
 use folla_controller::{Controller, ControllerError, ControllerParams, MpcOutcome, StepStatus};
 use folla_types::{Obstacle, Pose2, TrajectoryPoint, Twist2, Vec2, World};
 
@@ -383,10 +383,16 @@ fn no_trajectory_brakes() {
 }
 
 #[test]
-fn qp_structure_is_reused_from_tick_to_tick() {
+fn clarabel_structure_is_reused_from_tick_to_tick() {
     // Nobody around: the pattern (wheel, acceleration and slack rows) is the same every tick,
-    // so one solver is built and then only updated.
-    let mut c = controller();
+    // so one Clarabel solver is built and then only updated (the active-set solver builds
+    // nothing: `solver_rebuilt` is a Clarabel figure).
+    let mut c = Controller::new(ControllerParams {
+        qp_solver: QpSolverKind::Clarabel,
+        ..Default::default()
+    })
+    .unwrap();
+    c.set_trajectory(straight(Vec2::new(0.25, 0.0), 8.0, 0.5));
     let mut pose = Pose2::new(0.0, 0.0, 0.0);
     let mut rebuilt = 0;
     for k in 0..15 {
@@ -397,8 +403,10 @@ fn qp_structure_is_reused_from_tick_to_tick() {
         pose.x += 0.06;
     }
     assert_eq!(rebuilt, 1, "rebuilt {rebuilt} times");
-    // A pedestrian's rows change the pattern: a new solver, reused while the rows stay.
+    // A pedestrian's rows change the pattern: a new solver, reused while the rows stay. Both
+    // ticks predict from the measured velocity (no previous solution), so their rows match.
     let ped = Obstacle::new(1, Vec2::new(2.5, 0.3), Vec2::zeros(), 0.3);
+    c.brake_without_state();
     let first = c.step(3.0, pose, Twist2::new(0.3, 0.0), 3.0, &[ped]);
     assert!(first.diagnostics.active_pedestrian_rows > 0);
     assert!(first.diagnostics.solver_rebuilt);
