@@ -42,11 +42,15 @@ global_planner:
     # 10-pedestrian update at 10 000 nodes; 3000 nodes ≈ one per 0.18 m in 10 × 10 m), count.
     # Default 3000; range [2, 1000000].
     max_nodes: 3000
-    # Period of the node's background cycle (growth, markers), s. Default 0.1; range [0.01, 1].
+    # Period of the node's background cycle, s of node time: without /obstacles for this long
+    # a cycle grows the graph alone (iterations_per_cycle). Default 0.1; range [0.01, 1].
     cycle_period: 0.1
-    # Wall-clock cap on one cycle's growth, so /replan is never starved, s.
-    # Default 0.03; range [0.001, 1].
-    cycle_time_cap: 0.03
+    # When /obstacles repair the graph: immediate (at each message, RRTx's updateObstacles)
+    # or deferred (at the next plan or growth; several messages, one repair). Default immediate.
+    obstacle_repair: immediate
+    # Which planner answers: rrtx (the thesis) or straight_line (baseline: the trapezoidal
+    # profile from point P straight to the goal, obstacles ignored). Default rrtx.
+    planner: rrtx
     # Radius of the circle enclosing the wheelchair: static obstacles are inflated by it and
     # pedestrians' virtual boxes enlarged by it (section 3.1.3), m. Default 0.45; range [0, 2].
     wheelchair_radius: 0.45
@@ -59,3 +63,6 @@ global_planner:
     join_radius: 1.0
     # Seed of the sampler (ChaCha8): same seed and inputs give the same graph. Default 1.
     seed: 1
+    # Publish every handled input on ~/inputs (folla_msgs/InputRecord) for replay. Bool;
+    # default false (run_scenario sets it when it records).
+    record_inputs: false

@@ -4,6 +4,7 @@
 //! folla_run scenario FILE --out DIR [--headless] [--params-dir DIR] [--variant NAME]
 //!                      [--bin-dir DIR] [--no-record] [--no-progress] [--fault NODE@T[:T2]]...
 //! folla_run evaluate SPEC... --out DIR [--params-dir DIR] [--jobs N] [--variants A,B,...]
+//! folla_run replay RUN.mcap --out DIR
 //! ```
 //! SPEC is a scenario file, a folder of them, or `random:N:SEED`. Variants: `full`,
 //! `mpc_straight_line`, `rrtx_no_pedestrian_constraints`.
@@ -23,6 +24,7 @@ const USAGE: &str = "usage:
             headless only:   [--variant NAME]
             over DDS only:   [--bin-dir DIR] [--no-record] [--no-progress] [--fault NODE@T[:T2]]...
   folla_run evaluate SPEC... --out DIR [--params-dir DIR] [--jobs N] [--variants A,B,...]
+  folla_run replay RUN.mcap --out DIR   (a DDS run's inputs through the node cores again)
   folla_run defaults        (every node's default parameters, JSON)
 SPEC: a scenario file, a folder of them, or random:N:SEED.
 NAME: full | mpc_straight_line | rrtx_no_pedestrian_constraints
@@ -269,6 +271,42 @@ fn evaluate_cmd(o: Options) -> anyhow::Result<()> {
     Ok(())
 }
 
+/// Replays a recorded DDS run through the node cores; fails when an output differs.
+fn replay_cmd(o: Options) -> anyhow::Result<()> {
+    let [file] = o.positional.as_slice() else {
+        bail!("replay takes one RUN.mcap\n{USAGE}")
+    };
+    let out = o.out.context("--out DIR is required")?;
+    let report = folla_run::replay::replay(file.as_ref(), &out)?;
+    for n in &report.nodes {
+        println!(
+            "{}: {} run(s), {} inputs replayed",
+            n.node, n.runs, n.inputs
+        );
+    }
+    for t in &report.topics {
+        println!(
+            "{}: {} recorded, {} replayed, {} identical, {} differing{}",
+            t.topic,
+            t.recorded,
+            t.replayed,
+            t.identical,
+            t.differing,
+            t.largest_difference
+                .map_or(String::new(), |d| format!(" (largest difference {d:.3e})"))
+        );
+    }
+    println!(
+        "wrote {} and {}",
+        out.join("replay.mcap").display(),
+        out.join("replay.json").display()
+    );
+    if !report.all_identical() {
+        bail!("the replayed outputs differ from the recorded ones");
+    }
+    Ok(())
+}
+
 /// Prints every node's default parameters as JSON (what `params/tools/make_params.py` turns
 /// into the commented parameter files).
 fn defaults_cmd() -> anyhow::Result<()> {
@@ -299,6 +337,7 @@ fn main() -> ExitCode {
     let result = parse(rest).and_then(|o| match cmd.as_str() {
         "scenario" => scenario_cmd(o),
         "evaluate" => evaluate_cmd(o),
+        "replay" => replay_cmd(o),
         "defaults" => defaults_cmd(),
         other => bail!("unknown command `{other}`\n{USAGE}"),
     });

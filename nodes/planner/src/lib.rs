@@ -7,16 +7,17 @@
 //! time-stamped trajectory.
 //!
 //! The library is pure and deterministic for a seed: no DDS, no wall clock; growth budgets
-//! are iteration counts. The `folla_planner` binary (feature `ros`) wraps it.
+//! are iteration counts. [`PlannerNode`] is the whole `/global_planner` node behaviour, sans
+//! IO (messages with their time in, messages out); the `folla_planner` binary (feature
+//! `ros`) only maps topics, the `/replan` server and a timer onto it.
 //!
-//! What a node calls, all on [`Planner`]:
+//! What the node core calls, all on [`Planner`]:
 //! - [`Planner::from_occupancy`] (raw `/map` fields; a malformed map is a
 //!   [`PlannerError::Map`]), [`Planner::from_grid`], or headless [`Planner::from_world`];
 //! - [`Planner::set_goal_in_frame`] / [`Planner::set_goal`] for `/goal_pose` (re-roots the
 //!   tree; a refused goal is a [`GoalRefused`] and the old goal stays);
 //! - [`Planner::update_obstacles`] for each `/obstacles` message (incremental);
-//! - [`Planner::grow_cycle`] (or [`Planner::grow`]) between messages, the node stopping on its
-//!   own deadline between calls;
+//! - [`Planner::grow_cycle`] (or [`Planner::grow`]) after each of them and on the cycle timer;
 //! - [`Planner::plan`] for `/replan` and `/plan`: a [`PlanOutcome`] whose `Found` carries the
 //!   [`folla_types::Trajectory`] (one stamped pose every τ) and [`PlanOutcome::message`] the
 //!   service's `message`;
@@ -42,13 +43,16 @@
 pub mod collision;
 pub mod edge_cost;
 pub mod error;
+pub mod node;
 pub mod params;
 pub mod planner;
+pub mod ros_convert;
 pub mod rrtx;
 pub mod tvp;
 
 pub use error::{GoalRefused, PlannerError};
-pub use params::PlannerParams;
+pub use node::{PlannerInput, PlannerNode, PlannerOutput};
+pub use params::{ObstacleRepair, PlannerKind, PlannerParams};
 pub use planner::{Markers, NoPathReason, PlanOutcome, PlannedPath, Planner};
 pub use rrtx::{GrowReport, ObstacleUpdateReport, Rrtx, RrtxStats, Work};
 pub use tvp::{time_law, Profile, TimedPath, TvpError, TvpLimits};

@@ -3,6 +3,28 @@
 use folla_types::{check_positive, check_range, NodeParameters, ParamError};
 use serde::{Deserialize, Serialize};
 
+/// When the graph is repaired after an obstacle update.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ObstacleRepair {
+    /// At each `/obstacles` message (RRTx's updateObstacles).
+    #[default]
+    Immediate,
+    /// At the next plan or growth that reads the graph.
+    Deferred,
+}
+
+/// Which planner makes the plans.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum PlannerKind {
+    /// RRTx over the graph rooted at the goal.
+    #[default]
+    Rrtx,
+    /// The straight segment from point P to the goal (a baseline).
+    StraightLine,
+}
+
 /// Parameters of the `/global_planner` node (ROS YAML `global_planner: {ros__parameters:
 /// {...}}`, flat snake_case names). `Default` is the only place defaults are written.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -50,13 +72,21 @@ pub struct PlannerParams {
     /// up": 3 000 nodes in a 10 × 10 m room is a node every ≈ 0.18 m, finer than the
     /// wheelchair's 0.45 m radius, so paths hardly improve past it. Count, range [2, 1 000 000].
     pub max_nodes: u32,
-    /// Period of the node's background cycle (grow, then refresh `~/markers` every few
-    /// cycles), s. The library never reads a clock; only the node uses it. Range [0.01, 1].
+    /// Period of the node's background cycle, s of node time: without an `/obstacles` message
+    /// for this long, a cycle grows the graph alone (`iterations_per_cycle`). Range [0.01, 1].
     pub cycle_period: f64,
-    /// Wall-clock cap of one cycle's growth, s: growth runs in chunks and stops at this
-    /// deadline even if `iterations_per_cycle` is not spent, so `/replan`, goals and obstacle
-    /// updates never wait longer than one chunk plus this. Range [0.001, 1].
-    pub cycle_time_cap: f64,
+    /// When an `/obstacles` message repairs the graph: `immediate` (at the message, as RRTx
+    /// does: updateObstacles per update) or `deferred` (at the next plan or growth that needs
+    /// a consistent graph; several messages cost one repair — see
+    /// [`crate::Planner::defer_obstacles`]). Plans see the same pedestrians either way.
+    pub obstacle_repair: ObstacleRepair,
+    /// Which planner answers: `rrtx` (the thesis' global planner) or `straight_line` (the
+    /// baseline of the evaluation: the trapezoidal profile along the straight segment from
+    /// point P to the goal, walls and pedestrians ignored; no graph is grown).
+    pub planner: PlannerKind,
+    /// Publish every input the node handles on `~/inputs` (folla_msgs/InputRecord), so a
+    /// recorded run can be replayed through the same core and compared bit for bit.
+    pub record_inputs: bool,
     /// Radius of the circle enclosing the wheelchair: static obstacles are inflated by it and
     /// each pedestrian's virtual box is enlarged by it, m. Range [0, 2].
     pub wheelchair_radius: f64,
@@ -88,7 +118,9 @@ impl Default for PlannerParams {
             initial_iterations: 3000,
             max_nodes: 3000,
             cycle_period: 0.1,
-            cycle_time_cap: 0.03,
+            obstacle_repair: ObstacleRepair::Immediate,
+            planner: PlannerKind::Rrtx,
+            record_inputs: false,
             wheelchair_radius: 0.45,
             occupied_threshold: 50,
             unknown_is_occupied: true,
@@ -128,7 +160,6 @@ impl NodeParameters for PlannerParams {
             ));
         }
         check_range("cycle_period", self.cycle_period, 0.01, 1.0)?;
-        check_range("cycle_time_cap", self.cycle_time_cap, 0.001, 1.0)?;
         if self.initial_iterations > 1_000_000 {
             return Err(ParamError::new(
                 "initial_iterations",

@@ -1,7 +1,9 @@
-//! `~/diagnostics` (`/global_planner/diagnostics`, diagnostic_msgs/DiagnosticArray): one
-//! DiagnosticStatus named `rrtx` per array. Pure message building, so the key set and the
-//! number formats are unit-tested here; the node decides when to publish.
+//! Messages the planner node builds: `~/diagnostics` and `~/markers`. Pure message building,
+//! so the key set, the number formats and the drawing are unit-tested here; the node core
+//! ([`crate::node`]) decides when to publish.
 //!
+//! `~/diagnostics` (`/global_planner/diagnostics`, diagnostic_msgs/DiagnosticArray): one
+//! DiagnosticStatus named `rrtx` per array.
 //! - After every plan made ([`PlanRecord`]): keys exactly `event`, `reason`, `success`,
 //!   `plan_ms`, `nodes`, `path_length_m`, `message`; level OK, WARN when `success` is false.
 //! - At 1 Hz ([`PeriodicRecord`]): `event` = `periodic`, `nodes`, `obstacle_update_ms`,
@@ -9,9 +11,13 @@
 //!
 //! Numbers: milliseconds and metres as `%.3f`, `nan` when there is none.
 
+use crate::Markers;
 use folla_msgs::builtin_interfaces::Time;
 use folla_msgs::diagnostic_msgs::{DiagnosticArray, DiagnosticStatus, KeyValue};
-use folla_msgs::std_msgs::Header;
+use folla_msgs::geometry_msgs::{Point, Vector3};
+use folla_msgs::std_msgs::{ColorRGBA, Header};
+use folla_msgs::visualization_msgs::{Marker, MarkerArray};
+use folla_types::Vec2;
 
 /// The status name every array carries.
 pub const STATUS_NAME: &str = "rrtx";
@@ -52,7 +58,7 @@ pub struct PlanRecord {
     /// The Replan request's `reason` ("" for other events).
     pub reason: String,
     pub success: bool,
-    /// Wall time of the plan itself (join v_bot, repair, extract, time law), ms.
+    /// CPU time of the plan itself (join v_bot, repair, extract, time law), ms.
     pub plan_ms: f64,
     /// Graph size when the plan was made.
     pub nodes: usize,
@@ -66,11 +72,11 @@ pub struct PlanRecord {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PeriodicRecord {
     pub nodes: usize,
-    /// Wall time of the last `/obstacles` update, ms (None before the first).
+    /// CPU time of the last `/obstacles` update, ms (None before the first).
     pub obstacle_update_ms: Option<f64>,
     /// Pedestrians currently applied.
     pub obstacles: usize,
-    /// Wall time of the last growth cycle, ms (None before the first).
+    /// CPU time of the last growth cycle, ms (None before the first).
     pub grow_ms: Option<f64>,
     /// `/obstacles` updates applied since the start.
     pub obstacle_updates: u64,
@@ -142,15 +148,81 @@ pub fn periodic_status(stamp: Time, r: &PeriodicRecord) -> DiagnosticArray {
     )
 }
 
-/// p50 / p99 / max of a sample (nearest rank), None when empty.
-pub fn percentiles(samples: &[f64]) -> Option<(f64, f64, f64)> {
-    if samples.is_empty() {
-        return None;
+fn color(r: f32, g: f32, b: f32, a: f32) -> ColorRGBA {
+    ColorRGBA { r, g, b, a }
+}
+
+fn point(p: Vec2, z: f64) -> Point {
+    Point::new(p.x, p.y, z)
+}
+
+/// Segments of a circle of `n` sides as LINE_LIST point pairs.
+fn circle(c: Vec2, r: f64, z: f64, n: usize, out: &mut Vec<Point>) {
+    for k in 0..n {
+        let a0 = std::f64::consts::TAU * k as f64 / n as f64;
+        let a1 = std::f64::consts::TAU * (k + 1) as f64 / n as f64;
+        out.push(point(c + Vec2::new(a0.cos(), a0.sin()) * r, z));
+        out.push(point(c + Vec2::new(a1.cos(), a1.sin()) * r, z));
     }
-    let mut v = samples.to_vec();
-    v.sort_by(f64::total_cmp);
-    let q = |f: f64| v[((v.len() - 1) as f64 * f).round() as usize];
-    Some((q(0.5), q(0.99), v[v.len() - 1]))
+}
+
+/// `~/markers`: a DELETEALL, then (stable ids per namespace) the tree edges (thin LINE_LIST),
+/// the predicted areas (capsule outlines), the virtual boxes (flat cylinders), the path
+/// (LINE_STRIP) and the goal (sphere).
+pub fn markers(stamp: Time, frame: &str, m: &Markers) -> MarkerArray {
+    let header = Header::new(stamp, frame);
+    let base = |ns: &str, id: i32, type_: i32| Marker::added(header.clone(), ns, id, type_);
+    let mut out = vec![Marker::delete_all(header.clone(), "global_planner")];
+    if !m.tree_edges.is_empty() {
+        let mut e = base("tree", 0, Marker::LINE_LIST);
+        e.scale = Vector3::new(0.01, 0.0, 0.0);
+        e.color = color(0.5, 0.5, 0.5, 0.4);
+        for (a, b) in &m.tree_edges {
+            e.points.push(point(*a, 0.0));
+            e.points.push(point(*b, 0.0));
+        }
+        out.push(e);
+    }
+    if !m.predicted_areas.is_empty() {
+        let mut e = base("predicted_areas", 0, Marker::LINE_LIST);
+        e.scale = Vector3::new(0.03, 0.0, 0.0);
+        e.color = color(1.0, 0.6, 0.0, 0.8);
+        for c in &m.predicted_areas {
+            circle(c.a, c.radius, 0.02, 24, &mut e.points);
+            circle(c.b, c.radius, 0.02, 24, &mut e.points);
+            let d = c.b - c.a;
+            if d.norm() > 1e-9 {
+                let n = Vec2::new(-d.y, d.x) / d.norm() * c.radius;
+                for s in [n, -n] {
+                    e.points.push(point(c.a + s, 0.02));
+                    e.points.push(point(c.b + s, 0.02));
+                }
+            }
+        }
+        out.push(e);
+    }
+    for (k, (c, r)) in m.virtual_boxes.iter().enumerate() {
+        let mut e = base("virtual_boxes", k as i32, Marker::CYLINDER);
+        e.pose.position = point(*c, 0.05);
+        e.scale = Vector3::new(2.0 * r, 2.0 * r, 0.1);
+        e.color = color(0.9, 0.2, 0.1, 0.4);
+        out.push(e);
+    }
+    if m.path.len() >= 2 {
+        let mut e = base("path", 0, Marker::LINE_STRIP);
+        e.scale = Vector3::new(0.05, 0.0, 0.0);
+        e.color = color(0.1, 0.8, 0.2, 1.0);
+        e.points = m.path.iter().map(|p| point(*p, 0.05)).collect();
+        out.push(e);
+    }
+    if let Some(g) = m.goal {
+        let mut e = base("goal", 0, Marker::SPHERE);
+        e.pose.position = point(g, 0.1);
+        e.scale = Vector3::new(0.2, 0.2, 0.2);
+        e.color = color(0.1, 0.3, 1.0, 1.0);
+        out.push(e);
+    }
+    MarkerArray { markers: out }
 }
 
 #[cfg(test)]
@@ -166,7 +238,7 @@ mod tests {
     }
 
     #[test]
-    fn plan_status_has_exactly_the_contract_keys_in_order() {
+    fn plan_status_has_exactly_the_documented_keys_in_order() {
         let r = PlanRecord {
             event: PlanEvent::Replan,
             reason: "tracking_error".into(),
@@ -241,10 +313,17 @@ mod tests {
     }
 
     #[test]
-    fn percentiles_by_nearest_rank() {
-        assert_eq!(percentiles(&[]), None);
-        assert_eq!(percentiles(&[3.0]), Some((3.0, 3.0, 3.0)));
-        let v: Vec<f64> = (1..=101).rev().map(f64::from).collect();
-        assert_eq!(percentiles(&v), Some((51.0, 100.0, 101.0)));
+    fn markers_start_with_deleteall_and_have_stable_namespaces() {
+        let m = Markers {
+            tree_edges: vec![(Vec2::new(0.0, 0.0), Vec2::new(1.0, 0.0))],
+            path: vec![Vec2::new(0.0, 0.0), Vec2::new(1.0, 1.0)],
+            goal: Some(Vec2::new(1.0, 1.0)),
+            ..Markers::default()
+        };
+        let a = markers(Time::from_seconds(1.0), "map", &m);
+        assert_eq!(a.markers[0].action, Marker::DELETEALL);
+        let ns: Vec<&str> = a.markers.iter().skip(1).map(|m| m.ns.as_str()).collect();
+        assert_eq!(ns, ["tree", "path", "goal"]);
+        assert_eq!(a.markers[1].points.len(), 2);
     }
 }
