@@ -84,6 +84,9 @@ wheelchair_sim:
     sf_wall_range: 0.2
     # Social force: strength of wall and polygon repulsion, m/s².
     sf_wall_strength: 5.0
+    # Subscribe `/cmd_vel` as `geometry_msgs/TwistStamped` instead of `Twist` (set it like the
+    # controller's `stamped_cmd_vel`).
+    stamped_cmd_vel: false
     # Top speed v_max, m/s; wheel limit ω̄_M = v_max / R (eq. 5.35, THESIS-NOTES 0.6).
     v_max: 0.6
     # Drive wheel radius R, m (THESIS-NOTES 0.17).

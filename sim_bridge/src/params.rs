@@ -95,6 +95,9 @@ pub struct SimParams {
     pub sf_goal_tolerance: f64,
     /// Social force: interactions farther than this are ignored, m.
     pub sf_interaction_cutoff: f64,
+    /// Subscribe `/cmd_vel` as `geometry_msgs/TwistStamped` instead of `Twist` (set it like the
+    /// controller's `stamped_cmd_vel`).
+    pub stamped_cmd_vel: bool,
 }
 
 impl Default for SimParams {
@@ -139,6 +142,7 @@ impl Default for SimParams {
             sf_default_speed: 1.0,
             sf_goal_tolerance: 0.3,
             sf_interaction_cutoff: 4.0,
+            stamped_cmd_vel: false,
         }
     }
 }

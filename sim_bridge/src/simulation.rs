@@ -42,7 +42,7 @@ pub struct OdometrySample {
 
 /// Something that became due while advancing.
 #[derive(Debug, Clone, PartialEq)]
-pub enum SimOutput {
+pub enum SimEvent {
     /// `/odom` and the `/tf` odom → base_link.
     Odometry(OdometrySample),
     /// `/scan_front` or `/scan_rear` (by `frame_id`).
@@ -230,7 +230,7 @@ impl Simulation {
     /// Advances to time `t` (no-op when `t` is not ahead) and returns the outputs that became
     /// due, in time order. After the run ends (goal, duration) the last output is `Ended` and
     /// later calls return nothing.
-    pub fn advance_to(&mut self, t: f64) -> Vec<SimOutput> {
+    pub fn advance_to(&mut self, t: f64) -> Vec<SimEvent> {
         let mut out = Vec::new();
         if self.ended.is_some() {
             return out;
@@ -271,7 +271,7 @@ impl Simulation {
         self.record.observe(t, dt, &pose, &self.world, &peds);
     }
 
-    fn check_end(&mut self, out: &mut Vec<SimOutput>) -> bool {
+    fn check_end(&mut self, out: &mut Vec<SimEvent>) -> bool {
         let t = self.time();
         let reason = if self.record.time_to_goal().is_some() {
             Some(EndReason::GoalReached)
@@ -283,7 +283,7 @@ impl Simulation {
         if let Some(reason) = reason {
             self.ended = Some(reason);
             self.record.end(t, reason);
-            out.push(SimOutput::Ended { stamp: t, reason });
+            out.push(SimEvent::Ended { stamp: t, reason });
             true
         } else {
             false
@@ -295,14 +295,14 @@ impl Simulation {
         n as f64 / rate_hz <= self.time() + 1e-9
     }
 
-    fn emit_due(&mut self, out: &mut Vec<SimOutput>) {
+    fn emit_due(&mut self, out: &mut Vec<SimEvent>) {
         let t = self.time();
         let pose = self.wheelchair.pose();
         if self.due(self.next_odom, self.params.odom_rate_hz) {
             while self.due(self.next_odom, self.params.odom_rate_hz) {
                 self.next_odom += 1;
             }
-            out.push(SimOutput::Odometry(OdometrySample {
+            out.push(SimEvent::Odometry(OdometrySample {
                 stamp: t,
                 pose,
                 twist: self.wheelchair.twist(),
@@ -320,13 +320,7 @@ impl Simulation {
                 self.next_scan += 1;
             }
             for (lidar, rng) in self.lidars.iter().zip(self.rng_lidar.iter_mut()) {
-                out.push(SimOutput::Scan(lidar.scan(
-                    &self.scene,
-                    pose,
-                    &peds,
-                    t,
-                    rng,
-                )));
+                out.push(SimEvent::Scan(lidar.scan(&self.scene, pose, &peds, t, rng)));
             }
         }
         if truth_due {
@@ -336,7 +330,7 @@ impl Simulation {
             let cmd = self.wheelchair.twist();
             let wheels = self.wheelchair.wheel_speeds();
             self.record.sample(t, &pose, cmd, wheels, &peds);
-            out.push(SimOutput::Pedestrians {
+            out.push(SimEvent::Pedestrians {
                 stamp: t,
                 obstacles: peds,
             });
@@ -369,7 +363,7 @@ seed: 4
         let odom: Vec<f64> = out
             .iter()
             .filter_map(|o| match o {
-                SimOutput::Odometry(s) => Some(s.stamp),
+                SimEvent::Odometry(s) => Some(s.stamp),
                 _ => None,
             })
             .collect();
@@ -377,7 +371,7 @@ seed: 4
         let scans: Vec<(f64, String)> = out
             .iter()
             .filter_map(|o| match o {
-                SimOutput::Scan(s) => Some((s.stamp, s.frame_id.clone())),
+                SimEvent::Scan(s) => Some((s.stamp, s.frame_id.clone())),
                 _ => None,
             })
             .collect();
@@ -389,7 +383,7 @@ seed: 4
         }
         let truth = out
             .iter()
-            .filter(|o| matches!(o, SimOutput::Pedestrians { .. }))
+            .filter(|o| matches!(o, SimEvent::Pedestrians { .. }))
             .count();
         assert_eq!(truth, 11);
         assert!((sim.time() - 1.0).abs() < 1e-9);
@@ -409,7 +403,7 @@ seed: 4
             sim.set_command(t, Twist2::new(0.5, 0.0));
             t += 0.1;
             for o in sim.advance_to(t) {
-                if let SimOutput::Ended { stamp, reason } = o {
+                if let SimEvent::Ended { stamp, reason } = o {
                     ended = Some((stamp, reason));
                 }
             }

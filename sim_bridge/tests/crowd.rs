@@ -1,6 +1,6 @@
 //! Social-force pedestrians keep apart from each other and from the wheelchair, in crowds.
 
-use folla_sim::{Scenario, SimOutput, SimParams, Simulation};
+use folla_sim::{Scenario, SimEvent, SimParams, Simulation};
 use folla_types::Twist2;
 use std::path::Path;
 
@@ -26,7 +26,7 @@ fn drive_through(scenario: &Scenario, v: f64, secs: f64) -> Separation {
         let t = k as f64 * 0.1;
         sim.set_command(t, Twist2::new(v, 0.0));
         let outs = sim.advance_to(t + 0.1);
-        if outs.iter().any(|o| matches!(o, SimOutput::Ended { .. })) {
+        if outs.iter().any(|o| matches!(o, SimEvent::Ended { .. })) {
             break;
         }
         let peds = sim.crowd().obstacles();

@@ -16,7 +16,7 @@ use folla_controller::{Controller, StepOutput};
 use folla_perception::{scan_to_sweep, Perception, RawScan, Sweep};
 use folla_planner::{tvp, ObstacleUpdateReport, PlanOutcome, Planner};
 use folla_ros::tf::{LookupTime, TfBuffer, Transform3};
-use folla_sim::{scenario::Scenario, SimOutput, Simulation};
+use folla_sim::{scenario::Scenario, SimEvent, Simulation};
 use folla_types::{Obstacle, Pose2, Trajectory, Vec2};
 use nalgebra::Vector3;
 use std::time::Instant;
@@ -168,7 +168,7 @@ pub fn run_timed(
         let clock = lap(clock, &mut times.sim);
         for out in outputs {
             match out {
-                SimOutput::Odometry(o) => {
+                SimEvent::Odometry(o) => {
                     tf.insert(
                         "odom",
                         "base_link",
@@ -179,13 +179,13 @@ pub fn run_timed(
                     .map_err(|e| anyhow!("odometry transform: {e}"))?;
                     odom = Some(o);
                 }
-                SimOutput::Scan(scan) => {
+                SimEvent::Scan(scan) => {
                     if let Some(sweep) = sweep_of(&tf, &scan, &params.perception.global_frame) {
                         sweeps.push((scan.stamp, sweep));
                     }
                 }
-                SimOutput::Pedestrians { .. } => {}
-                SimOutput::Ended { .. } => ended = true,
+                SimEvent::Pedestrians { .. } => {}
+                SimEvent::Ended { .. } => ended = true,
             }
         }
         lap(clock, &mut times.sweeps);

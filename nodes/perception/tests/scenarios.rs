@@ -12,7 +12,7 @@
 //! lidar can tell the two apart; such samples are counted (`overlapping`) but not scored.
 
 use folla_perception::{scan_to_sweep, Perception, PerceptionParams, RawScan, Sweep};
-use folla_sim::{Scenario, SimOutput, SimParams, Simulation};
+use folla_sim::{Scenario, SimEvent, SimParams, Simulation};
 use folla_types::{Obstacle, Twist2};
 use std::path::PathBuf;
 
@@ -72,7 +72,7 @@ fn run(name: &str) -> Figures {
         let mut sweeps: Vec<Sweep> = Vec::new();
         let mut stamp = None::<f64>;
         for out in &outputs {
-            let SimOutput::Scan(scan) = out else { continue };
+            let SimEvent::Scan(scan) = out else { continue };
             let Some((_, mount)) = mounts.iter().find(|(f, _)| *f == scan.frame_id) else {
                 panic!("unknown frame {}", scan.frame_id);
             };

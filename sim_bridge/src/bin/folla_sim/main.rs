@@ -14,20 +14,24 @@
 //!
 //! Publishes `/odom`, `/tf` (odom → base_link), `/tf_static` (base_link → laser_front,
 //! laser_rear, map → odom), `/clock`, `/map`, `/scan_front`, `/scan_rear`, `/cloud` and
-//! `/sim/pedestrians`; subscribes `/cmd_vel` (NaN/inf commands are ignored with a warning).
+//! `/sim/pedestrians`; subscribes `/cmd_vel` (Twist, or TwistStamped with `stamped_cmd_vel`).
 //! Stamps are simulated time from 0 s, also on `/clock`: nodes run with `use_sim_time:=true`.
-
-mod convert;
+//! The behaviour is [`folla_sim::SimNode`]'s: this file only maps `/cmd_vel` and a wall-clock
+//! timer onto it, publishes what it returns and writes the report files.
 
 use anyhow::Context as _;
 use folla_msgs::folla_msgs::ObstacleArray;
-use folla_msgs::geometry_msgs::Twist;
+use folla_msgs::geometry_msgs::{Twist, TwistStamped};
 use folla_msgs::nav_msgs::{OccupancyGrid, Odometry};
 use folla_msgs::rosgraph_msgs::Clock;
 use folla_msgs::sensor_msgs::{LaserScan, PointCloud2};
 use folla_msgs::tf2_msgs::TFMessage;
-use folla_ros::{logging, qos, warn_throttled, NodeRuntime, NodeSetup, Throttle};
-use folla_sim::{CommandOutcome, Scenario, SimOutput, SimParams, Simulation};
+use folla_msgs::Time;
+use folla_ros::driver::Received;
+use folla_ros::ros2_client::Publisher;
+use folla_ros::{logging, qos, NodeRuntime, NodeSetup};
+use folla_sim::node::{SCAN_FRONT, SCAN_REAR};
+use folla_sim::{RunReport, Scenario, SimInput, SimNode, SimOutput, SimParams};
 use futures::StreamExt;
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -83,6 +87,23 @@ fn parse_cli(args: &[String]) -> Result<Cli, String> {
     })
 }
 
+/// The arguments, the scenario and the node core; `Err` is the message of an exit with code 2.
+fn load(setup: &NodeSetup<SimParams>) -> Result<(Cli, SimNode), String> {
+    let cli = parse_cli(&setup.user_args)?;
+    let scenario = Scenario::load(&cli.scenario).map_err(|e| e.to_string())?;
+    // The scenario's `parameters: {wheelchair_sim: {...}}` apply on top of the node's.
+    let params = match scenario.parameters.get(NODE) {
+        Some(o) => setup
+            .params
+            .params
+            .with_overrides(o)
+            .map_err(|e| format!("{}: parameters.{NODE}: {e}", cli.scenario.display()))?,
+        None => setup.params.params.clone(),
+    };
+    let core = SimNode::new(&scenario, params).map_err(|e| e.to_string())?;
+    Ok((cli, core))
+}
+
 fn main() -> ExitCode {
     let setup = match NodeSetup::<SimParams>::from_args(NODE, std::env::args().skip(1)) {
         Ok(s) => s,
@@ -92,33 +113,8 @@ fn main() -> ExitCode {
         }
     };
     logging::init_logging(setup.args.ros.log_level.as_deref());
-    let cli = match parse_cli(&setup.user_args) {
-        Ok(c) => c,
-        Err(e) => {
-            eprintln!("{NODE}: {e}");
-            return ExitCode::from(2);
-        }
-    };
-    let scenario = match Scenario::load(&cli.scenario) {
-        Ok(s) => s,
-        Err(e) => {
-            eprintln!("{NODE}: {e}");
-            return ExitCode::from(2);
-        }
-    };
-    // The scenario's `parameters: {wheelchair_sim: {...}}` apply on top of the node's.
-    let params = match scenario.parameters.get(NODE) {
-        Some(o) => match setup.params.params.with_overrides(o) {
-            Ok(p) => p,
-            Err(e) => {
-                eprintln!("{NODE}: {}: parameters.{NODE}: {e}", cli.scenario.display());
-                return ExitCode::from(2);
-            }
-        },
-        None => setup.params.params.clone(),
-    };
-    let sim = match Simulation::new(&scenario, params) {
-        Ok(s) => s,
+    let (cli, core) = match load(&setup) {
+        Ok(loaded) => loaded,
         Err(e) => {
             eprintln!("{NODE}: {e}");
             return ExitCode::from(2);
@@ -143,7 +139,7 @@ fn main() -> ExitCode {
                 return ExitCode::from(e.exit_code());
             }
         };
-        match run(node, sim, &cli).await {
+        match run(node, core, &cli).await {
             Ok(()) => ExitCode::SUCCESS,
             Err(e) => {
                 tracing::error!("{e:#}");
@@ -155,133 +151,135 @@ fn main() -> ExitCode {
     code
 }
 
-async fn run(mut rt: NodeRuntime<SimParams>, mut sim: Simulation, cli: &Cli) -> anyhow::Result<()> {
-    // QoS as CONTRACT.md "Topics" says; each preset's reason is documented in folla_ros::qos.
-    let odom_pub = rt.publisher::<Odometry>("/odom", qos::odom())?;
-    let tf_pub = rt.publisher::<TFMessage>("/tf", qos::tf())?;
-    let tf_static_pub = rt.publisher::<TFMessage>("/tf_static", qos::tf_static())?;
-    let clock_pub = rt.publisher::<Clock>("/clock", qos::clock())?;
-    let map_pub = rt.publisher::<OccupancyGrid>("/map", qos::latched())?;
-    let front_pub = rt.publisher::<LaserScan>("/scan_front", qos::sensor_publisher())?;
-    let rear_pub = rt.publisher::<LaserScan>("/scan_rear", qos::sensor_publisher())?;
-    let cloud_pub = rt.publisher::<PointCloud2>("/cloud", qos::sensor_publisher())?;
-    let peds_pub = rt.publisher::<ObstacleArray>("/sim/pedestrians", qos::command())?;
-    let cmd_sub = rt.subscription::<Twist>("/cmd_vel", qos::command_subscriber())?;
+/// One publisher per output topic.
+struct Publishers {
+    odom: Publisher<Odometry>,
+    tf: Publisher<TFMessage>,
+    tf_static: Publisher<TFMessage>,
+    clock: Publisher<Clock>,
+    map: Publisher<OccupancyGrid>,
+    front: Publisher<LaserScan>,
+    rear: Publisher<LaserScan>,
+    cloud: Publisher<PointCloud2>,
+    peds: Publisher<ObstacleArray>,
+}
 
-    tf_static_pub
-        .publish(convert::static_tf(0.0, &sim.static_transforms()))
-        .map_err(|e| anyhow::anyhow!("/tf_static: {e:?}"))?;
-    map_pub
-        .publish(convert::map(0.0, sim.map()))
-        .map_err(|e| anyhow::anyhow!("/map: {e:?}"))?;
-    tracing::info!(
-        scenario = sim.scenario_name(),
-        rate = cli.rate,
-        "simulation started"
-    );
+impl Publishers {
+    /// QoS as CONTRACT.md "Topics" says; each preset's reason is documented in folla_ros::qos.
+    fn new(rt: &mut NodeRuntime<SimParams>) -> anyhow::Result<Self> {
+        Ok(Self {
+            odom: rt.publisher("/odom", qos::odom())?,
+            tf: rt.publisher("/tf", qos::tf())?,
+            tf_static: rt.publisher("/tf_static", qos::tf_static())?,
+            clock: rt.publisher("/clock", qos::clock())?,
+            map: rt.publisher("/map", qos::latched())?,
+            front: rt.publisher(SCAN_FRONT, qos::sensor_publisher())?,
+            rear: rt.publisher(SCAN_REAR, qos::sensor_publisher())?,
+            cloud: rt.publisher("/cloud", qos::sensor_publisher())?,
+            peds: rt.publisher("/sim/pedestrians", qos::command())?,
+        })
+    }
 
-    let mounts: Vec<_> = sim.lidars().iter().map(|l| l.mount).collect();
+    /// Publishes a message output, logs a log output; `Err` names the topic that failed.
+    fn publish(&self, out: SimOutput) -> Result<(), String> {
+        fn send<M: serde::Serialize + std::fmt::Debug>(
+            p: &Publisher<M>,
+            m: M,
+            topic: &str,
+        ) -> Result<(), String> {
+            p.publish(m).map_err(|e| format!("{topic}: {e:?}"))
+        }
+        match out {
+            SimOutput::Odom(m) => send(&self.odom, *m, "/odom"),
+            SimOutput::Tf(m) => send(&self.tf, m, "/tf"),
+            SimOutput::TfStatic(m) => send(&self.tf_static, m, "/tf_static"),
+            SimOutput::Clock(m) => send(&self.clock, m, "/clock"),
+            SimOutput::Map(m) => send(&self.map, m, "/map"),
+            SimOutput::Scan { topic, msg } if topic == SCAN_FRONT => send(&self.front, msg, topic),
+            SimOutput::Scan { topic, msg } => send(&self.rear, msg, topic),
+            SimOutput::Cloud(m) => send(&self.cloud, m, "/cloud"),
+            SimOutput::Pedestrians(m) => send(&self.peds, m, "/sim/pedestrians"),
+            SimOutput::Log(e) => {
+                e.emit();
+                Ok(())
+            }
+            SimOutput::Ended { .. } | SimOutput::Report(_) => Ok(()),
+        }
+    }
+}
+
+async fn run(mut rt: NodeRuntime<SimParams>, mut core: SimNode, cli: &Cli) -> anyhow::Result<()> {
+    let pubs = Publishers::new(&mut rt)?;
+    let mut cmds = if rt.params().stamped_cmd_vel {
+        rt.input_stream::<TwistStamped, _>(
+            "/cmd_vel",
+            qos::command_subscriber(),
+            SimInput::CmdVelStamped,
+        )?
+    } else {
+        rt.input_stream::<Twist, _>("/cmd_vel", qos::command_subscriber(), SimInput::CmdVel)?
+    };
+    for out in core.start() {
+        pubs.publish(out).map_err(|e| anyhow::anyhow!(e))?;
+    }
+    tracing::info!(rate = cli.rate, "simulated seconds per wall second");
+
     let stop = rt.shutdown();
-    let throttle = Throttle::new(Duration::from_secs(2));
     let start = Instant::now();
-    let sim_now = |start: Instant| start.elapsed().as_secs_f64() * cli.rate;
     // Wall-clock tick: simulated time advances in steps of at most one odometry period.
-    let tick = Duration::from_secs_f64((1.0 / sim.params().odom_rate_hz / cli.rate).max(0.002));
+    let tick = Duration::from_secs_f64((1.0 / core.params().odom_rate_hz / cli.rate).max(0.002));
     let mut interval = tokio::time::interval(tick);
     interval.set_missed_tick_behavior(tokio::time::MissedTickBehavior::Skip);
-    let cmds = cmd_sub.async_stream();
-    futures::pin_mut!(cmds);
-    let mut scans_pending: Vec<folla_sim::LaserScan> = Vec::new();
-    loop {
-        tokio::select! {
+    while !core.ended() {
+        let input = tokio::select! {
             _ = stop.wait() => {
-                sim.stop(sim_now(start));
                 tracing::info!("stopped by signal");
                 break;
             }
-            msg = cmds.next() => match msg {
-                Some(Ok((twist, _))) => {
-                    let t = sim.time();
-                    match sim.set_command(t, convert::twist_in(&twist)) {
-                        CommandOutcome::RejectedNonFinite => {
-                            warn_throttled!(throttle, "cmd_nan",
-                                "/cmd_vel ignored: non-finite value (linear.x {}, angular.z {})",
-                                twist.linear.x, twist.angular.z);
-                        }
-                        CommandOutcome::Saturated { factor, .. } => {
-                            warn_throttled!(throttle, "cmd_sat",
-                                "/cmd_vel exceeds the wheel limit: scaled by {factor:.3}");
-                        }
-                        CommandOutcome::Accepted => {}
-                    }
+            Some(r) = cmds.next() => match r {
+                Received::Input(i) => i,
+                Received::Error { topic, error } => {
+                    tracing::warn!("{topic}: {error}");
+                    continue;
                 }
-                Some(Err(e)) => tracing::warn!("/cmd_vel: {e}"),
-                None => break,
             },
             _ = interval.tick() => {
-                let outputs = sim.advance_to(sim_now(start));
-                let mut ended = false;
-                for o in outputs {
-                    match o {
-                        SimOutput::Odometry(od) => {
-                            publish(&odom_pub, convert::odometry(&od), "/odom");
-                            publish(&tf_pub, convert::odom_tf(&od), "/tf");
-                        }
-                        SimOutput::Scan(s) => {
-                            let msg = convert::scan(&s);
-                            if s.frame_id == "laser_front" {
-                                publish(&front_pub, msg, "/scan_front");
-                            } else {
-                                publish(&rear_pub, msg, "/scan_rear");
-                            }
-                            scans_pending.push(s);
-                            if scans_pending.len() == 2 {
-                                let pair: Vec<_> =
-                                    mounts.iter().copied().zip(scans_pending.iter()).collect();
-                                publish(&cloud_pub, convert::cloud(pair[0].1.stamp, &pair), "/cloud");
-                                scans_pending.clear();
-                            }
-                        }
-                        SimOutput::Pedestrians { stamp, obstacles } => {
-                            publish(&peds_pub, convert::pedestrians(stamp, &obstacles), "/sim/pedestrians");
-                        }
-                        SimOutput::Ended { stamp, reason } => {
-                            tracing::info!(t = stamp, ?reason, "run ended");
-                            ended = true;
-                        }
-                    }
-                }
-                publish(&clock_pub, Clock { clock: convert::stamp(sim.time()) }, "/clock");
-                if ended {
-                    break;
-                }
+                SimInput::Advance(Time::from_seconds(start.elapsed().as_secs_f64() * cli.rate))
             }
+        };
+        publish_all(&pubs, core.handle(input));
+    }
+    for out in core.handle(SimInput::Shutdown) {
+        match out {
+            SimOutput::Report(report) => write_report(&report, &cli.report)?,
+            other => publish_all(&pubs, vec![other]),
         }
     }
-    let report = sim.report();
-    report
-        .write_json(&cli.report)
-        .with_context(|| format!("writing {}", cli.report.display()))?;
-    tracing::info!(
-        file = %cli.report.display(),
-        reached_goal = report.reached_goal,
-        collisions = report.collisions,
-        "run record written"
-    );
     if let Some(path) = &cli.record {
-        let text = serde_json::to_string(sim.record().samples())?;
+        let text = serde_json::to_string(core.record().samples())?;
         std::fs::write(path, text).with_context(|| format!("writing {}", path.display()))?;
         tracing::info!(file = %path.display(), "ground-truth samples written");
     }
     Ok(())
 }
 
-fn publish<M: serde::Serialize + std::fmt::Debug>(
-    p: &ros2_client::Publisher<M>,
-    msg: M,
-    topic: &str,
-) {
-    if let Err(e) = p.publish(msg) {
-        tracing::warn!("{topic}: publish failed: {e:?}");
+fn publish_all(pubs: &Publishers, outputs: Vec<SimOutput>) {
+    for out in outputs {
+        if let Err(e) = pubs.publish(out) {
+            tracing::warn!("{e}: publish failed");
+        }
     }
+}
+
+fn write_report(report: &RunReport, path: &std::path::Path) -> anyhow::Result<()> {
+    report
+        .write_json(path)
+        .with_context(|| format!("writing {}", path.display()))?;
+    tracing::info!(
+        file = %path.display(),
+        reached_goal = report.reached_goal,
+        collisions = report.collisions,
+        "run record written"
+    );
+    Ok(())
 }
