@@ -6,7 +6,8 @@ global_planner:
     # Frame of goals, obstacles and /plan (REP-105). String; default "map"; must be "map".
     global_frame: map
     # γ of the shrinking ball r = min(γ (log|V| / |V|)^(1/2), δ) (eq. 3.4, exponent restored
-    # per THESIS-NOTES), m. Default 15.0; range (0, 100]. RRTx needs γ > ≈ 13.8 in 10 × 10 m.
+    # as in docs/thesis.md), m. Default 15.0; range (0, 100]. RRTx needs γ > ≈ 13.8 in
+    # 10 × 10 m.
     gamma: 15.0
     # δ: largest ball radius and saturation distance of a new sample (eq. 3.4, fig. 3.1), m.
     # Default 1.0; range (0, 10].

@@ -4,8 +4,8 @@
 mpc_controller:
   ros__parameters:
     # Maximum acceleration of P per axis ā_max, m/s²; Δv_max = ā_max τ (eq. 5.51 as reconstructed
-    # in THESIS-NOTES). Also the braking deceleration of the fallback. Range (0, 5]. Must satisfy
-    # N τ > v_max / a_max (eq. 6.10).
+    # in docs/thesis.md). Also the braking deceleration of the fallback. Range (0, 5]. Must
+    # satisfy N τ > v_max / a_max (eq. 6.10).
     a_max: 0.3
     # Extra acceleration ā_sl,max the slacks may add, m/s²; Δv_sl,max = ā_sl,max τ (eq.
     # 5.74–5.75). Range [0, 5].
@@ -36,7 +36,7 @@ mpc_controller:
     # chair with a person in it.
     pedestrian_constraints: true
     # Floor of σ_x, m, measured from the pedestrian's centre, so that a standing pedestrian still
-    # gets room (THESIS-NOTES: Hall's intimate distance 0.45 m). Range [0, 5].
+    # gets room (Hall's intimate distance 0.45 m). Range [0, 5].
     personal_space_floor: 0.45
     # Ratio σ_y / σ_x in front of a moving pedestrian (eq. 4.17: 1.5). Range [1, 10].
     personal_space_front_ratio: 1.5
@@ -112,7 +112,7 @@ mpc_controller:
     wall_constraints_per_step: 3
     # Beyond the thesis: margin of the wall planes beyond the contact-free distance (wheelchair
     # radius + cell half-diagonal from a cell centre), m: while C is farther out the planes stand
-    # this far beyond contact, so a brake starts with room to spare (issue 7). Range [0, 1].
+    # this far beyond contact, so a brake starts with room to spare. Range [0, 1].
     wall_margin: 0.05
     # Deviation from the thesis: radius around each predicted C within which occupied map cells
     # give wall half-planes, m. 0 disables walls. Range [0, 10].

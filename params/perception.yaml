@@ -8,8 +8,8 @@ perception:
     # ... within its last `birth_window` (N) cycles; a tentative track that cannot make it is
     # dropped. Range [birth_hits, 32].
     birth_window: 5
-    # Body radius of a pedestrian, m: the virtual box is never smaller (thesis 4.2.2, THESIS-NOTES
-    # 0.30). Range (0, 2].
+    # Body radius of a pedestrian, m: the virtual box is never smaller (thesis 4.2.2, 0.30). Range
+    # (0, 2].
     body_radius: 0.3
     # When a one-sided view is pushed onto the body (see [`crate::virtual_box()`]), how far a
     # point may stick out of the box, m (lidar noise: ≈ 1σ). 0 keeps every point inside. Range [0,
@@ -30,7 +30,7 @@ perception:
     gate_chi2: 9.21
     # Association gate on the Euclidean innovation, m (whatever the covariance). Range (0, 10].
     gate_distance: 1.0
-    # Frame the obstacles are published in (CONTRACT: `map`).
+    # Frame the obstacles are published in (`map`, where planning and control work).
     global_frame: "map"
     # Standard deviation of a new track's velocity, m/s (its initial velocity is 0). Range (0,
     # 10].

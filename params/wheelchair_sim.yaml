@@ -3,7 +3,7 @@
 # edit values freely — a test checks the names and types against the struct.
 wheelchair_sim:
   ros__parameters:
-    # Command watchdog: no `/cmd_vel` for this long → the wheelchair stops, s (issue 3: 0.5).
+    # Command watchdog: no `/cmd_vel` for this long → the wheelchair stops, s (0.5).
     cmd_timeout_s: 0.5
     # Feedback-linearisation offset ε of point P ahead of C, m (section 4.1.2, 0.25).
     epsilon: 0.25
@@ -14,28 +14,28 @@ wheelchair_sim:
     # σ of the heading noise w_θ ~ N(0, σ²) added to θ̇ at every integration step, rad/s (section
     # 4.1.1; 0 = noise off, deterministic).
     heading_noise_sigma: 0.0
-    # Integration rate of the wheelchair and pedestrian models, Hz (≥ 100, issue 3). The default
-    # 300 Hz is a multiple of 15 Hz and 50 Hz, so scans and odometry fall on steps.
+    # Integration rate of the wheelchair and pedestrian models, Hz (≥ 100). The default 300 Hz is
+    # a multiple of 15 Hz and 50 Hz, so scans and odometry fall on steps.
     integration_rate_hz: 300.0
-    # Front lidar mount in base_link: x, m (THESIS-NOTES +0.45).
+    # Front lidar mount in base_link: x, m (+0.45).
     laser_front_x: 0.45
-    # Front lidar mount in base_link: y, m (THESIS-NOTES +0.30).
+    # Front lidar mount in base_link: y, m (+0.30).
     laser_front_y: 0.3
-    # Front lidar mount yaw, rad (THESIS-NOTES +45°).
+    # Front lidar mount yaw, rad (+45°).
     laser_front_yaw: 0.7853981633974483
-    # Rear lidar mount in base_link: x, m (THESIS-NOTES −0.45).
+    # Rear lidar mount in base_link: x, m (−0.45).
     laser_rear_x: -0.45
-    # Rear lidar mount in base_link: y, m (THESIS-NOTES −0.30).
+    # Rear lidar mount in base_link: y, m (−0.30).
     laser_rear_y: -0.3
-    # Rear lidar mount yaw, rad (THESIS-NOTES −135°).
+    # Rear lidar mount yaw, rad (−135°).
     laser_rear_yaw: -2.356194490192345
-    # `/map` resolution, m/cell (issue 3: 0.05).
+    # `/map` resolution, m/cell (0.05).
     map_resolution: 0.05
     # Rate of `/odom` and `/tf`, Hz.
     odom_rate_hz: 50.0
     # Personal-space floor added to r_c = robot_radius + pedestrian radius, m: the run record
-    # counts "intrusion" time while a centre distance is below r_c + this floor (THESIS-NOTES:
-    # Hall's intimate distance 0.45 m).
+    # counts "intrusion" time while a centre distance is below r_c + this floor (Hall's intimate
+    # distance 0.45 m).
     personal_space_floor: 0.45
     # Longest range, m (TiM561: 10); no return within it → +inf (REP-117).
     range_max: 10.0
@@ -43,7 +43,7 @@ wheelchair_sim:
     range_min: 0.05
     # 1σ Gaussian range noise, m (TiM561 datasheet: 0.02).
     range_noise_sigma: 0.02
-    # Radius of the circle enclosing the wheelchair, centred on C, m (THESIS-NOTES 0.45).
+    # Radius of the circle enclosing the wheelchair, centred on C, m (0.45).
     robot_radius: 0.45
     # Scan rate of each TiM561, Hz (datasheet 15).
     scan_rate_hz: 15.0
@@ -84,9 +84,9 @@ wheelchair_sim:
     sf_wall_range: 0.2
     # Social force: strength of wall and polygon repulsion, m/s².
     sf_wall_strength: 5.0
-    # Top speed v_max, m/s; wheel limit ω̄_M = v_max / R (eq. 5.35, THESIS-NOTES 0.6).
+    # Top speed v_max, m/s; wheel limit ω̄_M = v_max / R (eq. 5.35, 0.6).
     v_max: 0.6
-    # Drive wheel radius R, m (THESIS-NOTES 0.17).
+    # Drive wheel radius R, m (0.17).
     wheel_radius: 0.17
-    # Wheel separation d, m (eq. 4.1, THESIS-NOTES 0.56).
+    # Wheel separation d, m (eq. 4.1, 0.56).
     wheel_separation: 0.56

@@ -53,21 +53,6 @@ UNIT_RE = re.compile(
     r"(?:^|, |\. )(" + "|".join(re.escape(u) for u in UNITS) + r"|Count)(?=[ ,.;:(—]|$)"
 )
 
-# Citations of design notes and issues that are not in the repository, tidied away in the
-# tables; these rules do nothing (and can go) once the params structs' docs no longer cite them.
-CITATIONS = [
-    (r"as reconstructed in THESIS-NOTES", "as reconstructed in docs/thesis.md"),
-    (r"with the exponent THESIS-NOTES restores", "with the exponent restored"),
-    (r"THESIS-NOTES' figures", "the figures of docs/thesis.md"),
-    (r"THESIS-NOTES: ", ""),
-    (r", THESIS-NOTES ", ", "),
-    (r"\(THESIS-NOTES ", "("),
-    (r"CONTRACT: ", "contract: "),
-    (r" \(issue \d+\)", ""),
-    (r", issue \d+\)", ")"),
-    (r"\(issue \d+: ", "("),
-]
-
 
 def struct_fields(source: str, struct: str):
     """[(name, rust type, doc)] of `pub struct <struct>`, in declaration order."""
@@ -166,8 +151,6 @@ def ros_type(rust: str) -> str:
 
 
 def tidy(doc: str) -> str:
-    for pat, rep in CITATIONS:
-        doc = re.sub(pat, rep, doc)
     doc = re.sub(r"\[`(?:crate::)?([^`\]]+)`\]", r"`\1`", doc)  # rustdoc links
     return doc
 

@@ -1,5 +1,5 @@
 //! `folla_msgs`: the project's own interfaces (`msgs/ros/folla_msgs/` has the `.msg`/`.srv`
-//! files, CONTRACT.md "Custom interfaces").
+//! files, docs/interfaces.md "Messages").
 
 use serde::{Deserialize, Serialize};
 

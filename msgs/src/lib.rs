@@ -1,6 +1,6 @@
 //! ROS 2 message types for folla, as plain serde structs, and their CDR wire encoding.
 //!
-//! Every message of the contract (CONTRACT.md) is a struct with public fields in the order of
+//! Every message of docs/interfaces.md is a struct with public fields in the order of
 //! its ROS 2 Jazzy `.msg` file, in a module named after its package ([`geometry_msgs`],
 //! [`sensor_msgs`], …, and [`folla_msgs`] for the project's own interfaces). Each is bound to
 //! its ROS 2 type name by [`RosMessage`] (services by [`RosService`]); nothing here depends on

@@ -3,7 +3,7 @@
 //! Reading looks every field up by name and honours its offset, datatype and the cloud's
 //! `is_bigendian`, after checking the layout (`point_step`, `row_step`, `data.len()`), so a
 //! cloud from any driver (fields in any order, padding, big endian) reads the same.
-//! [`xyzi_cloud`] builds the contract's `/cloud` layout: x, y, z, intensity as float32.
+//! [`xyzi_cloud`] builds the `/cloud` layout of docs/interfaces.md: x, y, z, intensity as float32.
 
 use crate::sensor_msgs::{PointCloud2, PointField};
 use crate::std_msgs::Header;
@@ -247,7 +247,7 @@ pub fn read_points(cloud: &PointCloud2) -> Result<Vec<CloudPoint>, PointCloudErr
     Ok(out)
 }
 
-/// Builds the contract's `/cloud` layout: an unordered (height 1), little-endian cloud of
+/// Builds the standard `/cloud` layout: an unordered (height 1), little-endian cloud of
 /// float32 fields x@0, y@4, z@8, intensity@12 (point_step 16). `is_dense` is true when every
 /// coordinate is finite.
 pub fn xyzi_cloud(header: Header, points: &[CloudPoint]) -> PointCloud2 {

@@ -1,4 +1,4 @@
-//! The ROS 2 interface package `msgs/ros/folla_msgs` is complete and matches the contract.
+//! The ROS 2 interface package `msgs/ros/folla_msgs` is complete and matches docs/interfaces.md.
 //! (Its `.msg`/`.srv` files are also what `make_fixtures.py` registers with rosbags, so the
 //! fixtures tie them to the Rust structs byte for byte.)
 
@@ -58,7 +58,7 @@ fn msg_and_srv_files_have_the_contract_fields() {
             ("nav_msgs/Path", "trajectory")
         ])
     );
-    // The contract's comments are kept.
+    // The comments of docs/interfaces.md ("Messages") are kept.
     assert!(pkg_file("msg/Obstacle.msg").contains("# track id, stable while the track lives"));
     assert!(srv.contains("# m; 0 when not triggered by tracking error"));
 }

@@ -314,7 +314,7 @@ def typical_cases(ts):
         scan_time=f32(0.0666), range_min=f32(0.05), range_max=f32(10.0),
         ranges=ranges, intensities=np.zeros(0, dtype=np.float32))))
 
-    # 1600-point x,y,z,intensity float32 cloud (the contract's /cloud layout).
+    # 1600-point x,y,z,intensity float32 cloud (the /cloud layout of docs/interfaces.md).
     pts = 1600
     data = bytearray()
     for i in range(pts):

@@ -1,5 +1,5 @@
 //! Casting both TiM561 lidars (2 × 811 beams) in a 10 × 10 m room with two pillars and 20
-//! pedestrians. Target (issue 3): under 200 µs per pair of scans.
+//! pedestrians. Target: under 200 µs per pair of scans.
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use folla_sim::geometry::StaticScene;

@@ -3,8 +3,8 @@
 //! library. The `folla_sim` ROS 2 node (`/wheelchair_sim`, feature `ros`) and the headless
 //! runner both drive [`Simulation`]; nothing here touches DDS or reads a clock.
 //!
-//! - [`scenario`]: the contract's scenario YAML, with file/line/field/reason errors, and the
-//!   `random:N:SEED` crowd generator;
+//! - [`scenario`]: the scenario YAML of docs/interfaces.md, with file/line/field/reason errors,
+//!   and the `random:N:SEED` crowd generator;
 //! - [`wheelchair`]: kinematics, wheel-speed saturation, heading noise, command watchdog;
 //! - [`lidar`]: TiM561 ray casting (parry2d) against walls, polygons and people;
 //! - [`pedestrians`]: `constant_velocity` and `social_force` crowds;

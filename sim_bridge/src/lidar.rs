@@ -1,5 +1,6 @@
-//! Two SICK TiM561 laser scanners (THESIS-NOTES): 811 beams over 270°, 15 Hz, 0.05–10 m,
-//! 1σ 0.02 m range noise, ray cast against walls, static polygons and pedestrians' bodies.
+//! Two SICK TiM561 laser scanners (docs/thesis.md, "Vehicle and sensors"): 811 beams over
+//! 270°, 15 Hz, 0.05–10 m, 1σ 0.02 m range noise, ray cast against walls, static polygons and
+//! pedestrians' bodies.
 //!
 //! The scan metadata is what a TiM5xx driver (sick_scan_xd, sick_tim) reports:
 //! `angle_min` = −135°, `angle_max` = +135°, `angle_increment` = 270°/810 (0.3333°),
@@ -92,7 +93,7 @@ impl Lidar {
         }
     }
 
-    /// The front and rear scanners of THESIS-NOTES, mounted as `params` say.
+    /// The front (left) and rear (right) scanners, mounted as `params` say.
     pub fn pair(params: &SimParams) -> [Lidar; 2] {
         [
             Lidar::new(

@@ -5,26 +5,27 @@ use folla_types::{check_positive, check_range, NodeParameters, ParamError, Wheel
 use serde::{Deserialize, Serialize};
 
 /// Parameters of the simulated driver. Field names are the ROS parameter names
-/// (`wheelchair_sim: {ros__parameters: {...}}`).
+/// (`wheelchair_sim: {ros__parameters: {...}}`). The vehicle and lidar defaults are the figures
+/// of docs/thesis.md, "Vehicle and sensors".
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct SimParams {
-    /// Integration rate of the wheelchair and pedestrian models, Hz (≥ 100, issue 3). The
+    /// Integration rate of the wheelchair and pedestrian models, Hz (≥ 100). The
     /// default 300 Hz is a multiple of 15 Hz and 50 Hz, so scans and odometry fall on steps.
     pub integration_rate_hz: f64,
     /// Rate of `/odom` and `/tf`, Hz.
     pub odom_rate_hz: f64,
     /// Rate of `/sim/pedestrians` and of the run record's time series, Hz.
     pub ground_truth_rate_hz: f64,
-    /// Command watchdog: no `/cmd_vel` for this long → the wheelchair stops, s (issue 3: 0.5).
+    /// Command watchdog: no `/cmd_vel` for this long → the wheelchair stops, s (0.5).
     pub cmd_timeout_s: f64,
-    /// Top speed v_max, m/s; wheel limit ω̄_M = v_max / R (eq. 5.35, THESIS-NOTES 0.6).
+    /// Top speed v_max, m/s; wheel limit ω̄_M = v_max / R (eq. 5.35, 0.6).
     pub v_max: f64,
-    /// Drive wheel radius R, m (THESIS-NOTES 0.17).
+    /// Drive wheel radius R, m (0.17).
     pub wheel_radius: f64,
-    /// Wheel separation d, m (eq. 4.1, THESIS-NOTES 0.56).
+    /// Wheel separation d, m (eq. 4.1, 0.56).
     pub wheel_separation: f64,
-    /// Radius of the circle enclosing the wheelchair, centred on C, m (THESIS-NOTES 0.45).
+    /// Radius of the circle enclosing the wheelchair, centred on C, m (0.45).
     pub robot_radius: f64,
     /// Feedback-linearisation offset ε of point P ahead of C, m (section 4.1.2, 0.25).
     pub epsilon: f64,
@@ -39,25 +40,25 @@ pub struct SimParams {
     pub range_max: f64,
     /// 1σ Gaussian range noise, m (TiM561 datasheet: 0.02).
     pub range_noise_sigma: f64,
-    /// Front lidar mount in base_link: x, m (THESIS-NOTES +0.45).
+    /// Front lidar mount in base_link: x, m (+0.45).
     pub laser_front_x: f64,
-    /// Front lidar mount in base_link: y, m (THESIS-NOTES +0.30).
+    /// Front lidar mount in base_link: y, m (+0.30).
     pub laser_front_y: f64,
-    /// Front lidar mount yaw, rad (THESIS-NOTES +45°).
+    /// Front lidar mount yaw, rad (+45°).
     pub laser_front_yaw: f64,
-    /// Rear lidar mount in base_link: x, m (THESIS-NOTES −0.45).
+    /// Rear lidar mount in base_link: x, m (−0.45).
     pub laser_rear_x: f64,
-    /// Rear lidar mount in base_link: y, m (THESIS-NOTES −0.30).
+    /// Rear lidar mount in base_link: y, m (−0.30).
     pub laser_rear_y: f64,
-    /// Rear lidar mount yaw, rad (THESIS-NOTES −135°).
+    /// Rear lidar mount yaw, rad (−135°).
     pub laser_rear_yaw: f64,
-    /// `/map` resolution, m/cell (issue 3: 0.05).
+    /// `/map` resolution, m/cell (0.05).
     pub map_resolution: f64,
     /// Goal reached when point P is this close to the goal, m.
     pub goal_tolerance: f64,
     /// Personal-space floor added to r_c = robot_radius + pedestrian radius, m: the run record
     /// counts "intrusion" time while a centre distance is below r_c + this floor
-    /// (THESIS-NOTES: Hall's intimate distance 0.45 m).
+    /// (Hall's intimate distance 0.45 m).
     pub personal_space_floor: f64,
     /// Social force: relaxation time τ_α of the goal attraction, s (Helbing–Molnár 1995: 0.5).
     pub sf_relaxation_time: f64,
@@ -271,7 +272,7 @@ mod tests {
     use super::*;
 
     #[test]
-    fn defaults_are_valid_and_match_thesis_notes() {
+    fn defaults_are_valid_and_match_the_thesis_figures() {
         let p = SimParams::default();
         p.validate().unwrap();
         assert!((p.wheel_speed_limit() - 0.6 / 0.17).abs() < 1e-12);

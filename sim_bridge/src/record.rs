@@ -1,4 +1,5 @@
-//! The ground truth of a run and the report.json it produces (CONTRACT.md "report.json").
+//! The ground truth of a run and the report.json it produces (docs/interfaces.md, "Report
+//! file").
 //!
 //! Every integration step feeds [`RunRecord::observe`], so distances and episodes are measured
 //! at the full rate; the time series keeps one [`Sample`] per ground-truth period for plots.
@@ -11,13 +12,15 @@
 //! - `wall_collisions`: episodes of the wheelchair's circle crossing a wall or static polygon
 //!   (clearance of C below robot_radius).
 //! - `personal_space_intrusion_s`: time during which some centre distance is below
-//!   r_c + `personal_space_floor`, r_c = robot_radius + pedestrian radius (THESIS-NOTES: the
-//!   personal space of eq. 4.16–4.18 vanishes for a standing person; its floor, Hall's
-//!   intimate distance 0.45 m by default, is what every pedestrian is owed at least).
+//!   r_c + `personal_space_floor`, r_c = robot_radius + pedestrian radius (docs/thesis.md,
+//!   "Personal space": the personal space of eq. 4.16–4.18 vanishes for a standing person;
+//!   its floor, Hall's intimate distance 0.45 m by default, is what every pedestrian is owed
+//!   at least).
 //! - `path_length_m`: length of C's path; `time_to_goal_s`: first time point P is within
 //!   `goal_tolerance` of the goal.
 //!
-//! Extra fields (CONTRACT.md: "extra fields welcome"; `collisions` keeps its definition):
+//! Extra fields (folla's own, beside the standard ones of docs/interfaces.md; `collisions`
+//! keeps its definition):
 //! - `contacts`: every collision and wall-collision episode, with the speeds at its entry;
 //! - `collisions_by_wheelchair` / `collisions_by_pedestrian`: `collisions` split by who closed
 //!   the gap at the entry. The wheelchair "drove in" when its own velocity toward the

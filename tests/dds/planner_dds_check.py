@@ -346,7 +346,7 @@ def run_checks(peer, proc, log, data, exe, work):
     if goals:
         s = goals[0]
         d = kv(s)
-        check("`goal` status: name rrtx, level OK, keys exactly the contract's",
+        check("`goal` status: name rrtx, level OK, keys exactly as in docs/interfaces.md",
               s.name == "rrtx" and s.level == 0 and [v.key for v in s.values] == PLAN_KEYS,
               str([v.key for v in s.values]))
         ok = d.get("success") == "true" and float(d["plan_ms"]) >= 0.0 and int(d["nodes"]) > 100

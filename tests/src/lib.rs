@@ -9,8 +9,8 @@
 //!
 //! Test node binaries live in `src/bin/`; the parameters struct they share is
 //! [`TestParams`]. Test files: `tests/interop.rs` (Cyclone DDS both ways, services),
-//! `tests/params.rs` (parameter files, overrides and the three refusals). Later issues add
-//! their end-to-end tests as more files under `tests/`.
+//! `tests/params.rs` (parameter files, overrides and the three refusals). Further end-to-end
+//! tests go into more files under `tests/`.
 
 use std::{
     fmt::Write as _,

@@ -1,4 +1,4 @@
-//! How much faster than real time the headless runner is (issue 7 asks ≥ 50×): every
+//! How much faster than real time the headless runner is (the target is ≥ 50×): every
 //! `scenarios/*.yaml` run headless a few times; per scenario the simulated time, the run's
 //! CPU time (of the thread running it: robust to other processes sharing the machine; the
 //! median of the repetitions), the speed-up over real time and each phase's share of it

@@ -368,7 +368,7 @@ pub fn table(summary: &Summary) -> String {
         );
     }
     s += &format!(
-        "\nNotes: `collisions` as CONTRACT.md defines it (runs with a centre distance below \
+        "\nNotes: `collisions` as docs/interfaces.md defines it (runs with a centre distance below \
          r_c); `by the chair`: runs with a collision the wheelchair closed in on (its own speed \
          toward the person above {} m/s at the entry), the rest were pedestrians walking into a \
          standing or retreating chair. `random:N:SEED` redraws pedestrians that would start \

@@ -10,7 +10,7 @@ use folla_sim::{scenario::Scenario, SimParams};
 use folla_types::NodeParameters;
 use std::path::Path;
 
-/// Node names (CONTRACT.md) and their parameter files under `params/`.
+/// Node names (docs/interfaces.md, "Nodes") and their parameter files under `params/`.
 pub const SIM_NODE: (&str, &str) = ("wheelchair_sim", "wheelchair_sim.yaml");
 pub const PERCEPTION_NODE: (&str, &str) = ("perception", "perception.yaml");
 pub const PLANNER_NODE: (&str, &str) = ("global_planner", "global_planner.yaml");

@@ -1,5 +1,5 @@
-//! Writes a run's outputs into its directory: report.json (CONTRACT.md), log.json (the whole
-//! run, for other tools) and the PNG plots.
+//! Writes a run's outputs into its directory: report.json (docs/interfaces.md, "Report
+//! file"), log.json (the whole run, for other tools) and the PNG plots.
 
 use crate::log::RunLog;
 use anyhow::Context as _;

@@ -1,7 +1,7 @@
 //! folla's command-line tools, as a DDS-free library behind two thin binaries.
 //!
 //! - `folla_record --out FILE.mcap [--ros-args ...]` (node `/recorder`): subscribes to every
-//!   topic of the contract ([`topics::CONTRACT_TOPICS`]) and writes an MCAP file Foxglove and
+//!   topic of docs/interfaces.md ([`topics::CONTRACT_TOPICS`]) and writes an MCAP file Foxglove and
 //!   `ros2 bag` open: one channel per topic, schema encoding `ros2msg` with the message
 //!   definition text ([`msgdefs`]), message encoding `cdr`, the payload exactly as ROS 2 puts
 //!   it on the wire. The writing half is [`McapRecorder`], usable without DDS.

@@ -1,4 +1,5 @@
-//! The topics the recorder subscribes to: CONTRACT.md's table, with the reader QoS each needs.
+//! The topics the recorder subscribes to: the table of docs/interfaces.md ("Topics"), with the
+//! reader QoS each needs.
 
 /// Which reader QoS a topic needs to match its publishers (the binary maps it to a
 /// ros2-client profile).
@@ -21,7 +22,7 @@ pub enum QosKind {
 /// One recorded topic.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct TopicSpec {
-    /// Topic name as in the contract (remapping is applied by the recorder node).
+    /// Topic name as in docs/interfaces.md (remapping is applied by the recorder node).
     pub name: &'static str,
     /// ROS 2 type name, `pkg/msg/Type`.
     pub ros_type: &'static str,
@@ -37,7 +38,7 @@ const fn t(name: &'static str, ros_type: &'static str, qos: QosKind) -> TopicSpe
     }
 }
 
-/// Every topic of CONTRACT.md's table, in its order (which is also the MCAP channel order).
+/// Every topic of docs/interfaces.md's table, in its order (which is also the MCAP channel order).
 /// `/cmd_vel` is `geometry_msgs/msg/Twist`; see [`with_stamped_cmd_vel`].
 pub const CONTRACT_TOPICS: &[TopicSpec] = &[
     t(
@@ -101,7 +102,7 @@ pub const CONTRACT_TOPICS: &[TopicSpec] = &[
     // ROS's rosout writers are reliable and transient local; a volatile reliable reader
     // matches them and volatile ones alike (a transient-local reader would refuse the latter).
     t("/rosout", "rcl_interfaces/msg/Log", QosKind::Reliable),
-    // Not the contract's: every navigation node's inputs as it handled them, for replay
+    // Not in that table: every navigation node's inputs as it handled them, for replay
     // (published when the node's `record_inputs` parameter is true).
     t(
         "/perception/inputs",
@@ -120,7 +121,7 @@ pub const CONTRACT_TOPICS: &[TopicSpec] = &[
     ),
 ];
 
-/// The contract's topics with `/cmd_vel` as `geometry_msgs/msg/TwistStamped` (the
+/// These topics with `/cmd_vel` as `geometry_msgs/msg/TwistStamped` (the
 /// controller's `stamped_cmd_vel: true`).
 pub fn with_stamped_cmd_vel(stamped: bool) -> Vec<TopicSpec> {
     CONTRACT_TOPICS

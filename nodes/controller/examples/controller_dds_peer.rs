@@ -306,7 +306,7 @@ fn main() -> std::process::ExitCode {
         let scenario = Scenario::parse(scenario)?;
         let out_dir = PathBuf::from(out_dir);
 
-        // Publishers as CONTRACT.md's driver and planner have them.
+        // Publishers with the QoS of the driver and the planner (docs/interfaces.md, "Topics").
         let clock_pub = rt.publisher::<Clock>("/clock", qos::clock())?;
         let tf_static_pub = rt.publisher::<TFMessage>("/tf_static", qos::tf_static())?;
         let tf_pub = rt.publisher::<TFMessage>("/tf", qos::tf())?;

@@ -30,7 +30,7 @@ use folla_types::{Obstacle, Pose2, Twist2};
 
 /// Period of the throttle on bad-input warnings, s of node time.
 const WARN_PERIOD: f64 = 5.0;
-/// The `input` names of the records (the contract's names, whatever the remapping).
+/// The `input` names of the records (the names in docs/interfaces.md, whatever the remapping).
 pub mod inputs {
     pub const ODOM: &str = "/odom";
     pub const OBSTACLES: &str = "/obstacles";

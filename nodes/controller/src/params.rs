@@ -4,7 +4,7 @@ use folla_types::{check_positive, check_range, NodeParameters, ParamError};
 use serde::{Deserialize, Serialize};
 
 /// Parameters of the MPC controller (`/mpc_controller`). Flat snake_case names, as in
-/// `params/mpc_controller.yaml`. Defaults are THESIS-NOTES' figures (ch. 5, 6.2).
+/// `params/mpc_controller.yaml`. Defaults are the figures of docs/thesis.md (ch. 5, 6.2).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct ControllerParams {
@@ -19,7 +19,7 @@ pub struct ControllerParams {
     /// 5.35). Range (0, 5].
     pub v_max: f64,
     /// Maximum acceleration of P per axis ā_max, m/s²; Δv_max = ā_max τ (eq. 5.51 as
-    /// reconstructed in THESIS-NOTES). Also the braking deceleration of the fallback. Range
+    /// reconstructed in docs/thesis.md). Also the braking deceleration of the fallback. Range
     /// (0, 5]. Must satisfy N τ > v_max / a_max (eq. 6.10).
     pub a_max: f64,
     /// State weight q, Q = q I (eq. 5.16, 6.2). Range (0, 1e6].
@@ -85,7 +85,7 @@ pub struct ControllerParams {
     /// Ratio σ_y / σ_x in front of a moving pedestrian (eq. 4.17: 1.5). Range [1, 10].
     pub personal_space_front_ratio: f64,
     /// Floor of σ_x, m, measured from the pedestrian's centre, so that a standing pedestrian
-    /// still gets room (THESIS-NOTES: Hall's intimate distance 0.45 m). Range [0, 5].
+    /// still gets room (Hall's intimate distance 0.45 m). Range [0, 5].
     pub personal_space_floor: f64,
     /// Deviation from the thesis: a pedestrian whose predicted centre distance to C is below
     /// r_c + this margin gets a separating half-plane even when the relative velocity lies
@@ -104,7 +104,7 @@ pub struct ControllerParams {
     pub wall_sectors: usize,
     /// Beyond the thesis: margin of the wall planes beyond the contact-free distance (wheelchair
     /// radius + cell half-diagonal from a cell centre), m: while C is farther out the planes
-    /// stand this far beyond contact, so a brake starts with room to spare (issue 7). Range
+    /// stand this far beyond contact, so a brake starts with room to spare. Range
     /// [0, 1].
     pub wall_margin: f64,
     /// Beyond the thesis: inside the margin band C may be planned this much closer to the wall
@@ -296,7 +296,7 @@ mod tests {
     use super::*;
 
     #[test]
-    fn defaults_are_valid_and_match_thesis_notes() {
+    fn defaults_are_valid_and_match_the_thesis_figures() {
         let p = ControllerParams::default();
         assert!(p.validate().is_ok());
         assert!((p.delta_v_max() - 0.06).abs() < 1e-12);

@@ -25,8 +25,8 @@ impl PersonalSpace {
     /// `σ_x = gain · |v_rel|` (eq. 4.16, gain 3), floored; `σ_y = ratio σ_x` in front (eq.
     /// 4.17, ratio 1.5). A standing pedestrian's space is the circle σ_x (4.2.3).
     ///
-    /// Deviation from the thesis: σ_x is floored at `floor` (THESIS-NOTES), so that the space
-    /// does not vanish at zero relative speed.
+    /// Deviation from the thesis: σ_x is floored at `floor` (docs/thesis.md, "Personal
+    /// space"), so that the space does not vanish at zero relative speed.
     pub fn new(
         center: Vec2,
         v_ped: Vec2,

@@ -24,9 +24,9 @@
 //! pattern stays the same (no pedestrian or wall row appearing or vanishing); otherwise it
 //! builds a new one, which at this size costs about as much as one solve.
 //!
-//! Scaling (THESIS-NOTES on eq. 5.26 vs 5.70): the objective is `J = Σ‖ξ − ξ_ref‖²_{Q,S} +
-//! Σ‖u − u_ref‖²_R + s_p‖u_sl_p‖² + s_a‖Δv_sl‖² + s_c Σσ_c + s_w Σσ_w` minus its constant, i.e. Clarabel's
-//! `P = ∇²J`.
+//! Scaling (eq. 5.26 vs 5.70, settled in docs/thesis.md, "The QP"): the objective is
+//! `J = Σ‖ξ − ξ_ref‖²_{Q,S} + Σ‖u − u_ref‖²_R + s_p‖u_sl_p‖² + s_a‖Δv_sl‖² + s_c Σσ_c + s_w Σσ_w`
+//! minus its constant, i.e. Clarabel's `P = ∇²J`.
 
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{

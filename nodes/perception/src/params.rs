@@ -4,7 +4,7 @@ use folla_types::{check_positive, check_range, NodeParameters, ParamError};
 use serde::{Deserialize, Serialize};
 
 /// Parameters of the perception node (`/perception`). Flat snake_case names, as in
-/// `params/perception.yaml`. Defaults follow THESIS-NOTES (TiM561 lidars, 0.30 m body radius).
+/// `params/perception.yaml`. Defaults follow docs/thesis.md (TiM561 lidars, 0.30 m body radius).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct PerceptionParams {
@@ -12,7 +12,7 @@ pub struct PerceptionParams {
     pub scan_topics: Vec<String>,
     /// PointCloud2 topics to subscribe (fields x, y at least).
     pub cloud_topics: Vec<String>,
-    /// Frame the obstacles are published in (CONTRACT: `map`).
+    /// Frame the obstacles are published in (`map`, where planning and control work).
     pub global_frame: String,
     /// A scan or cloud older than this by the node clock is stale and dropped, s (a TiM561
     /// scans every 0.067 s; this leaves room for transport and a loaded machine). Range
@@ -27,7 +27,7 @@ pub struct PerceptionParams {
     pub primary_scan_timeout: f64,
 
     /// Body radius of a pedestrian, m: the virtual box is never smaller (thesis 4.2.2,
-    /// THESIS-NOTES 0.30). Range (0, 2].
+    /// 0.30). Range (0, 2].
     pub body_radius: f64,
     /// When a one-sided view is pushed onto the body (see [`crate::virtual_box()`]), how far a
     /// point may stick out of the box, m (lidar noise: ≈ 1σ). 0 keeps every point inside.

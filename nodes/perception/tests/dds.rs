@@ -25,7 +25,7 @@ use std::time::Duration;
 use folla_system_tests::{lines_with, venv_python, workspace_root, NetnsRun, Peer, RunOutput};
 use serde_json::Value;
 
-/// The walking pedestrian within this of the truth, m (the issue: ±0.1 m).
+/// The walking pedestrian within this of the truth, m (the required accuracy: ±0.1 m).
 const WALKER_POSITION_TOLERANCE: f64 = 0.10;
 /// The standing person (there to show clouds are used) within this of the truth, m: 33 cloud
 /// points over half its body put its box up to ≈ 0.075 m off.

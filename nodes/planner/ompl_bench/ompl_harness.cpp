@@ -1,4 +1,4 @@
-// OMPL side of the planner comparison (issue: RRTx global planner, "Benchmarks").
+// OMPL side of the planner comparison (see README.md in this folder).
 //
 // Reads a plain-text world (written by the Rust `ompl_compare` bench from a scenario file, so
 // both planners see the same geometry), runs OMPL's RRT* and RRTXstatic on it for each time

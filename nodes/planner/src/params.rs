@@ -11,7 +11,7 @@ pub struct PlannerParams {
     /// Frame of goals, obstacles and the published plan (REP-105). Must be `"map"`.
     pub global_frame: String,
     /// γ of the shrinking ball `r = min(γ (log|V|/|V|)^(1/2), δ)` (eq. 3.4 with the exponent
-    /// THESIS-NOTES restores), m. Otte & Frazzoli require γ > 2 (1 + 1/d)^(1/d) (μ(X_free)/ζ_d)^(1/d),
+    /// restored), m. Otte & Frazzoli require γ > 2 (1 + 1/d)^(1/d) (μ(X_free)/ζ_d)^(1/d),
     /// ≈ 13.8 for a 10 × 10 m room. Range (0, 100].
     pub gamma: f64,
     /// δ: the largest ball radius and the saturation distance of a new sample, m. Range (0, 10].
@@ -159,7 +159,7 @@ mod tests {
     use super::*;
 
     #[test]
-    fn defaults_are_valid_and_follow_thesis_notes() {
+    fn defaults_are_valid_and_follow_the_thesis_figures() {
         let p = PlannerParams::default();
         assert!(p.validate().is_ok());
         assert_eq!(p.cruise_speed, 0.5);

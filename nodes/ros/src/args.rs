@@ -1,4 +1,5 @@
-//! The `--ros-args` subset of the contract, parsed the way rcl parses it.
+//! The `--ros-args` subset of docs/interfaces.md ("ROS arguments"), parsed the way rcl parses
+//! it.
 //!
 //! ```text
 //! BINARY [user args] --ros-args [--params-file FILE]... [-p|--param [node:]name:=value]...
@@ -33,7 +34,7 @@ pub enum ArgsError {
         /// The value given.
         value: String,
     },
-    /// A ROS argument outside the contract's subset.
+    /// A ROS argument outside the supported subset.
     #[error("unsupported ROS argument `{0}` (supported: --params-file, -p/--param, -r/--remap, --log-level, --)")]
     Unsupported(String),
 }

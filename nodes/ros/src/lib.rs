@@ -1,12 +1,13 @@
 //! ROS 2 plumbing shared by folla's node binaries (the only crate besides the binaries that
 //! touches DDS, through ros2-client).
 //!
-//! - [`args`]: the contract's `--ros-args` subset; [`names`]: name expansion and remapping.
+//! - [`args`]: the `--ros-args` subset of docs/interfaces.md; [`names`]: name expansion and
+//!   remapping.
 //! - [`params`]: ROS 2 YAML parameter files + `-p` into a typed
 //!   [`folla_types::NodeParameters`] struct, with errors naming file, node, parameter and
 //!   reason; no DDS ([`merge_parameters`] is what the headless runner calls).
 //!   [`param_server`] serves the values (read-only) to `ros2 param`.
-//! - [`qos`]: the contract's QoS presets.
+//! - [`qos`]: the QoS presets of docs/interfaces.md.
 //! - [`convert`]: message ⇄ library type, one module per message, both directions.
 //! - [`core`]: what every sans-IO node core shares (log events, a throttle on the node clock);
 //!   [`input_record`]: a node's inputs as records on `~/inputs`, for replay.

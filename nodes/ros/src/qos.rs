@@ -1,6 +1,6 @@
-//! The contract's QoS presets (CONTRACT.md, "Topics"), one function per use.
+//! The QoS presets of docs/interfaces.md ("Topics"), one function per use.
 //!
-//! Rule of the contract: publishers are reliable (a reliable writer matches reliable *and*
+//! The rule: publishers are reliable (a reliable writer matches reliable *and*
 //! best-effort readers, so RViz and rclpy tools see everything); subscribers to sensor data
 //! and `/goal_pose` are best effort so they match any publisher. Latched topics (`/tf_static`,
 //! `/map`, `/plan`) are transient local on both sides: a late reader only gets the last

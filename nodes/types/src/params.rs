@@ -1,4 +1,4 @@
-//! The contract between a node library's parameter struct and the ROS 2 plumbing.
+//! The interface between a node library's parameter struct and the ROS 2 plumbing.
 //!
 //! Each node library defines one parameter struct (serde, `#[serde(deny_unknown_fields,
 //! default)]`, `Default` as the only place defaults are written) and implements

@@ -1,9 +1,10 @@
-//! The wheelchair's geometry (Degonda Twist t4 2x2; values from THESIS-NOTES).
+//! The wheelchair's geometry (Degonda Twist t4 2x2; values from docs/thesis.md, "Vehicle and
+//! sensors").
 
 use serde::{Deserialize, Serialize};
 
 /// Geometry every node agrees on. Each node's parameter struct embeds the fields it needs;
-/// `Default` here is the single place the THESIS-NOTES figures are written.
+/// `Default` here is the single place those figures are written.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct WheelchairGeometry {
     /// Drive wheel radius R, m.

@@ -1,5 +1,5 @@
-//! Scenario files (CONTRACT.md "Scenario file"): loading into typed structs, with errors that
-//! name the file, line, field and reason, and the `random:N:SEED` crowd generator.
+//! Scenario files (docs/interfaces.md, "Scenario file"): loading into typed structs, with
+//! errors that name the file, line, field and reason, and the `random:N:SEED` crowd generator.
 //!
 //! Loading has two passes. serde_yaml parses the text into raw structs (`deny_unknown_fields`):
 //! syntax errors, wrong types, missing and unknown keys and unknown pedestrian models come back
@@ -43,7 +43,7 @@ pub struct PedestrianSpec {
     /// Velocity, m/s: the constant velocity, or for `social_force` the initial velocity whose
     /// norm is the desired speed.
     pub velocity: Vec2,
-    /// Body radius, m (THESIS-NOTES: 0.30).
+    /// Body radius, m (0.30 in the thesis's scenarios).
     pub radius: f64,
     /// Goal for `social_force`; without one the pedestrian keeps its initial velocity as the
     /// desired velocity (zero: stands).
@@ -133,7 +133,8 @@ fn fmt_pt(p: Vec2) -> String {
 }
 
 impl Scenario {
-    /// Reads and validates a scenario file; the wheelchair radius is the THESIS-NOTES one.
+    /// Reads and validates a scenario file; the wheelchair radius is the default one (0.45 m,
+    /// [`WheelchairGeometry::default`]).
     pub fn load(path: &Path) -> Result<Self, ScenarioError> {
         let file = path.display().to_string();
         let text = std::fs::read_to_string(path).map_err(|e| ScenarioError::io(&file, &e))?;

@@ -215,7 +215,7 @@ mod tests {
         assert_ne!(a[0], random_scenario(6, 0));
     }
 
-    /// Regression (issue 7): `random:200:1` had pedestrians starting on the wheelchair's goal
+    /// Regression: `random:200:1` had pedestrians starting on the wheelchair's goal
     /// (0.05 m away) and `social_force` pedestrians walking to it to stand there for good.
     #[test]
     fn nobody_starts_on_or_heads_for_the_wheelchair_goal() {

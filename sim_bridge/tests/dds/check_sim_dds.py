@@ -246,7 +246,7 @@ def run(exe, keep):
             rep = json.load(f)
         keys = {"scenario", "reached_goal", "time_to_goal_s", "path_length_m", "min_distance_m",
                 "collisions", "wall_collisions", "personal_space_intrusion_s"}
-        check("report.json written on SIGINT with the contract's fields",
+        check("report.json written on SIGINT with the standard fields",
               keys <= set(rep) and rep["end_reason"] == "stopped" and rep["path_length_m"] > 0.8,
               f"path {rep.get('path_length_m')}")
     except (OSError, ValueError) as e:

@@ -1,5 +1,5 @@
 //! Test node: waits for one geometry_msgs/PoseStamped on `/goal_pose` (best effort, as the
-//! contract's goal subscriber) and prints it as `GOAL {json}`. Exits 1 after `SECS` (first
+//! planner's goal subscriber) and prints it as `GOAL {json}`. Exits 1 after `SECS` (first
 //! user argument, default 20) without a goal.
 
 use std::time::Duration;

@@ -1,4 +1,4 @@
-//! Test node: publishes the contract's sensor topics with deterministic values
+//! Test node: publishes the sensor topics of docs/interfaces.md with deterministic values
 //! (`folla_system_tests::data`), for Cyclone DDS readers to check:
 //! - `/tf_static` once at start (transient local, all static transforms in one message),
 //! - `/scan_front` LaserScan with 811 beams and `/cloud` PointCloud2 with `POINTS` points

@@ -1,4 +1,4 @@
-//! Velocity-variation (acceleration) constraints, section 5.2.4 as THESIS-NOTES reconstructs
+//! Velocity-variation (acceleration) constraints, section 5.2.4 as docs/thesis.md reconstructs
 //! it, softened by the two slacks of eq. 5.73–5.74.
 //!
 //! For i = 0..N−1 and each axis a: `u_a(k+i) − u_a(k+i−1) − Δv_sl,a ≤ Δv_max` and

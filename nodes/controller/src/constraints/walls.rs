@@ -33,7 +33,7 @@ pub struct WallMap {
     pub band: WallBand,
 }
 
-/// Placement of the wall planes beyond the contact-free distance d_floor (issue 7), from
+/// Placement of the wall planes beyond the contact-free distance d_floor, from
 /// `ControllerParams::{wall_margin, wall_approach}`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct WallBand {
@@ -144,7 +144,7 @@ impl WallMap {
 /// is far enough, `max(d_now − approach, d_floor)` inside the band (`approach` =
 /// `wall_approach`), `d_now` below `d_floor`.
 ///
-/// Why (issue 7): the planes used to stand at `d_floor` itself, passing through C once C was
+/// Why: the planes used to stand at `d_floor` itself, passing through C once C was
 /// closer (`min(d_floor, d_now)`), which forbids any approach: a wheelchair that reached them
 /// while still moving towards the wall — the predicted headings and the executed arcs never
 /// match exactly — made the QP infeasible, and the braking fallback (heading kept, a_max)
@@ -302,7 +302,7 @@ mod tests {
         assert!(cs[0].plane.residual(close).abs() < 1e-9);
     }
 
-    /// Regression (issue 7): the planes stood at the contact-free distance itself, so the
+    /// Regression: the planes stood at the contact-free distance itself, so the
     /// QP's infeasibility near a wall (a plane through C once inside) left the braking
     /// fallback no room before contact. Now they stand 5 cm further out, and C inside that
     /// margin — e.g. after the executed arc overshot the predicted one while still moving

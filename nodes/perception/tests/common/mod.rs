@@ -1,4 +1,4 @@
-//! A small lidar simulator for the tests and the bench: two SICK TiM561 (THESIS-NOTES: 270°,
+//! A small lidar simulator for the tests and the bench: two SICK TiM561 (docs/thesis.md: 270°,
 //! 811 beams, 0.05–10 m, 1σ 0.02 m) on the wheelchair, casting rays against pedestrians
 //! (circles) and walls (segments).
 #![allow(dead_code)]
@@ -14,7 +14,7 @@ pub const RANGE_MIN: f64 = 0.05;
 pub const RANGE_MAX: f64 = 10.0;
 pub const SCAN_RATE: f64 = 15.0;
 
-/// The two lidar mounts in base_link (THESIS-NOTES).
+/// The two lidar mounts in base_link (docs/thesis.md, "Vehicle and sensors").
 pub fn mounts() -> [Pose2; 2] {
     [
         Pose2::new(0.45, 0.30, std::f64::consts::FRAC_PI_4),

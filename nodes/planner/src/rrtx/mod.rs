@@ -225,7 +225,7 @@ impl Rrtx {
             .collect()
     }
 
-    /// shrinkingBallRadius (eq. 3.4 with the exponent 1/d, d = 2, per THESIS-NOTES):
+    /// shrinkingBallRadius (eq. 3.4 with the exponent 1/d, d = 2, restored as in docs/thesis.md):
     /// `r = min(γ (log|V| / |V|)^(1/2), δ)`.
     ///
     /// Deviation from the thesis: |V| counts the sample being inserted and is at least 2,

@@ -1,7 +1,7 @@
 //! The priority queue Q of inconsistent nodes: an indexed binary min-heap with
 //! decrease/increase-key and removal, positions kept per node id.
 //!
-//! Order: Otte & Frazzoli's key `(min(g, lmc), g)` lexicographically (THESIS-NOTES; the
+//! Order: Otte & Frazzoli's key `(min(g, lmc), g)` lexicographically (docs/thesis.md; the
 //! thesis's eq. 3.7 only gives the first component), then the node id, so that equal keys
 //! pop in a deterministic order.
 

@@ -1,9 +1,9 @@
 //! updateRobot (v_bot) and path extraction from the wheelchair's actual position.
 //!
-//! Deviation from the thesis (THESIS-NOTES): the thesis starts a replanned trajectory at the
-//! graph node nearest the wheelchair; here the wheelchair's actual position is joined to the
-//! tree by a straight edge to the node minimising `join cost + lmc`, so the reference does
-//! not jump. That node is v_bot.
+//! Deviation from the thesis (docs/thesis.md, "Replanning from the wheelchair"): the thesis
+//! starts a replanned trajectory at the graph node nearest the wheelchair; here the
+//! wheelchair's actual position is joined to the tree by a straight edge to the node
+//! minimising `join cost + lmc`, so the reference does not jump. That node is v_bot.
 
 use super::graph::NodeId;
 use super::{edge_cost, Rrtx};

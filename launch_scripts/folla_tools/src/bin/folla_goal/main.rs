@@ -1,6 +1,6 @@
 //! `folla_goal X Y [YAW] [--frame map] [--ros-args ...]`: publishes one goal on `/goal_pose`.
 //!
-//! Publisher QoS as the contract's `/goal_pose`: reliable, volatile, keep last 1. Waits until
+//! Publisher QoS of `/goal_pose` (docs/interfaces.md): reliable, volatile, keep last 1. Waits until
 //! a subscriber is matched (at most 5 s; then it publishes anyway and warns) and 0.5 s more
 //! for the subscriber's side of discovery, publishes once,
 //! lingers 1 s so reliable delivery (and any repair) completes, and exits 0. The stamp is the

@@ -1,4 +1,4 @@
-//! `folla_record` (node `/recorder`): records every topic of the contract into an MCAP file.
+//! `folla_record` (node `/recorder`): records every topic of docs/interfaces.md into an MCAP file.
 //!
 //! ```text
 //! folla_record --out FILE.mcap [--ros-args [-p stamped_cmd_vel:=true] [-r from:=to] ...]
@@ -45,7 +45,7 @@ const NODE: &str = "recorder";
 const USAGE: &str = "usage: folla_record --out FILE.mcap [--ros-args ...]";
 
 /// Reader history depth: the recorder drains its readers continuously; 100 samples bridge a
-/// stall of the writer thread (a disk hiccup) at the contract's highest rate (50 Hz odom).
+/// stall of the writer thread (a disk hiccup) at the highest topic rate (50 Hz odom).
 const DEPTH: usize = 100;
 
 /// The reader QoS of each kind (see `QosKind` for the reasons).

@@ -1,5 +1,5 @@
 //! Test peer of `tests/record.rs` (node `/test_talker`): publishes known messages on the
-//! contract's topics with the contract's QoS, for the recorder to record.
+//! topics of docs/interfaces.md with their QoS, for the recorder to record.
 //!
 //! ```text
 //! folla_tools_test_talker [N] [--ros-args ...]
