@@ -84,8 +84,13 @@ impl RunLog {
     /// A `/plan` heard at `t`: the first is the initial plan, later ones replans. The
     /// trajectory is the one the controller reads from it.
     pub fn on_plan(&mut self, t: f64, msg: &PathMsg, frame: &str) -> Result<(), String> {
-        let trajectory = folla_ros::convert::path::trajectory(msg, frame).map_err(|e| e.to_string())?;
-        let reason = if self.plans.is_empty() { "initial" } else { "replan" };
+        let trajectory =
+            folla_ros::convert::path::trajectory(msg, frame).map_err(|e| e.to_string())?;
+        let reason = if self.plans.is_empty() {
+            "initial"
+        } else {
+            "replan"
+        };
         self.plans.push(PlanEvent {
             t,
             reason: reason.into(),

@@ -13,7 +13,9 @@
 //! Writes `DIR/replay.mcap` (the replayed outputs) and `DIR/replay.json` ([`ReplayReport`]).
 
 use anyhow::{bail, Context as _};
-use folla_controller::{CmdVel, ControllerInput, ControllerNode, ControllerOutput, ControllerParams};
+use folla_controller::{
+    CmdVel, ControllerInput, ControllerNode, ControllerOutput, ControllerParams,
+};
 use folla_msgs::folla_msgs::{InputRecord, ObstacleArray};
 use folla_msgs::geometry_msgs::{Twist, TwistStamped};
 use folla_msgs::nav_msgs::Path as PathMsg;
@@ -86,7 +88,11 @@ trait ReplayCore: Sized {
     const NODE: &'static str;
     fn start(run: &RecordedRun) -> anyhow::Result<Self>;
     /// Feeds one input; returns the compared outputs as `(topic, CDR bytes)`.
-    fn feed(&mut self, now: Option<Time>, p: &Payload) -> anyhow::Result<Vec<(&'static str, Vec<u8>)>>;
+    fn feed(
+        &mut self,
+        now: Option<Time>,
+        p: &Payload,
+    ) -> anyhow::Result<Vec<(&'static str, Vec<u8>)>>;
 }
 
 impl ReplayCore for ControllerNode {
@@ -97,15 +103,17 @@ impl ReplayCore for ControllerNode {
         Ok(ControllerNode::new(params)?)
     }
 
-    fn feed(&mut self, now: Option<Time>, p: &Payload) -> anyhow::Result<Vec<(&'static str, Vec<u8>)>> {
+    fn feed(
+        &mut self,
+        now: Option<Time>,
+        p: &Payload,
+    ) -> anyhow::Result<Vec<(&'static str, Vec<u8>)>> {
         let input = ControllerInput::from_payload(p)?;
         let mut out = Vec::new();
         for o in self.handle(now, input) {
             match o {
                 ControllerOutput::Cmd(CmdVel::Plain(m)) => out.push((CMD_VEL, cdr::to_vec(&m)?)),
-                ControllerOutput::Cmd(CmdVel::Stamped(m)) => {
-                    out.push((CMD_VEL, cdr::to_vec(&m)?))
-                }
+                ControllerOutput::Cmd(CmdVel::Stamped(m)) => out.push((CMD_VEL, cdr::to_vec(&m)?)),
                 _ => {}
             }
         }
@@ -130,7 +138,10 @@ fn read_recording(path: &Path) -> anyhow::Result<Recording> {
     for m in stream {
         let m = m.with_context(|| format!("{}: unreadable record", path.display()))?;
         let topic = m.channel.topic.as_str();
-        if let Some(node) = topic.strip_suffix("/inputs").map(|n| n.trim_start_matches('/')) {
+        if let Some(node) = topic
+            .strip_suffix("/inputs")
+            .map(|n| n.trim_start_matches('/'))
+        {
             let r: InputRecord = cdr::from_slice(&m.data)
                 .with_context(|| format!("{topic}: an input record does not decode"))?;
             rec.inputs.entry(node.to_string()).or_default().push(r);
@@ -161,8 +172,8 @@ fn replay_node<C: ReplayCore>(
     let Some(records) = rec.inputs.get(C::NODE) else {
         return Ok(None);
     };
-    let runs = split_runs(records.iter().cloned())
-        .with_context(|| format!("/{}/inputs", C::NODE))?;
+    let runs =
+        split_runs(records.iter().cloned()).with_context(|| format!("/{}/inputs", C::NODE))?;
     let mut fed = 0;
     for run in &runs {
         let mut core = C::start(run).with_context(|| format!("{}: parameters", C::NODE))?;
@@ -200,7 +211,11 @@ pub fn replay(mcap: &Path, out: &Path) -> anyhow::Result<ReplayReport> {
     let mut outputs = BTreeMap::new();
     let mut stamps = BTreeMap::new();
     let mut nodes = Vec::new();
-    nodes.extend(replay_node::<ControllerNode>(&rec, &mut outputs, &mut stamps)?);
+    nodes.extend(replay_node::<ControllerNode>(
+        &rec,
+        &mut outputs,
+        &mut stamps,
+    )?);
     let topics = [OBSTACLES, PLAN, CMD_VEL]
         .into_iter()
         .filter(|t| rec.outputs.contains_key(t) || outputs.contains_key(t))
@@ -234,13 +249,18 @@ fn write_mcap(
         (PLAN, "nav_msgs/msg/Path".to_string()),
         (CMD_VEL, cmd_type),
     ];
-    let file = std::fs::File::create(path).with_context(|| format!("creating {}", path.display()))?;
+    let file =
+        std::fs::File::create(path).with_context(|| format!("creating {}", path.display()))?;
     let channels = types.iter().map(|(t, ty)| (*t, ty.as_str()));
     let mut w = McapRecorder::with_channels(std::io::BufWriter::new(file), channels)?;
     for (topic, msgs) in outputs {
         let ch = w.channel(topic).context("replay channel")?;
         for (i, data) in msgs.iter().enumerate() {
-            let t = stamps.get(topic).and_then(|s| s.get(i)).copied().unwrap_or(0);
+            let t = stamps
+                .get(topic)
+                .and_then(|s| s.get(i))
+                .copied()
+                .unwrap_or(0);
             w.write(ch, t, t, data)?;
         }
     }
@@ -249,7 +269,11 @@ fn write_mcap(
 }
 
 /// Compares one topic's recorded and replayed messages pair by pair.
-fn compare(topic: &str, recorded: Option<&Vec<Vec<u8>>>, replayed: Option<&Vec<Vec<u8>>>) -> TopicComparison {
+fn compare(
+    topic: &str,
+    recorded: Option<&Vec<Vec<u8>>>,
+    replayed: Option<&Vec<Vec<u8>>>,
+) -> TopicComparison {
     let empty = Vec::new();
     let (a, b) = (recorded.unwrap_or(&empty), replayed.unwrap_or(&empty));
     let mut c = TopicComparison {
@@ -315,18 +339,24 @@ fn path_difference(a: &[u8], b: &[u8]) -> Option<f64> {
 }
 
 fn obstacles_difference(a: &[u8], b: &[u8]) -> Option<f64> {
-    let (a, b): (ObstacleArray, ObstacleArray) = (cdr::from_slice(a).ok()?, cdr::from_slice(b).ok()?);
+    let (a, b): (ObstacleArray, ObstacleArray) =
+        (cdr::from_slice(a).ok()?, cdr::from_slice(b).ok()?);
     if a.obstacles.len() != b.obstacles.len() {
         return Some(f64::INFINITY);
     }
-    Some(a.obstacles.iter().zip(&b.obstacles).fold(0.0, |m: f64, (o, p)| {
-        if o.id != p.id {
-            return f64::INFINITY;
-        }
-        let dp = (o.position.x - p.position.x).hypot(o.position.y - p.position.y);
-        let dv = (o.velocity.x - p.velocity.x).hypot(o.velocity.y - p.velocity.y);
-        m.max(dp).max(dv).max((o.radius - p.radius).abs())
-    }))
+    Some(
+        a.obstacles
+            .iter()
+            .zip(&b.obstacles)
+            .fold(0.0, |m: f64, (o, p)| {
+                if o.id != p.id {
+                    return f64::INFINITY;
+                }
+                let dp = (o.position.x - p.position.x).hypot(o.position.y - p.position.y);
+                let dv = (o.velocity.x - p.velocity.x).hypot(o.velocity.y - p.velocity.y);
+                m.max(dp).max(dv).max((o.radius - p.radius).abs())
+            }),
+    )
 }
 
 #[cfg(test)]
@@ -336,11 +366,15 @@ mod tests {
 
     #[test]
     fn comparison_counts_pairs_and_measures_the_largest_difference() {
-        let tw = |v: f64| cdr::to_vec(&folla_ros::convert::twist::twist(&Twist2::new(v, 0.0))).unwrap();
+        let tw =
+            |v: f64| cdr::to_vec(&folla_ros::convert::twist::twist(&Twist2::new(v, 0.0))).unwrap();
         let rec = vec![tw(0.1), tw(0.2), tw(0.3)];
         let rep = vec![tw(0.1), tw(0.25), tw(0.3), tw(0.4)];
         let c = compare(CMD_VEL, Some(&rec), Some(&rep));
-        assert_eq!((c.recorded, c.replayed, c.identical, c.differing), (3, 4, 2, 1));
+        assert_eq!(
+            (c.recorded, c.replayed, c.identical, c.differing),
+            (3, 4, 2, 1)
+        );
         assert_eq!(c.first_difference, Some(1));
         assert!((c.largest_difference.unwrap() - 0.05).abs() < 1e-12);
         let same = compare(CMD_VEL, Some(&rec), Some(&rec));
