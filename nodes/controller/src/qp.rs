@@ -28,9 +28,9 @@
 //! names: the warm-started dual active-set solver of [`active_set`] (the default, Clarabel in
 //! the same tick when it fails) or Clarabel alone, the reference.
 //!
-//! Scaling (THESIS-NOTES on eq. 5.26 vs 5.70): the objective is `J = Σ‖ξ − ξ_ref‖²_{Q,S} +
-//! Σ‖u − u_ref‖²_R + s_p‖u_sl_p‖² + s_a‖Δv_sl‖² + s_c Σσ_c + s_w Σσ_w` minus its constant, i.e. Clarabel's
-//! `P = ∇²J`.
+//! Scaling (eq. 5.26 vs 5.70, settled in docs/thesis.md, "The QP"): the objective is
+//! `J = Σ‖ξ − ξ_ref‖²_{Q,S} + Σ‖u − u_ref‖²_R + s_p‖u_sl_p‖² + s_a‖Δv_sl‖² + s_c Σσ_c + s_w Σσ_w`
+//! minus its constant, i.e. Clarabel's `P = ∇²J`.
 
 pub mod active_set;
 pub mod banded_cholesky;
