@@ -1,11 +1,11 @@
 //! `folla_sim` (node `/wheelchair_sim`): the simulated driver — wheelchair, two TiM561 lidars,
-//! walls and pedestrians — speaking the contract's topics, frames and QoS.
+//! walls and pedestrians — on the topics, frames and QoS of docs/interfaces.md.
 //!
 //! ```text
 //! folla_sim SCENARIO.yaml [--rate X] [--report FILE] [--record FILE] [--ros-args ...]
 //! ```
-//! - `SCENARIO.yaml`: a scenario file (CONTRACT.md); an invalid one exits with code 2 and a
-//!   message naming file, line, field and reason.
+//! - `SCENARIO.yaml`: a scenario file (docs/interfaces.md, "Scenario file"); an invalid one
+//!   exits with code 2 and a message naming file, line, field and reason.
 //! - `--rate X`: simulated seconds per wall second (default 1, real time).
 //! - `--report FILE`: where the run record goes when the run ends (goal reached, duration
 //!   elapsed, SIGINT/SIGTERM); default `report.json`.
@@ -165,7 +165,7 @@ struct Publishers {
 }
 
 impl Publishers {
-    /// QoS as CONTRACT.md "Topics" says; each preset's reason is documented in folla_ros::qos.
+    /// QoS as docs/interfaces.md "Topics" says; each preset's reason is in folla_ros::qos.
     fn new(rt: &mut NodeRuntime<SimParams>) -> anyhow::Result<Self> {
         Ok(Self {
             odom: rt.publisher("/odom", qos::odom())?,
