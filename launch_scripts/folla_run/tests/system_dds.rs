@@ -122,12 +122,11 @@ fn out_dir(name: &str) -> PathBuf {
     base.join(name)
 }
 
-fn thesis(name: &str, epsilon_max: f64, record: bool) -> Run {
+/// A thesis scenario over DDS, recorded (run.mcap with every node's `~/inputs`), then
+/// replayed through the node cores: the outputs must be the recorded ones, bit for bit.
+fn thesis(name: &str, epsilon_max: f64) -> Run {
     let set = format!("mpc_controller.epsilon_max={epsilon_max}");
-    let mut extra = vec!["--set", set.as_str()];
-    if !record {
-        extra.push("--no-record");
-    }
+    let extra = vec!["--set", set.as_str()];
     let run = dds_run(
         &repo().join("scenarios").join(format!("{name}.yaml")),
         &out_dir(&format!("{name}_eps{epsilon_max}")),
@@ -157,12 +156,35 @@ fn thesis(name: &str, epsilon_max: f64, record: bool) -> Run {
         "{name} ε_max={epsilon_max}: replans {} (over DDS)",
         r["replans"]
     );
+    assert_replay_identical(&run);
     run
+}
+
+/// `folla_run replay` of the run's recording: every recorded `/obstacles`, `/plan` and
+/// `/cmd_vel` message comes out of the cores again with the same bytes.
+fn assert_replay_identical(run: &Run) {
+    let mcap = run.dir.join("run.mcap");
+    let report = folla_run::replay::replay(&mcap, &run.dir.join("replay"))
+        .unwrap_or_else(|e| panic!("replay of {}: {e:#}", mcap.display()));
+    let nodes: Vec<&str> = report.nodes.iter().map(|n| n.node.as_str()).collect();
+    assert_eq!(nodes, ["perception", "global_planner", "mpc_controller"]);
+    for topic in ["/obstacles", "/plan", "/cmd_vel"] {
+        let t = report
+            .topic(topic)
+            .unwrap_or_else(|| panic!("{topic}: not compared: {report:?}"));
+        assert!(t.recorded > 0, "{topic}: nothing recorded");
+        assert_eq!(
+            (t.replayed, t.identical, t.differing),
+            (t.recorded, t.recorded, 0),
+            "{topic}: replay differs from the DDS run: {t:?}"
+        );
+    }
+    println!("replay of {}: identical", mcap.display());
 }
 
 #[test]
 fn thesis_sim1_eps_1_over_dds_with_mcap() {
-    let run = thesis("thesis_sim1", 1.0, true);
+    let run = thesis("thesis_sim1", 1.0);
     // The recording decodes completely with the independent Python reader.
     let mcap = run.dir.join("run.mcap");
     assert!(mcap.is_file(), "no run.mcap\n{}", run.describe());
@@ -220,27 +242,27 @@ fn thesis_sim1_eps_1_over_dds_with_mcap() {
 
 #[test]
 fn thesis_sim1_eps_05_over_dds() {
-    thesis("thesis_sim1", 0.5, false);
+    thesis("thesis_sim1", 0.5);
 }
 
 #[test]
 fn thesis_sim2_eps_1_over_dds() {
-    thesis("thesis_sim2", 1.0, false);
+    thesis("thesis_sim2", 1.0);
 }
 
 #[test]
 fn thesis_sim2_eps_05_over_dds() {
-    thesis("thesis_sim2", 0.5, false);
+    thesis("thesis_sim2", 0.5);
 }
 
 #[test]
 fn thesis_sim3_eps_1_over_dds() {
-    thesis("thesis_sim3", 1.0, false);
+    thesis("thesis_sim3", 1.0);
 }
 
 #[test]
 fn thesis_sim3_eps_2_over_dds() {
-    thesis("thesis_sim3", 2.0, false);
+    thesis("thesis_sim3", 2.0);
 }
 
 /// An empty corridor: the plan is a straight line, so where the wheelchair must end is known.
