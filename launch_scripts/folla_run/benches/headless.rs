@@ -41,20 +41,8 @@ fn main() -> anyhow::Result<()> {
          of that run's CPU time (%)"
     );
     println!(
-        "{:<18} {:>7} {:>7} {:>6} | {:>5} {:>5} {:>5} {:>5} {:>5} {:>5} {:>5} {:>5} {:>5}",
-        "scenario",
-        "sim s",
-        "CPU s",
-        "× real",
-        "setup",
-        "sim",
-        "sweep",
-        "perc",
-        "p.obs",
-        "grow",
-        "plan",
-        "ctrl",
-        "runnr"
+        "{:<18} {:>7} {:>7} {:>6} | {:>5} {:>5} {:>5} {:>5} {:>5} {:>5}",
+        "scenario", "sim s", "CPU s", "× real", "setup", "sim", "perc", "plan", "ctrl", "runnr"
     );
     let (mut sim_total, mut cpu_total) = (0.0, 0.0);
     for file in &files {
@@ -67,18 +55,15 @@ fn main() -> anyhow::Result<()> {
         cpu_total += cpu;
         let pct = |x: f64| 100.0 * x / cpu.max(1e-12);
         println!(
-            "{:<18} {:>7.1} {:>7.3} {:>6.0} | {:>5.1} {:>5.1} {:>5.1} {:>5.1} {:>5.1} {:>5.1} {:>5.1} {:>5.1} {:>5.1}",
+            "{:<18} {:>7.1} {:>7.3} {:>6.0} | {:>5.1} {:>5.1} {:>5.1} {:>5.1} {:>5.1} {:>5.1}",
             name,
             sim_s,
             cpu,
             sim_s / cpu.max(1e-12),
             pct(t.setup),
             pct(t.sim),
-            pct(t.sweeps),
             pct(t.perception),
-            pct(t.planner_obstacles),
-            pct(t.planner_grow),
-            pct(t.planner_plan),
+            pct(t.planner),
             pct(t.controller),
             pct(t.runner),
         );

@@ -1,39 +1,39 @@
-//! The headless run: the simulator and the three navigation cores stepped in lockstep in one
-//! process, with the same inputs the nodes get over DDS (scans moved into `map` through a tf
-//! buffer at their stamps, the rendered `/map`, `/obstacles` at the scan rate, one controller
-//! step every τ, `/replan` answered by the planner). Deterministic for a seed: no clock
-//! reaches any decision; wall time is only measured for the timing percentiles, and the
-//! thread's CPU time for the per-phase totals logged at `info` ([`PhaseTimes`], returned by
-//! [`run_timed`]).
+//! The headless run: the four node cores — [`SimNode`], [`PerceptionNode`], [`PlannerNode`],
+//! [`ControllerNode`] — in one process, in lockstep, exchanging the messages they exchange over
+//! DDS. The cores are the nodes' whole behaviour (their binaries only wire topics to them), so
+//! what is evaluated here is what runs over DDS; `launch_scripts/replay` proves it for a
+//! recorded DDS run.
 //!
-//! One thing differs from the nodes, for speed (≥ 50× real time): the planner's graph repair
-//! for moving pedestrians waits for the next plan or growth (`Planner::defer_obstacles`).
+//! The lockstep: simulated time advances one odometry period at a time (what the simulator's
+//! binary does at `--rate 1`); each message the simulator publishes is delivered at once, at
+//! that time, to every core subscribed to its topic, and so on through the cores' outputs
+//! (first in, first out) until nothing is left: perception's `/obstacles` to planner and
+//! controller, the planner's `/plan` to the controller, a `/replan` call answered by the
+//! planner, `/cmd_vel` to the simulator. Then the timers that are due fire: the planner's cycle
+//! tick every `cycle_period` and the controller's step when [`ControllerNode::tick_due`]. The
+//! goal is given at [`GOAL_TIME`], as the DDS runner does. Deterministic for a seed: nothing
+//! reads a clock except the CPU-time figures.
+//!
+//! What differs from a DDS run is only the transport: no message is lost or late, and a
+//! `/replan` answer arrives in the same instant.
+//!
+//! The variants of `evaluate` are parameters the nodes honour too:
+//! `global_planner.planner: straight_line` and `mpc_controller.pedestrian_constraints: false`.
 
-use crate::log::{Limits, PlanEvent, RunLog, StepRecord};
+use crate::log::{Limits, RunLog};
 use crate::node_params::RunParams;
-use anyhow::{anyhow, Context as _};
-use folla_controller::{Controller, StepOutput};
-use folla_perception::{scan_to_sweep, Perception, RawScan, Sweep};
-use folla_planner::{tvp, ObstacleUpdateReport, PlanOutcome, Planner};
-use folla_ros::tf::{LookupTime, TfBuffer, Transform3};
-use folla_sim::{scenario::Scenario, SimEvent, Simulation};
-use folla_types::{Obstacle, Pose2, Trajectory, Vec2};
-use nalgebra::Vector3;
-use std::time::Instant;
+use anyhow::Context as _;
+use folla_controller::{CmdVel, ControllerInput, ControllerNode, ControllerOutput};
+use folla_msgs::Time;
+use folla_perception::{PerceptionInput, PerceptionNode, PerceptionOutput};
+use folla_planner::{PlannerInput, PlannerKind, PlannerNode, PlannerOutput};
+use folla_sim::{scenario::Scenario, SimInput, SimNode, SimOutput};
+use std::collections::VecDeque;
 
 /// CPU time consumed by the calling thread so far, s (0 if the clock is unavailable). Robust
 /// to other processes sharing the machine, unlike wall time.
 pub fn thread_cpu_s() -> f64 {
-    let mut ts = libc::timespec {
-        tv_sec: 0,
-        tv_nsec: 0,
-    };
-    // SAFETY: clock_gettime only writes into the timespec we own.
-    let rc = unsafe { libc::clock_gettime(libc::CLOCK_THREAD_CPUTIME_ID, &mut ts) };
-    if rc != 0 {
-        return 0.0;
-    }
-    ts.tv_sec as f64 + ts.tv_nsec as f64 * 1e-9
+    cpu_time::ThreadTime::try_now().map_or(0.0, |t| t.as_duration().as_secs_f64())
 }
 
 /// Which layers run: the full system, or one of the two baselines of `evaluate`.
@@ -56,6 +56,17 @@ impl Variant {
             Variant::RrtxNoPedestrianConstraints => "rrtx_no_pedestrian_constraints",
         }
     }
+
+    /// The nodes' parameters of this variant: the baselines are node parameters.
+    pub fn apply(self, params: &RunParams) -> RunParams {
+        let mut p = params.clone();
+        match self {
+            Variant::Full => {}
+            Variant::MpcStraightLine => p.planner.planner = PlannerKind::StraightLine,
+            Variant::RrtxNoPedestrianConstraints => p.controller.pedestrian_constraints = false,
+        }
+        p
+    }
 }
 
 /// Sim time at which the runner gives the goal, s, in both modes: perception has confirmed
@@ -63,53 +74,29 @@ impl Variant {
 /// person publishes `/goal_pose` to running nodes.
 pub const GOAL_TIME: f64 = 1.0;
 
-/// The nanosecond stamp of a sim time.
-fn nanos(t: f64) -> i64 {
-    (t * 1e9).round() as i64
-}
-
-fn transform(p: &Pose2) -> Transform3 {
-    Transform3::new(Vector3::new(p.x, p.y, 0.0), Vector3::new(0.0, 0.0, p.yaw))
-}
-
-/// CPU time (of the thread running it) spent in each part of a headless run, s (measured,
+/// CPU time (of the thread running it) spent in each core of a headless run, s (measured,
 /// never used for a decision; logged at `info` when the run ends and returned by
 /// [`run_timed`], to see where a run's time goes).
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct PhaseTimes {
-    /// Building the cores before the first step: simulator and its `/map`, the planner's
-    /// inflated grid, perception's and the controller's maps.
+    /// Building the cores before the first step.
     pub setup: f64,
-    /// The simulator: physics, pedestrians, lidar ray casting, ground-truth record.
+    /// The simulator: physics, pedestrians, lidar ray casting, ground-truth record, messages.
     pub sim: f64,
-    /// Scans to sweeps through tf.
-    pub sweeps: f64,
-    /// Perception updates.
+    /// Perception: scans through tf, filtering, clustering, tracking.
     pub perception: f64,
-    /// Planner obstacle updates.
-    pub planner_obstacles: f64,
-    /// Planner background growth.
-    pub planner_grow: f64,
-    /// Plans (first plan and replans).
-    pub planner_plan: f64,
+    /// The planner: obstacle updates, growth, plans.
+    pub planner: f64,
     /// Controller steps.
     pub controller: f64,
-    /// The runner's own work between the phases (tf buffer, logs, the final report).
+    /// The runner's own work: routing messages, the log, the final report.
     pub runner: f64,
 }
 
 impl PhaseTimes {
     /// The phases' sum: the run's whole CPU time.
     pub fn total(&self) -> f64 {
-        self.setup
-            + self.runner
-            + self.sim
-            + self.sweeps
-            + self.perception
-            + self.planner_obstacles
-            + self.planner_grow
-            + self.planner_plan
-            + self.controller
+        self.setup + self.sim + self.perception + self.planner + self.controller + self.runner
     }
 }
 
@@ -124,281 +111,243 @@ pub fn run_timed(
     params: &RunParams,
     variant: Variant,
 ) -> anyhow::Result<(RunLog, PhaseTimes)> {
-    let started_cpu = thread_cpu_s();
-    let mut sim =
-        Simulation::with_seed(scenario, params.sim.clone(), scenario.seed).context("simulator")?;
-    let map = sim.map().clone();
-    let mut perception = Perception::new(params.perception.clone()).context("perception")?;
-    perception.set_map(&map);
-    let mut planner = Planner::from_grid(params.planner.clone(), &map).context("planner")?;
-    let mut controller = Controller::new(params.controller.clone()).context("controller")?;
-    controller.set_map(&map);
-
-    let tau = params.controller.tau;
-    let mut tf = TfBuffer::new(10.0, 0.05);
-    for st in sim.static_transforms() {
-        tf.insert(st.parent, &st.child, 0, transform(&st.pose), true)
-            .map_err(|e| anyhow!("static transform: {e}"))?;
+    let started = thread_cpu_s();
+    let params = variant.apply(params);
+    let mut cores = Cores::new(scenario, &params, variant)?;
+    cores.times.setup = thread_cpu_s() - started;
+    let step = nanos(1.0 / params.sim.odom_rate_hz);
+    let cycle = nanos(params.planner.cycle_period);
+    let goal_at = nanos(GOAL_TIME);
+    let (mut next_cycle, mut goal_given) = (0, false);
+    let mut queue = VecDeque::new();
+    for out in cores.sim.start() {
+        cores.route_sim(out, &mut queue);
     }
-
-    let c = &params.controller;
-    let limits = Limits {
-        epsilon_max: c.epsilon_max,
-        v_max: c.v_max,
-        wheel_speed_max: c.v_max / c.wheel_radius,
-        robot_radius: c.wheelchair_radius,
-    };
-    let mut log = RunLog::new(scenario, variant, limits);
-    let goal = scenario.goal;
-    let mut goal_given = false;
-
-    let mut odom: Option<folla_sim::OdometrySample> = None;
-    let mut obstacles: Vec<Obstacle> = Vec::new();
-    let mut k: u64 = 0;
-    let mut times = PhaseTimes {
-        setup: thread_cpu_s() - started_cpu,
-        ..PhaseTimes::default()
-    };
-    loop {
-        let t = k as f64 * tau;
-        let mut ended = false;
-        let mut sweeps: Vec<(f64, Sweep)> = Vec::new();
-        let clock = thread_cpu_s();
-        let outputs = sim.advance_to(t);
-        let clock = lap(clock, &mut times.sim);
-        for out in outputs {
-            match out {
-                SimEvent::Odometry(o) => {
-                    tf.insert(
-                        "odom",
-                        "base_link",
-                        nanos(o.stamp),
-                        transform(&o.pose),
-                        false,
-                    )
-                    .map_err(|e| anyhow!("odometry transform: {e}"))?;
-                    odom = Some(o);
-                }
-                SimEvent::Scan(scan) => {
-                    if let Some(sweep) = sweep_of(&tf, &scan, &params.perception.global_frame) {
-                        sweeps.push((scan.stamp, sweep));
-                    }
-                }
-                SimEvent::Pedestrians { .. } => {}
-                SimEvent::Ended { .. } => ended = true,
-            }
+    let mut k: i64 = 0;
+    while !cores.ended {
+        let now = Time::from_nanos(k * step);
+        if k > 0 {
+            queue.push_back(Msg::Sim(SimInput::Advance(now)));
         }
-        lap(clock, &mut times.sweeps);
-        // The two lidars scan in sync: scans sharing a stamp make one perception cycle (the
-        // sweeps are moved into it, not copied).
-        let mut sweeps = sweeps.into_iter().peekable();
-        while let Some((stamp, first)) = sweeps.next() {
-            let mut cycle = vec![first];
-            while let Some((_, s)) = sweeps.next_if(|(t, _)| *t == stamp) {
-                cycle.push(s);
-            }
-            let clock = thread_cpu_s();
-            obstacles = perception
-                .update(stamp, &cycle)
-                .context("perception update")?;
-            let clock = lap(clock, &mut times.perception);
-            // Deviation from the thesis (and from the node, which repairs the graph at each
-            // `/obstacles`): the repair waits for the next plan or growth (see
-            // `Planner::defer_obstacles`); the plans see the same pedestrians.
-            planner
-                .defer_obstacles(&obstacles)
-                .context("planner obstacles")?;
-            let clock = lap(clock, &mut times.planner_obstacles);
-            planner.grow_cycle();
-            lap(clock, &mut times.planner_grow);
-        }
-        if ended {
+        cores.deliver(now, &mut queue);
+        if cores.ended {
             break;
         }
-        let Some(o) = odom else {
-            k += 1;
-            continue;
-        };
-        if !goal_given && t >= GOAL_TIME {
-            planner
-                .set_goal(goal)
-                .context("goal refused by the planner")?;
-            let clock = thread_cpu_s();
-            planner.grow_initial(); // as the node does on a new goal
-            lap(clock, &mut times.planner_grow);
+        if !goal_given && now.as_nanos() >= goal_at {
+            queue.push_back(Msg::Planner(PlannerInput::Goal(goal_pose(scenario))));
             goal_given = true;
         }
-        if goal_given && controller.trajectory().is_none() && !controller.replan_pending() {
-            let traj = plan(
-                &mut planner,
-                variant,
-                t,
-                &o,
-                params,
-                goal,
-                &mut log,
-                "initial",
-                &mut times,
-            )?;
-            if let Some(traj) = traj {
-                controller.set_trajectory(traj);
-            }
+        if now.as_nanos() >= next_cycle {
+            queue.push_back(Msg::Planner(PlannerInput::Tick));
+            next_cycle += cycle;
         }
-        let seen: &[Obstacle] = match variant {
-            Variant::RrtxNoPedestrianConstraints => &[],
-            _ => &obstacles,
-        };
-        let (started, clock) = (Instant::now(), thread_cpu_s());
-        let out: StepOutput = controller.step(t, o.pose, o.twist, o.stamp, seen);
-        let step_s = started.elapsed().as_secs_f64();
-        lap(clock, &mut times.controller);
-        log.controller_step_ms.push(step_s * 1e3);
-        sim.set_command(t, out.cmd);
-        log.steps.push(step_record(t, &out));
-        if let Some(req) = out.replan_request {
-            log.replan_times.push(t);
-            let reason = req.reason.as_str();
-            let result = plan(
-                &mut planner,
-                variant,
-                t,
-                &o,
-                params,
-                goal,
-                &mut log,
-                reason,
-                &mut times,
-            )?;
-            controller.replan_finished(result.ok_or_else(|| "no path".to_string()));
+        if cores.controller.tick_due(now) {
+            queue.push_back(Msg::Controller(ControllerInput::Tick));
         }
+        cores.deliver(now, &mut queue);
         k += 1;
     }
-    log.finish(&sim);
-    let phases = times.total();
-    times.runner = (thread_cpu_s() - started_cpu - phases).max(0.0);
+    let c = thread_cpu_s();
+    cores.log.finish(cores.sim.simulation());
+    cores.times.runner += thread_cpu_s() - c;
+    let times = cores.times;
+    let cores_total = times.sim + times.perception + times.planner + times.controller;
+    let times = PhaseTimes {
+        runner: (thread_cpu_s() - started - times.setup - cores_total).max(0.0),
+        ..times
+    };
     tracing::info!(
-        "headless phases (CPU s): total {:.3}, setup {:.3}, runner {:.3}, sim {:.3}, \
-         sweeps {:.3}, perception {:.3}, planner obstacles {:.3}, grow {:.3}, plan {:.3}, \
-         controller {:.3}",
+        "headless CPU s: total {:.3}, setup {:.3}, sim {:.3}, perception {:.3}, planner {:.3}, \
+         controller {:.3}, runner {:.3}",
         times.total(),
         times.setup,
-        times.runner,
         times.sim,
-        times.sweeps,
         times.perception,
-        times.planner_obstacles,
-        times.planner_grow,
-        times.planner_plan,
-        times.controller
+        times.planner,
+        times.controller,
+        times.runner
     );
-    Ok((log, times))
+    Ok((cores.log, times))
 }
 
-/// Adds the CPU time since `clock` ([`thread_cpu_s`]) to `acc` and returns a new clock.
-fn lap(clock: f64, acc: &mut f64) -> f64 {
-    let now = thread_cpu_s();
-    *acc += now - clock;
-    now
+/// The nanoseconds of `s` seconds.
+fn nanos(s: f64) -> i64 {
+    (s * 1e9).round() as i64
 }
 
-/// Point P of the wheelchair (the point the trajectory is for), eq. 4.3.
-fn point_p(pose: &Pose2, epsilon: f64) -> Vec2 {
-    pose.position() + pose.heading() * epsilon
+/// The scenario's goal as `/goal_pose` (what the DDS runner publishes).
+fn goal_pose(scenario: &Scenario) -> folla_msgs::geometry_msgs::PoseStamped {
+    folla_ros::convert::goal::goal_pose(Time::from_seconds(GOAL_TIME), "map", scenario.goal, None)
 }
 
-/// A plan from the wheelchair's current state: RRTx, or the straight-line baseline.
-#[allow(clippy::too_many_arguments)]
-fn plan(
-    planner: &mut Planner,
-    variant: Variant,
-    t: f64,
-    odom: &folla_sim::OdometrySample,
-    params: &RunParams,
-    goal: Vec2,
-    log: &mut RunLog,
-    reason: &str,
-    times: &mut PhaseTimes,
-) -> anyhow::Result<Option<Trajectory>> {
-    let p = point_p(&odom.pose, params.controller.epsilon);
-    let speed = odom.twist.v.abs();
-    // The deferred graph repair, timed apart: in the node it runs in the background, before
-    // the request comes, so `planner_replan_ms` stays comparable.
-    let clock = thread_cpu_s();
-    let repair = planner.flush_obstacles();
-    let clock = lap(clock, &mut times.planner_obstacles);
-    log_repair(t, &repair);
-    let started = Instant::now();
-    let traj = match variant {
-        Variant::MpcStraightLine => {
-            let lim = tvp::TvpLimits {
-                cruise_speed: params.planner.cruise_speed,
-                acceleration: params.planner.acceleration,
-            };
-            let law = tvp::time_law(&[p, goal], t, speed, lim, params.planner.tau)
-                .context("straight-line time law")?;
-            Some(law.trajectory)
-        }
-        _ => match planner.plan(t, p, speed).context("planner")? {
-            PlanOutcome::Found(path) => Some(path.trajectory),
-            other => {
-                tracing::warn!(t, reason, "no plan: {}", other.message());
-                None
-            }
-        },
-    };
-    log.planner_replan_ms
-        .push(started.elapsed().as_secs_f64() * 1e3);
-    lap(clock, &mut times.planner_plan);
-    if let Some(tr) = &traj {
-        log.plans.push(PlanEvent {
-            t,
-            reason: reason.to_string(),
-            trajectory: tr.clone(),
-        });
+/// An input on its way to one core.
+enum Msg {
+    Sim(SimInput),
+    Perception(PerceptionInput),
+    Planner(PlannerInput),
+    Controller(ControllerInput),
+}
+
+/// The four cores, the run log and the CPU-time figures.
+struct Cores {
+    sim: SimNode,
+    perception: PerceptionNode,
+    planner: PlannerNode,
+    controller: ControllerNode,
+    /// Whether perception subscribes `/cloud`.
+    cloud: bool,
+    frame: String,
+    log: RunLog,
+    times: PhaseTimes,
+    ended: bool,
+}
+
+impl Cores {
+    fn new(scenario: &Scenario, params: &RunParams, variant: Variant) -> anyhow::Result<Self> {
+        let c = &params.controller;
+        let limits = Limits {
+            epsilon_max: c.epsilon_max,
+            v_max: c.v_max,
+            wheel_speed_max: c.v_max / c.wheel_radius,
+            robot_radius: c.wheelchair_radius,
+        };
+        Ok(Self {
+            sim: SimNode::with_seed(scenario, params.sim.clone(), scenario.seed)
+                .context("simulator")?,
+            perception: PerceptionNode::new(params.perception.clone()).context("perception")?,
+            planner: PlannerNode::new(params.planner.clone()),
+            controller: ControllerNode::new(params.controller.clone()).context("controller")?,
+            cloud: params.perception.cloud_topics.iter().any(|t| t == "/cloud"),
+            frame: params.controller.global_frame.clone(),
+            log: RunLog::new(scenario, variant, limits),
+            times: PhaseTimes::default(),
+            ended: false,
+        })
     }
-    Ok(traj)
+
+    /// Hands every queued input to its core at `now`, and the cores' outputs on, until the
+    /// queue is empty.
+    fn deliver(&mut self, now: Time, queue: &mut VecDeque<Msg>) {
+        while let Some(msg) = queue.pop_front() {
+            let c = thread_cpu_s();
+            match msg {
+                Msg::Sim(i) => {
+                    let out = self.sim.handle(i);
+                    self.times.sim += thread_cpu_s() - c;
+                    out.into_iter().for_each(|o| self.route_sim(o, queue));
+                }
+                Msg::Perception(i) => {
+                    let out = self.perception.handle(Some(now), i);
+                    self.times.perception += thread_cpu_s() - c;
+                    out.into_iter().for_each(|o| route_perception(o, queue));
+                }
+                Msg::Planner(i) => {
+                    let out = self.planner.handle(Some(now), i);
+                    self.times.planner += thread_cpu_s() - c;
+                    out.into_iter()
+                        .for_each(|o| self.route_planner(now, o, queue));
+                }
+                Msg::Controller(i) => {
+                    let out = self.controller.handle(Some(now), i);
+                    self.times.controller += thread_cpu_s() - c;
+                    out.into_iter()
+                        .for_each(|o| self.route_controller(o, queue));
+                }
+            }
+        }
+    }
+
+    /// The simulator's topics to their subscribers.
+    fn route_sim(&mut self, out: SimOutput, q: &mut VecDeque<Msg>) {
+        use ControllerInput as C;
+        use PerceptionInput as P;
+        use PlannerInput as G;
+        match out {
+            SimOutput::Odom(m) => {
+                q.push_back(Msg::Planner(G::Odom(m.clone())));
+                q.push_back(Msg::Controller(C::Odom(m)));
+            }
+            SimOutput::Tf(m) => {
+                q.push_back(Msg::Perception(P::Tf(m.clone())));
+                q.push_back(Msg::Planner(G::Tf(m.clone())));
+                q.push_back(Msg::Controller(C::Tf(m)));
+            }
+            SimOutput::TfStatic(m) => {
+                q.push_back(Msg::Perception(P::TfStatic(m.clone())));
+                q.push_back(Msg::Planner(G::TfStatic(m.clone())));
+                q.push_back(Msg::Controller(C::TfStatic(m)));
+            }
+            SimOutput::Map(m) => {
+                q.push_back(Msg::Perception(P::Map(m.clone())));
+                q.push_back(Msg::Planner(G::Map(m.clone())));
+                q.push_back(Msg::Controller(C::Map(m)));
+            }
+            SimOutput::Scan { topic, msg } => q.push_back(Msg::Perception(P::Scan {
+                topic: topic.to_string(),
+                msg,
+            })),
+            SimOutput::Cloud(msg) if self.cloud => q.push_back(Msg::Perception(P::Cloud {
+                topic: "/cloud".to_string(),
+                msg,
+            })),
+            SimOutput::Ended { .. } => self.ended = true,
+            SimOutput::Log(e) => tracing::debug!("wheelchair_sim: {}", e.message),
+            // The clock is `now`; ground truth and the report are read from the simulation.
+            SimOutput::Cloud(_)
+            | SimOutput::Clock(_)
+            | SimOutput::Pedestrians(_)
+            | SimOutput::Report(_) => {}
+        }
+    }
+
+    /// The planner's outputs: `/plan` to the controller and the log, its diagnostics to the
+    /// log, a `/replan` answer to the controller.
+    fn route_planner(&mut self, now: Time, out: PlannerOutput, q: &mut VecDeque<Msg>) {
+        match out {
+            PlannerOutput::Plan(path) => {
+                if let Err(e) = self.log.on_plan(now.as_seconds(), &path, &self.frame) {
+                    tracing::warn!("/plan not logged: {e}");
+                }
+                q.push_back(Msg::Controller(ControllerInput::Plan(path)));
+            }
+            PlannerOutput::ReplanResponse { call_id, response } => {
+                q.push_back(Msg::Controller(ControllerInput::ReplanReply {
+                    call_id,
+                    reply: Ok(response),
+                }));
+            }
+            PlannerOutput::Diagnostics(d) => self.log.on_planner_diagnostics(&d),
+            PlannerOutput::Log(e) => tracing::debug!("global_planner: {}", e.message),
+            PlannerOutput::Markers(_) => {}
+        }
+    }
+
+    /// The controller's outputs: `/cmd_vel` to the simulator, a `/replan` call to the planner,
+    /// its diagnostics to the log.
+    fn route_controller(&mut self, out: ControllerOutput, q: &mut VecDeque<Msg>) {
+        match out {
+            ControllerOutput::Cmd(CmdVel::Plain(m)) => q.push_back(Msg::Sim(SimInput::CmdVel(m))),
+            ControllerOutput::Cmd(CmdVel::Stamped(m)) => {
+                q.push_back(Msg::Sim(SimInput::CmdVelStamped(m)))
+            }
+            ControllerOutput::ReplanCall { call_id, request } => {
+                q.push_back(Msg::Planner(PlannerInput::Replan { call_id, request }))
+            }
+            ControllerOutput::Diagnostics(d) => self.log.on_controller_diagnostics(&d),
+            ControllerOutput::Log(e) => tracing::debug!("mpc_controller: {}", e.message),
+            ControllerOutput::Markers(_) => {}
+        }
+    }
 }
 
-fn log_repair(t: f64, repair: &ObstacleUpdateReport) {
-    tracing::debug!(
-        t,
-        edges_examined = repair.edges_examined,
-        orphaned_total = repair.orphaned_total,
-        "deferred obstacle repair"
-    );
-}
-
-/// A simulated scan moved into the global frame through tf at its stamp, as the node does.
-fn sweep_of(tf: &TfBuffer, scan: &folla_sim::LaserScan, frame: &str) -> Option<Sweep> {
-    let pose = tf
-        .lookup_pose2(frame, &scan.frame_id, LookupTime::At(nanos(scan.stamp)))
-        .ok()?;
-    let raw = RawScan {
-        angle_min: scan.angle_min as f64,
-        angle_max: scan.angle_max as f64,
-        angle_increment: scan.angle_increment as f64,
-        range_min: scan.range_min as f64,
-        range_max: scan.range_max as f64,
-        ranges: &scan.ranges,
-    };
-    scan_to_sweep(&raw, &pose).ok()
-}
-
-/// Until the headless runner drives the node cores: a step record from the library's output.
-fn step_record(t: f64, out: &StepOutput) -> StepRecord {
-    let d = &out.diagnostics;
-    StepRecord {
-        t,
-        tracking_error: d.tracking_error,
-        v: out.cmd.v,
-        omega: out.cmd.omega,
-        braking: out.status.is_braking(),
-        status: format!("{:?}", out.status),
-        slack_personal_space_max: d
-            .slack_personal_space
-            .iter()
-            .map(|(_, s)| *s)
-            .fold(0.0, f64::max),
-        constrained_pedestrians: d.constrained_pedestrians.len(),
+/// Perception's `/obstacles` to planner and controller.
+fn route_perception(out: PerceptionOutput, q: &mut VecDeque<Msg>) {
+    match out {
+        PerceptionOutput::Obstacles(m) => {
+            q.push_back(Msg::Planner(PlannerInput::Obstacles(m.clone())));
+            q.push_back(Msg::Controller(ControllerInput::Obstacles(m)));
+        }
+        PerceptionOutput::Log(e) => tracing::debug!("perception: {}", e.message),
+        PerceptionOutput::Markers(_) => {}
     }
 }
