@@ -16,7 +16,8 @@
 //!   never makes the QP infeasible;
 //! - wall half-planes from the map ([`constraints::walls`], beyond the thesis);
 //!
-//! and solved by Clarabel in the positions of P with only this tick's rows ([`qp`]: the same
+//! and solved — by a warm-started dual active-set method, Clarabel as its fallback or alone
+//! (`qp_solver`) — in the positions of P with only this tick's rows ([`qp`]: the same
 //! optimum as the thesis's condensed form in 𝒰, a banded KKT system), the solver updated in
 //! place while the sparsity pattern stays. The [`Controller`] wraps it with tracking-error
 //! replanning, goal detection (P at the goal and the time law at its end) and a braking
