@@ -25,7 +25,7 @@ use folla_msgs::nav_msgs::{Odometry, Path as PathMsg};
 use folla_msgs::std_msgs::Header;
 use folla_msgs::RosMessage;
 use folla_ros::ros2_client::qos::{Durability, History, QosProfile, Reliability, WhenFull};
-use folla_ros::ros2_client::Subscription;
+use folla_ros::ros2_client::{Publisher, Subscription};
 use folla_ros::{qos, NodeRuntime, NodeSetup};
 use folla_sim::{scenario::Scenario, RunReport, Sample};
 use folla_types::{NodeParameters, ParamError};
@@ -476,78 +476,20 @@ async fn run_async(
 
     let setup =
         NodeSetup::<RunnerParams>::from_args(NODE, ["--ros-args", "-p", "use_sim_time:=true"])?;
-    let mut node = NodeRuntime::start(setup)?;
-    let clock = node.clock();
-    let stop = node.shutdown();
-    // The goal: reliable (it matches the planner's best-effort reader too), keep last 1.
-    let goal_pub = node.publisher::<PoseStamped>("/goal_pose", qos::command())?;
-    // What the nodes report: reliable readers, deep enough not to lose a step at 10 Hz.
-    let plan_sub = node.subscription::<PathMsg>("/plan", qos::latched())?;
-    let ctrl_sub =
-        node.subscription::<DiagnosticArray>("/mpc_controller/diagnostics", diagnostics_reader())?;
-    let plan_diag_sub =
-        node.subscription::<DiagnosticArray>("/global_planner/diagnostics", diagnostics_reader())?;
-    let odom_sub = node.subscription::<Odometry>("/odom", qos::sensor_subscriber())?;
-    let peds_sub =
-        node.subscription::<ObstacleArray>("/sim/pedestrians", qos::sensor_subscriber())?;
-    let obstacles_probe =
-        node.subscription::<ObstacleArray>("/obstacles", qos::sensor_subscriber())?;
-
-    let mut procs: Vec<Proc> = Vec::new();
+    let node = NodeRuntime::start(setup)?;
+    let io = RunnerIo::new(node, opts.record)?;
+    let mut procs = Processes::new(opts, scenario_file, &overrides);
     let mut events: Vec<(f64, String)> = Vec::new();
-    let log_of = |role: Role| opts.out.join("logs").join(format!("{}.log", role.node()));
     let mut order = vec![Role::Perception, Role::Planner, Role::Controller];
     if opts.record {
         order.insert(0, Role::Recorder);
     }
     for role in order {
-        let argv = command_line(role, scenario_file, opts, &overrides);
-        procs.push(Proc::spawn(role, argv, log_of(role))?);
+        procs.spawn(role)?;
     }
-
-    // Wait until the navigation nodes are on the graph: the planner reads /goal_pose, the
-    // controller writes its diagnostics, perception writes /obstacles (and the recorder
-    // reads /goal_pose too).
-    let want_goal_readers = if opts.record { 2 } else { 1 };
-    let wait_started = Instant::now();
-    loop {
-        let goal_readers = goal_pub.get_subscription_count(node.node());
-        let ctrl = ctrl_sub.get_publisher_count(node.node());
-        let perc = obstacles_probe.get_publisher_count(node.node());
-        if goal_readers >= want_goal_readers && ctrl >= 1 && perc >= 1 {
-            break;
-        }
-        for p in &mut procs {
-            if !p.is_running() {
-                bail!(
-                    "{} exited during start-up (see {})",
-                    p.role.binary(),
-                    p.log.display()
-                );
-            }
-        }
-        if wait_started.elapsed() > STARTUP_TIMEOUT || stop.is_triggered() {
-            for p in &mut procs {
-                p.stop(STOP_GRACE).await;
-            }
-            bail!(
-                "the nodes did not appear on the graph within {STARTUP_TIMEOUT:?} \
-                 (/goal_pose readers {goal_readers}/{want_goal_readers}, controller \
-                 diagnostics {ctrl}/1, /obstacles {perc}/1); logs in {}",
-                opts.out.join("logs").display()
-            );
-        }
-        tokio::time::sleep(Duration::from_millis(100)).await;
-    }
-    events.push((
-        0.0,
-        format!(
-            "nodes up after {:.1} s",
-            wait_started.elapsed().as_secs_f64()
-        ),
-    ));
-    let sim_argv = command_line(Role::Sim, scenario_file, opts, &overrides);
-    procs.push(Proc::spawn(Role::Sim, sim_argv, log_of(Role::Sim))?);
+    let waited = wait_for_graph(&io, &mut procs, opts).await?;
+    events.push((0.0, format!("nodes up after {waited:.1} s")));
+    procs.spawn(Role::Sim)?;
 
     let limits = Limits {
         epsilon_max: params.controller.epsilon_max,
@@ -555,128 +497,59 @@ async fn run_async(
         wheel_speed_max: params.controller.v_max / params.controller.wheel_radius,
         robot_radius: params.sim.robot_radius,
     };
-    let mut log = RunLog::new(scenario, Variant::Full, limits);
+    let mut listener = Listener {
+        log: RunLog::new(scenario, Variant::Full, limits),
+        live: Live::default(),
+        frame: params.controller.global_frame.clone(),
+    };
     let goal = (scenario.goal.x, scenario.goal.y);
-    let frame = params.controller.global_frame.clone();
-
-    let mut heard = futures::stream::select_all([
-        tagged(&plan_sub, |p| Heard::Plan(Box::new(p))),
-        tagged(&ctrl_sub, Heard::ControllerDiag),
-        tagged(&plan_diag_sub, Heard::PlannerDiag),
-        tagged(&odom_sub, |o| Heard::Odom(Box::new(o))),
-        tagged(&peds_sub, Heard::Pedestrians),
-    ]);
-
-    let mut live = Live::default();
-    let mut goal_sent_at: Option<f64> = None;
-    let mut goal_sends = 0u32;
-    // Plans seen when the goal was last sent: a retry is due while no new one came.
-    let mut plans_at_goal = 0usize;
-    let mut faults: Vec<(Fault, bool, bool)> =
-        opts.faults.iter().map(|f| (*f, false, false)).collect();
+    let mut goal_sender = GoalSender::default();
+    let mut faults = FaultPlan::new(&opts.faults);
     let deadline = Instant::now() + Duration::from_secs_f64(scenario.duration * 2.0 + 60.0);
     let mut tick = tokio::time::interval(Duration::from_millis(20));
     tick.set_missed_tick_behavior(tokio::time::MissedTickBehavior::Skip);
     let mut interrupted = false;
+    let stop = io.node.shutdown();
+    let clock = io.node.clock();
+    let mut heard = io.heard();
 
     loop {
         tokio::select! {
             _ = stop.wait() => {
                 interrupted = true;
-                events.push((live.t, "interrupted (SIGINT/SIGTERM)".into()));
+                events.push((listener.live.t, "interrupted (SIGINT/SIGTERM)".into()));
                 break;
             }
             h = heard.next() => {
                 let Some(h) = h else { break };
-                let t = clock.now_secs();
-                match h {
-                    Heard::Plan(p) => {
-                        if let Err(e) = log.on_plan(t, &p, &frame) {
-                            events.push((t, format!("/plan not readable: {e}")));
-                        }
-                    }
-                    Heard::ControllerDiag(d) => log.on_controller_diagnostics(&d),
-                    Heard::PlannerDiag(d) => log.on_planner_diagnostics(&d),
-                    Heard::Odom(o) => {
-                        // map → odom is the identity in the simulator.
-                        let p = &o.pose.pose.position;
-                        live.position = Some((p.x, p.y));
-                    }
-                    Heard::Pedestrians(a) => {
-                        if let Some((x, y)) = live.position {
-                            for o in &a.obstacles {
-                                let d = (o.position.x - x).hypot(o.position.y - y);
-                                live.closest = Some(live.closest.map_or(d, |c: f64| c.min(d)));
-                            }
-                        }
-                    }
-                }
+                listener.on(h, clock.now_secs(), &mut events);
             }
             _ = tick.tick() => {
-                if !clock.has_time() {
-                    // The simulator has not published /clock yet.
-                } else {
+                if clock.has_time() {
                     let t = clock.now_secs();
-                    live.t = t;
-                    let want_goal = match goal_sent_at {
-                        // Sent once the planner (and the recorder) read /goal_pose.
-                        None => {
-                            t >= GOAL_TIME
-                                && goal_pub.get_subscription_count(node.node())
-                                    >= want_goal_readers
-                        }
-                        Some(at) => {
-                            log.plans.len() == plans_at_goal
-                                && t >= at + GOAL_RETRY
-                                && goal_sends < 5
-                        }
-                    };
-                    if want_goal {
-                        let msg = goal_message(clock.now(), &frame, goal);
-                        match goal_pub.publish(msg) {
+                    listener.live.t = t;
+                    let plans = listener.log.plans.len();
+                    let readers = io.goal_readers();
+                    if goal_sender.due(t, readers >= io.want_goal_readers, plans) {
+                        let msg = goal_message(clock.now(), &listener.frame, goal);
+                        match io.goal_pub.publish(msg) {
                             Ok(()) => {
-                                goal_sends += 1;
-                                goal_sent_at = Some(t);
-                                plans_at_goal = log.plans.len();
+                                goal_sender.sent(t, plans);
                                 events.push((t, format!("goal ({:.2}, {:.2}) sent", goal.0, goal.1)));
                             }
                             Err(e) => events.push((t, format!("/goal_pose: {e:?}"))),
                         }
                     }
-                    for (f, killed, restarted) in faults.iter_mut() {
-                        if !*killed && t >= f.kill_at {
-                            if let Some(p) = procs.iter_mut().find(|p| p.role == f.node) {
-                                p.kill();
-                            }
-                            *killed = true;
-                            events.push((t, format!("killed {}", f.node.binary())));
-                        }
-                        if *killed && !*restarted && f.restart_at.is_some_and(|r| t >= r) {
-                            if let Some(p) = procs.iter_mut().find(|p| p.role == f.node) {
-                                p.start()?;
-                            }
-                            *restarted = true;
-                            events.push((t, format!("restarted {}", f.node.binary())));
-                            if f.node == Role::Planner {
-                                // A new planner has no goal (/goal_pose is volatile): the
-                                // runner gives it again, as the person at the shell would.
-                                goal_sent_at = None;
-                                goal_sends = 0;
-                            }
-                        }
-                    }
+                    faults.apply(t, &mut procs, &mut goal_sender, &mut events)?;
                 }
-                print_progress(opts.progress, &mut live, goal, log.replan_times.len());
-                let sim_done = procs
-                    .iter_mut()
-                    .find(|p| p.role == Role::Sim)
-                    .is_some_and(|p| !p.is_running());
-                if sim_done {
-                    events.push((live.t, "simulator finished".into()));
+                let replans = listener.log.replan_times.len();
+                print_progress(opts.progress, &mut listener.live, goal, replans);
+                if procs.sim_done() {
+                    events.push((listener.live.t, "simulator finished".into()));
                     break;
                 }
                 if Instant::now() > deadline {
-                    events.push((live.t, "runner deadline passed".into()));
+                    events.push((listener.live.t, "runner deadline passed".into()));
                     break;
                 }
             }
@@ -685,40 +558,20 @@ async fn run_async(
     if opts.progress == Progress::Tty {
         eprintln!();
     }
-
-    // Stop everyone: the simulator first (it writes its record), the navigation nodes, then
-    // the recorder, which finishes the MCAP file.
-    for role in [
-        Role::Sim,
-        Role::Controller,
-        Role::Planner,
-        Role::Perception,
-        Role::Recorder,
-    ] {
-        if let Some(p) = procs.iter_mut().find(|p| p.role == role) {
-            let grace = if role == Role::Recorder {
-                STOP_GRACE * 3
-            } else {
-                STOP_GRACE
-            };
-            p.stop(grace).await;
-        }
-    }
+    procs.stop_all().await;
     drop(heard);
-    let exits = procs
-        .iter()
-        .flat_map(|p| p.exits.iter().map(move |c| (p.role, *c)))
-        .collect();
+    let exits = procs.exits();
 
     let report_path = opts.out.join("sim_report.json");
     let report: RunReport = read_json(&report_path).with_context(|| {
         format!(
             "the simulator left no record{} (see {})",
             if interrupted { " (interrupted)" } else { "" },
-            log_of(Role::Sim).display()
+            procs.log_of(Role::Sim).display()
         )
     })?;
     let samples: Vec<Sample> = read_json(&opts.out.join("ground_truth.json"))?;
+    let mut log = listener.log;
     log.finish_with(report, samples);
     let mcap = opts.out.join("run.mcap");
     Ok(DdsRun {
@@ -728,6 +581,282 @@ async fn run_async(
         events,
         wall_s: started.elapsed().as_secs_f64(),
     })
+}
+
+/// The runner node's publishers and readers.
+struct RunnerIo {
+    node: NodeRuntime<RunnerParams>,
+    /// The goal: reliable (it matches the planner's best-effort reader too), keep last 1.
+    goal_pub: Publisher<PoseStamped>,
+    plan_sub: Subscription<PathMsg>,
+    ctrl_sub: Subscription<DiagnosticArray>,
+    plan_diag_sub: Subscription<DiagnosticArray>,
+    odom_sub: Subscription<Odometry>,
+    peds_sub: Subscription<ObstacleArray>,
+    /// Only to see perception on the graph.
+    obstacles_probe: Subscription<ObstacleArray>,
+    /// `/goal_pose` readers expected: the planner, and the recorder when recording.
+    want_goal_readers: usize,
+}
+
+impl RunnerIo {
+    fn new(mut node: NodeRuntime<RunnerParams>, record: bool) -> anyhow::Result<Self> {
+        Ok(Self {
+            goal_pub: node.publisher::<PoseStamped>("/goal_pose", qos::command())?,
+            // What the nodes report: reliable readers, deep enough not to lose a step.
+            plan_sub: node.subscription::<PathMsg>("/plan", qos::latched())?,
+            ctrl_sub: node.subscription("/mpc_controller/diagnostics", diagnostics_reader())?,
+            plan_diag_sub: node
+                .subscription("/global_planner/diagnostics", diagnostics_reader())?,
+            odom_sub: node.subscription::<Odometry>("/odom", qos::sensor_subscriber())?,
+            peds_sub: node.subscription("/sim/pedestrians", qos::sensor_subscriber())?,
+            obstacles_probe: node.subscription("/obstacles", qos::sensor_subscriber())?,
+            want_goal_readers: if record { 2 } else { 1 },
+            node,
+        })
+    }
+
+    fn goal_readers(&self) -> usize {
+        self.goal_pub.get_subscription_count(self.node.node())
+    }
+
+    /// Whether the navigation nodes are on the graph: the planner (and the recorder) read
+    /// /goal_pose, the controller writes its diagnostics, perception writes /obstacles.
+    fn nodes_up(&self) -> Result<(), String> {
+        let goal_readers = self.goal_readers();
+        let ctrl = self.ctrl_sub.get_publisher_count(self.node.node());
+        let perc = self.obstacles_probe.get_publisher_count(self.node.node());
+        if goal_readers >= self.want_goal_readers && ctrl >= 1 && perc >= 1 {
+            return Ok(());
+        }
+        Err(format!(
+            "/goal_pose readers {goal_readers}/{}, controller diagnostics {ctrl}/1, \
+             /obstacles {perc}/1",
+            self.want_goal_readers
+        ))
+    }
+
+    fn heard(&self) -> futures::stream::SelectAll<futures::stream::BoxStream<'_, Heard>> {
+        futures::stream::select_all([
+            tagged(&self.plan_sub, |p| Heard::Plan(Box::new(p))),
+            tagged(&self.ctrl_sub, Heard::ControllerDiag),
+            tagged(&self.plan_diag_sub, Heard::PlannerDiag),
+            tagged(&self.odom_sub, |o| Heard::Odom(Box::new(o))),
+            tagged(&self.peds_sub, Heard::Pedestrians),
+        ])
+    }
+}
+
+/// Waits until the navigation nodes are on the graph; the wall seconds it took.
+async fn wait_for_graph(
+    io: &RunnerIo,
+    procs: &mut Processes<'_>,
+    opts: &DdsOptions,
+) -> anyhow::Result<f64> {
+    let started = Instant::now();
+    let stop = io.node.shutdown();
+    loop {
+        let missing = match io.nodes_up() {
+            Ok(()) => return Ok(started.elapsed().as_secs_f64()),
+            Err(m) => m,
+        };
+        procs.check_alive()?;
+        if started.elapsed() > STARTUP_TIMEOUT || stop.is_triggered() {
+            procs.stop_all().await;
+            bail!(
+                "the nodes did not appear on the graph within {STARTUP_TIMEOUT:?} ({missing}); \
+                 logs in {}",
+                opts.out.join("logs").display()
+            );
+        }
+        tokio::time::sleep(Duration::from_millis(100)).await;
+    }
+}
+
+/// The run's child processes.
+struct Processes<'a> {
+    opts: &'a DdsOptions,
+    scenario_file: &'a Path,
+    overrides: &'a Path,
+    procs: Vec<Proc>,
+}
+
+impl<'a> Processes<'a> {
+    fn new(opts: &'a DdsOptions, scenario_file: &'a Path, overrides: &'a Path) -> Self {
+        Self {
+            opts,
+            scenario_file,
+            overrides,
+            procs: Vec::new(),
+        }
+    }
+
+    fn log_of(&self, role: Role) -> PathBuf {
+        self.opts
+            .out
+            .join("logs")
+            .join(format!("{}.log", role.node()))
+    }
+
+    fn spawn(&mut self, role: Role) -> anyhow::Result<()> {
+        let argv = command_line(role, self.scenario_file, self.opts, self.overrides);
+        self.procs.push(Proc::spawn(role, argv, self.log_of(role))?);
+        Ok(())
+    }
+
+    fn get(&mut self, role: Role) -> Option<&mut Proc> {
+        self.procs.iter_mut().find(|p| p.role == role)
+    }
+
+    /// An error naming the first process that has exited (during start-up, all must run).
+    fn check_alive(&mut self) -> anyhow::Result<()> {
+        for p in &mut self.procs {
+            if !p.is_running() {
+                bail!(
+                    "{} exited during start-up (see {})",
+                    p.role.binary(),
+                    p.log.display()
+                );
+            }
+        }
+        Ok(())
+    }
+
+    fn sim_done(&mut self) -> bool {
+        self.get(Role::Sim).is_some_and(|p| !p.is_running())
+    }
+
+    /// Stops everyone: the simulator first (it writes its record), the navigation nodes, then
+    /// the recorder, which finishes the MCAP file.
+    async fn stop_all(&mut self) {
+        for role in [
+            Role::Sim,
+            Role::Controller,
+            Role::Planner,
+            Role::Perception,
+            Role::Recorder,
+        ] {
+            let grace = if role == Role::Recorder {
+                STOP_GRACE * 3
+            } else {
+                STOP_GRACE
+            };
+            if let Some(p) = self.get(role) {
+                p.stop(grace).await;
+            }
+        }
+    }
+
+    /// Every process's exits, in start order.
+    fn exits(&self) -> Vec<(Role, Option<i32>)> {
+        self.procs
+            .iter()
+            .flat_map(|p| p.exits.iter().map(move |c| (p.role, *c)))
+            .collect()
+    }
+}
+
+/// When the goal goes out: at [`GOAL_TIME`] once the planner reads `/goal_pose`, again after
+/// [`GOAL_RETRY`] while no `/plan` answered it (at most 5 times), and anew to a restarted
+/// planner.
+#[derive(Debug, Default)]
+struct GoalSender {
+    sent_at: Option<f64>,
+    sends: u32,
+    /// Plans seen when the goal was last sent.
+    plans_at_goal: usize,
+}
+
+impl GoalSender {
+    fn due(&self, t: f64, readers_matched: bool, plans: usize) -> bool {
+        match self.sent_at {
+            None => t >= GOAL_TIME && readers_matched,
+            Some(at) => plans == self.plans_at_goal && t >= at + GOAL_RETRY && self.sends < 5,
+        }
+    }
+
+    fn sent(&mut self, t: f64, plans: usize) {
+        self.sends += 1;
+        self.sent_at = Some(t);
+        self.plans_at_goal = plans;
+    }
+
+    /// A new planner has no goal (`/goal_pose` is volatile): give it again.
+    fn reset(&mut self) {
+        *self = Self::default();
+    }
+}
+
+/// The `--fault` kills and restarts, each done once when its sim time comes.
+struct FaultPlan(Vec<(Fault, bool, bool)>);
+
+impl FaultPlan {
+    fn new(faults: &[Fault]) -> Self {
+        Self(faults.iter().map(|f| (*f, false, false)).collect())
+    }
+
+    fn apply(
+        &mut self,
+        t: f64,
+        procs: &mut Processes<'_>,
+        goal: &mut GoalSender,
+        events: &mut Vec<(f64, String)>,
+    ) -> anyhow::Result<()> {
+        for (f, killed, restarted) in self.0.iter_mut() {
+            if !*killed && t >= f.kill_at {
+                if let Some(p) = procs.get(f.node) {
+                    p.kill();
+                }
+                *killed = true;
+                events.push((t, format!("killed {}", f.node.binary())));
+            }
+            if *killed && !*restarted && f.restart_at.is_some_and(|r| t >= r) {
+                if let Some(p) = procs.get(f.node) {
+                    p.start()?;
+                }
+                *restarted = true;
+                events.push((t, format!("restarted {}", f.node.binary())));
+                if f.node == Role::Planner {
+                    goal.reset();
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
+/// What the runner does with what it hears: the run log and the progress line.
+struct Listener {
+    log: RunLog,
+    live: Live,
+    frame: String,
+}
+
+impl Listener {
+    fn on(&mut self, h: Heard, t: f64, events: &mut Vec<(f64, String)>) {
+        match h {
+            Heard::Plan(p) => {
+                if let Err(e) = self.log.on_plan(t, &p, &self.frame) {
+                    events.push((t, format!("/plan not readable: {e}")));
+                }
+            }
+            Heard::ControllerDiag(d) => self.log.on_controller_diagnostics(&d),
+            Heard::PlannerDiag(d) => self.log.on_planner_diagnostics(&d),
+            Heard::Odom(o) => {
+                // map → odom is the identity in the simulator.
+                let p = &o.pose.pose.position;
+                self.live.position = Some((p.x, p.y));
+            }
+            Heard::Pedestrians(a) => {
+                if let Some((x, y)) = self.live.position {
+                    for o in &a.obstacles {
+                        let d = (o.position.x - x).hypot(o.position.y - y);
+                        self.live.closest = Some(self.live.closest.map_or(d, |c: f64| c.min(d)));
+                    }
+                }
+            }
+        }
+    }
 }
 
 /// Reliable, volatile, keep last 100: every step's diagnostics at 10 Hz, with room for a stall.
