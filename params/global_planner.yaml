@@ -46,9 +46,10 @@ global_planner:
     # Period of the node's background cycle, s of node time: without /obstacles for this long
     # a cycle grows the graph alone (iterations_per_cycle). Default 0.1; range [0.01, 1].
     cycle_period: 0.1
-    # When /obstacles repair the graph: immediate (at each message, RRTx's updateObstacles)
-    # or deferred (at the next plan or growth; several messages, one repair). Default immediate.
-    obstacle_repair: immediate
+    # When /obstacles repair the graph: deferred (at the next plan, or growth below max_nodes;
+    # several messages, one repair) or immediate (at each message, RRTx's updateObstacles).
+    # The same plans; deferred: one repair per plan instead of 15 per second. Default deferred.
+    obstacle_repair: deferred
     # Which planner answers: rrtx (the thesis) or straight_line (baseline: the trapezoidal
     # profile from point P straight to the goal, obstacles ignored). Default rrtx.
     planner: rrtx

@@ -8,9 +8,9 @@ use serde::{Deserialize, Serialize};
 #[serde(rename_all = "snake_case")]
 pub enum ObstacleRepair {
     /// At each `/obstacles` message (RRTx's updateObstacles).
-    #[default]
     Immediate,
     /// At the next plan or growth that reads the graph.
+    #[default]
     Deferred,
 }
 
@@ -75,10 +75,13 @@ pub struct PlannerParams {
     /// Period of the node's background cycle, s of node time: without an `/obstacles` message
     /// for this long, a cycle grows the graph alone (`iterations_per_cycle`). Range [0.01, 1].
     pub cycle_period: f64,
-    /// When an `/obstacles` message repairs the graph: `immediate` (at the message, as RRTx
-    /// does: updateObstacles per update) or `deferred` (at the next plan or growth that needs
-    /// a consistent graph; several messages cost one repair — see
-    /// [`crate::Planner::defer_obstacles`]). Plans see the same pedestrians either way.
+    /// When an `/obstacles` message repairs the graph: `deferred` (the default: at the next
+    /// plan, or at the next growth while the graph is below `max_nodes`; several messages
+    /// cost one repair — see [`crate::Planner::defer_obstacles`]) or `immediate` (at each
+    /// message, as RRTx's updateObstacles). Plans see the same pedestrians either way (the
+    /// same costs up to `consistency_epsilon`); deferred costs one repair per plan instead
+    /// of one per `/obstacles` (15 Hz), measured on thesis Sim 3: the same run, plan time
+    /// 7–16 ms instead of 0.1 ms, the planner's CPU time about 15× lower.
     pub obstacle_repair: ObstacleRepair,
     /// Which planner answers: `rrtx` (the thesis' global planner) or `straight_line` (the
     /// baseline of the evaluation: the trapezoidal profile along the straight segment from
@@ -118,7 +121,7 @@ impl Default for PlannerParams {
             initial_iterations: 3000,
             max_nodes: 3000,
             cycle_period: 0.1,
-            obstacle_repair: ObstacleRepair::Immediate,
+            obstacle_repair: ObstacleRepair::Deferred,
             planner: PlannerKind::Rrtx,
             record_inputs: false,
             wheelchair_radius: 0.45,
