@@ -53,18 +53,12 @@ fn controller_with(params: ControllerParams) -> Controller {
 
 /// CPU time of this thread, s (immune to other processes competing for the cores).
 fn thread_cpu_time() -> f64 {
-    let mut ts = libc::timespec {
-        tv_sec: 0,
-        tv_nsec: 0,
-    };
-    // SAFETY: clock_gettime writes one timespec into the pointer we pass.
-    unsafe { libc::clock_gettime(libc::CLOCK_THREAD_CPUTIME_ID, &mut ts) };
-    ts.tv_sec as f64 + ts.tv_nsec as f64 * 1e-9
+    cpu_time::ThreadTime::try_now().map_or(0.0, |t| t.as_duration().as_secs_f64())
 }
 
+/// The nearest-rank percentile of ascending samples (`folla_types::stats`).
 fn percentile(sorted: &[f64], p: f64) -> f64 {
-    let i = ((sorted.len() as f64 - 1.0) * p).round() as usize;
-    sorted[i]
+    folla_types::stats::percentile_sorted(sorted, p).unwrap_or(f64::NAN)
 }
 
 /// Crowd sizes of the closed-loop table (at most `max_pedestrians` = 20 get constraints).

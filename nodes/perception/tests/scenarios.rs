@@ -33,13 +33,9 @@ struct Figures {
     overlapping: usize,
 }
 
+/// p-th percentile (0..=100) by nearest rank (`folla_types::stats`).
 fn percentile(values: &[f64], p: f64) -> f64 {
-    let mut v = values.to_vec();
-    v.sort_by(f64::total_cmp);
-    let rank = ((p / 100.0) * v.len() as f64).ceil().max(1.0) as usize;
-    v.get(rank.min(v.len()).saturating_sub(1))
-        .copied()
-        .unwrap_or(f64::NAN)
+    folla_types::stats::percentile(values, p / 100.0).unwrap_or(f64::NAN)
 }
 
 fn scenario(name: &str) -> Scenario {

@@ -15,9 +15,9 @@ use folla_types::{GridMap, Obstacle, Vec2, World};
 use rand::{Rng, SeedableRng};
 use std::time::Instant;
 
+/// The nearest-rank percentile (`folla_types::stats`).
 fn percentile(v: &mut [f64], q: f64) -> f64 {
-    v.sort_by(f64::total_cmp);
-    v[((v.len() - 1) as f64 * q).round() as usize]
+    folla_types::stats::percentile(v, q).unwrap_or(f64::NAN)
 }
 
 fn main() {

@@ -112,8 +112,9 @@ fn run_case(nodes: u32, pedestrians: u32, updates: usize) -> Vec<f64> {
     times
 }
 
+/// The nearest-rank percentile of ascending samples (`folla_types::stats`).
 fn percentile(sorted: &[f64], q: f64) -> f64 {
-    sorted[((sorted.len() - 1) as f64 * q).round() as usize]
+    folla_types::stats::percentile_sorted(sorted, q).unwrap_or(f64::NAN)
 }
 
 /// `$CARGO_TARGET_DIR`, or the target directory holding this bench binary

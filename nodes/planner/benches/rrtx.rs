@@ -37,20 +37,14 @@ fn grow_to(p: &mut Planner, nodes: usize) {
 
 /// CPU time of the calling thread (robust to the other processes sharing the machine).
 fn thread_cpu() -> Duration {
-    let mut ts = libc::timespec {
-        tv_sec: 0,
-        tv_nsec: 0,
-    };
-    // SAFETY: clock_gettime writes into the timespec we own.
-    unsafe { libc::clock_gettime(libc::CLOCK_THREAD_CPUTIME_ID, &mut ts) };
-    Duration::new(ts.tv_sec as u64, ts.tv_nsec as u32)
+    cpu_time::ThreadTime::try_now().map_or(Duration::ZERO, |t| t.as_duration())
 }
 
-fn percentiles(mut v: Vec<Duration>) -> (f64, f64, f64) {
-    v.sort();
-    let ms = |d: Duration| d.as_secs_f64() * 1e3;
-    let at = |q: f64| ms(v[((v.len() - 1) as f64 * q).round() as usize]);
-    (at(0.5), at(0.99), ms(v[v.len() - 1]))
+/// p50 / p99 / max, ms (`folla_types::stats`' nearest rank).
+fn percentiles(v: Vec<Duration>) -> (f64, f64, f64) {
+    let ms: Vec<f64> = v.iter().map(|d| d.as_secs_f64() * 1e3).collect();
+    folla_types::stats::Percentiles::of(&ms)
+        .map_or((f64::NAN, f64::NAN, f64::NAN), |p| (p.p50, p.p99, p.max))
 }
 
 /// 10 pedestrians crossing the room at 0.1–0.5 m/s, updated at the perception rate (15 Hz),

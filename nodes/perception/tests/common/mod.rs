@@ -169,13 +169,7 @@ pub fn visible_beams(base: &Pose2, peds: &[(Vec2, f64)], walls: &[Segment], k: u
 
 /// p-th percentile (0..=100) by nearest rank.
 pub fn percentile(values: &[f64], p: f64) -> f64 {
-    let mut v = values.to_vec();
-    v.sort_by(f64::total_cmp);
-    if v.is_empty() {
-        return f64::NAN;
-    }
-    let rank = ((p / 100.0) * v.len() as f64).ceil().max(1.0) as usize;
-    v[rank.min(v.len()) - 1]
+    folla_types::stats::percentile(values, p / 100.0).unwrap_or(f64::NAN)
 }
 
 /// A `sensor_msgs/LaserScan` of `ranges` with the geometry of [`raw`], in `frame` at `stamp`.
