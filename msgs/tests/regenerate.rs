@@ -1,8 +1,8 @@
 //! The committed fixtures are exactly what `msgs/tools/make_fixtures.py` writes today.
 //!
 //! Needs Python with rosbags (`.venv/bin/python` at the workspace root, or `FOLLA_PYTHON`),
-//! so it is opt-in: `cargo test -p folla_msgs -- --ignored`. The committed fixtures alone
-//! are the byte-exactness check (`tests/fixtures.rs`).
+//! so a bare `cargo test` skips it and `launch_scripts/test` runs it. The committed fixtures
+//! alone are the byte-exactness check (`tests/fixtures.rs`).
 
 mod common;
 
@@ -10,7 +10,7 @@ use std::path::PathBuf;
 use std::process::Command;
 
 #[test]
-#[ignore = "runs rosbags through Python: cargo test -p folla_msgs -- --ignored"]
+#[ignore = "needs the Python venv: run launch_scripts/test"]
 fn fixtures_are_what_the_script_writes() {
     let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
     let python = std::env::var_os("FOLLA_PYTHON")

@@ -11,6 +11,7 @@ use std::time::Duration;
 use folla_system_tests::{venv_python, workspace_root, NetnsRun, Peer};
 
 #[test]
+#[ignore = "needs the Python venv and network namespaces: run launch_scripts/test"]
 fn folla_sim_over_dds_with_a_cyclone_peer() {
     let python = std::env::var("FOLLA_PYTHON")
         .map(PathBuf::from)

@@ -30,6 +30,7 @@ fn script(name: &str) -> String {
 }
 
 #[test]
+#[ignore = "needs the Python venv and network namespaces: run launch_scripts/test"]
 fn cyclone_goal_pose_reaches_a_rust_node_on_the_same_domain() {
     let out = NetnsRun::new(Duration::from_secs(60))
         .peer(Peer::new("listener", &[GOAL_LISTENER, "25"]).env("ROS_DOMAIN_ID", "7"))
@@ -61,6 +62,7 @@ fn cyclone_goal_pose_reaches_a_rust_node_on_the_same_domain() {
 }
 
 #[test]
+#[ignore = "needs the Python venv and network namespaces: run launch_scripts/test"]
 fn rust_scan_cloud_and_late_joined_tf_static_arrive_intact_at_cyclone() {
     let out = NetnsRun::new(Duration::from_secs(60))
         .peer(Peer::new("talker", &[SENSOR_TALKER, "2000"]).background())
@@ -97,6 +99,7 @@ fn rust_scan_cloud_and_late_joined_tf_static_arrive_intact_at_cyclone() {
 }
 
 #[test]
+#[ignore = "needs network namespaces: run launch_scripts/test"]
 fn replan_service_round_trip_between_two_rust_nodes_with_remapped_names() {
     let out = NetnsRun::new(Duration::from_secs(60))
         .peer(
@@ -130,6 +133,7 @@ fn replan_service_round_trip_between_two_rust_nodes_with_remapped_names() {
 }
 
 #[test]
+#[ignore = "needs network namespaces: run launch_scripts/test"]
 fn parameters_are_served_read_only_to_parameter_services() {
     let out = NetnsRun::new(Duration::from_secs(60))
         .peer(Peer::new("probe", &[PROBE, "30", "--ros-args", "-p", "a:=4"]).background())
@@ -168,6 +172,7 @@ fn parameters_are_served_read_only_to_parameter_services() {
 }
 
 #[test]
+#[ignore = "needs network namespaces: run launch_scripts/test"]
 fn a_bad_ros_domain_id_stops_the_node_with_code_2() {
     let out = NetnsRun::new(Duration::from_secs(30))
         .peer(Peer::new("probe", &[PROBE]).env("ROS_DOMAIN_ID", "banana"))
@@ -186,6 +191,7 @@ fn a_bad_ros_domain_id_stops_the_node_with_code_2() {
 }
 
 #[test]
+#[ignore = "needs the Python venv and network namespaces: run launch_scripts/test"]
 fn sim_time_tf_listener_rosout_and_clean_leave_seen_from_cyclone() {
     const RUNTIME_PROBE: &str = env!("CARGO_BIN_EXE_runtime_probe");
     let out = NetnsRun::new(Duration::from_secs(60))

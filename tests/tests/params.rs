@@ -34,6 +34,7 @@ fn printed(p: &PeerOutput) -> serde_json::Value {
 }
 
 #[test]
+#[ignore = "needs network namespaces: run launch_scripts/test"]
 fn params_file_then_p_override_are_merged() {
     let f = params_file(
         "merge",
@@ -66,6 +67,7 @@ fn params_file_then_p_override_are_merged() {
 }
 
 #[test]
+#[ignore = "needs network namespaces: run launch_scripts/test"]
 fn namespace_and_node_remaps_select_the_file_section() {
     let f = params_file(
         "ns",
@@ -95,6 +97,7 @@ fn assert_refused(p: &PeerOutput, needles: &[&str]) {
 }
 
 #[test]
+#[ignore = "needs network namespaces: run launch_scripts/test"]
 fn unknown_parameter_stops_the_node() {
     let f = params_file(
         "unknown",
@@ -106,6 +109,7 @@ fn unknown_parameter_stops_the_node() {
 }
 
 #[test]
+#[ignore = "needs network namespaces: run launch_scripts/test"]
 fn wrong_type_stops_the_node() {
     let f = params_file("wrong_type", "probe:\n  ros__parameters:\n    a: three\n");
     let path = f.to_str().unwrap();
@@ -122,6 +126,7 @@ fn wrong_type_stops_the_node() {
 }
 
 #[test]
+#[ignore = "needs network namespaces: run launch_scripts/test"]
 fn out_of_range_value_stops_the_node() {
     let f = params_file(
         "range",
@@ -151,6 +156,7 @@ fn out_of_range_value_stops_the_node() {
 }
 
 #[test]
+#[ignore = "needs network namespaces: run launch_scripts/test"]
 fn missing_params_file_and_bad_arguments_stop_the_node() {
     let p = probe(&["--ros-args", "--params-file", "/nonexistent/p.yaml"]);
     assert_refused(&p, &["/nonexistent/p.yaml"]);

@@ -161,6 +161,7 @@ fn thesis(name: &str, epsilon_max: f64, record: bool) -> Run {
 }
 
 #[test]
+#[ignore = "needs the Python venv and network namespaces: run launch_scripts/test"]
 fn thesis_sim1_eps_1_over_dds_with_mcap() {
     let run = thesis("thesis_sim1", 1.0, true);
     // The recording decodes completely with the independent Python reader.
@@ -219,26 +220,31 @@ fn thesis_sim1_eps_1_over_dds_with_mcap() {
 }
 
 #[test]
+#[ignore = "needs network namespaces: run launch_scripts/test"]
 fn thesis_sim1_eps_05_over_dds() {
     thesis("thesis_sim1", 0.5, false);
 }
 
 #[test]
+#[ignore = "needs network namespaces: run launch_scripts/test"]
 fn thesis_sim2_eps_1_over_dds() {
     thesis("thesis_sim2", 1.0, false);
 }
 
 #[test]
+#[ignore = "needs network namespaces: run launch_scripts/test"]
 fn thesis_sim2_eps_05_over_dds() {
     thesis("thesis_sim2", 0.5, false);
 }
 
 #[test]
+#[ignore = "needs network namespaces: run launch_scripts/test"]
 fn thesis_sim3_eps_1_over_dds() {
     thesis("thesis_sim3", 1.0, false);
 }
 
 #[test]
+#[ignore = "needs network namespaces: run launch_scripts/test"]
 fn thesis_sim3_eps_2_over_dds() {
     thesis("thesis_sim3", 2.0, false);
 }
@@ -287,6 +293,7 @@ fn event_time(run: &Run, what: &str) -> f64 {
 }
 
 #[test]
+#[ignore = "needs network namespaces: run launch_scripts/test"]
 fn planner_dies_controller_keeps_last_trajectory_and_stops_at_its_end() {
     let scenario = corridor("fault_planner", 25.0);
     let run = dds_run(
@@ -328,6 +335,7 @@ fn planner_dies_controller_keeps_last_trajectory_and_stops_at_its_end() {
 }
 
 #[test]
+#[ignore = "needs network namespaces: run launch_scripts/test"]
 fn controller_dies_watchdog_stops_the_wheelchair() {
     let scenario = corridor("fault_controller", 12.0);
     let run = dds_run(
@@ -369,6 +377,7 @@ fn controller_dies_watchdog_stops_the_wheelchair() {
 }
 
 #[test]
+#[ignore = "needs network namespaces: run launch_scripts/test"]
 fn controller_restarted_mid_run_resumes_navigation() {
     let scenario = corridor("fault_restart", 40.0);
     let run = dds_run(
@@ -396,6 +405,7 @@ fn controller_restarted_mid_run_resumes_navigation() {
 }
 
 #[test]
+#[ignore = "needs network namespaces: run launch_scripts/test"]
 fn planner_restarted_mid_run_gets_the_goal_again_and_navigation_resumes() {
     let scenario = corridor("fault_planner_restart", 40.0);
     let run = dds_run(

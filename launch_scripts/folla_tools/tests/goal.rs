@@ -17,6 +17,7 @@ fn reader_script() -> String {
 }
 
 #[test]
+#[ignore = "needs the Python venv and network namespaces: run launch_scripts/test"]
 fn goal_arrives_at_a_cyclone_reader_with_its_values() {
     let py = venv_python().display().to_string();
     let run = NetnsRun::new(Duration::from_secs(60))
@@ -47,6 +48,7 @@ fn goal_arrives_at_a_cyclone_reader_with_its_values() {
 }
 
 #[test]
+#[ignore = "needs network namespaces: run launch_scripts/test"]
 fn goal_without_a_subscriber_publishes_after_the_timeout_and_warns() {
     let run = NetnsRun::new(Duration::from_secs(30))
         .peer(Peer::new("goal", &[GOAL, "1", "2"]))

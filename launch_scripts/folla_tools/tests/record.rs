@@ -43,6 +43,7 @@ fn f(v: &Value) -> f64 {
 }
 
 #[test]
+#[ignore = "needs the Python venv and network namespaces: run launch_scripts/test"]
 fn recorded_mcap_decodes_completely_with_the_python_reader() {
     let dir = std::env::temp_dir().join(format!("folla-record-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();

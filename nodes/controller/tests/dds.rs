@@ -258,6 +258,7 @@ fn parse_f64(values: &serde_json::Map<String, Value>, key: &str) -> f64 {
 }
 
 #[test]
+#[ignore = "needs network namespaces: run launch_scripts/test"]
 fn tracks_a_plan_refuses_bad_input_and_brakes_on_stale_odometry() {
     let r = run("track");
     let log = strip_ansi(&r.node_log);
@@ -458,6 +459,7 @@ fn tracks_a_plan_refuses_bad_input_and_brakes_on_stale_odometry() {
 }
 
 #[test]
+#[ignore = "needs network namespaces: run launch_scripts/test"]
 fn replans_on_tracking_error_and_adopts_the_answer() {
     let r = run("replan");
     let log = strip_ansi(&r.node_log);
@@ -531,6 +533,7 @@ fn replans_on_tracking_error_and_adopts_the_answer() {
 }
 
 #[test]
+#[ignore = "needs network namespaces: run launch_scripts/test"]
 fn without_a_planner_keeps_its_trajectory_to_the_end() {
     let r = run("planner_dies");
     let log = strip_ansi(&r.node_log);
@@ -593,6 +596,7 @@ fn without_a_planner_keeps_its_trajectory_to_the_end() {
 }
 
 #[test]
+#[ignore = "needs network namespaces: run launch_scripts/test"]
 fn a_crossing_pedestrian_is_given_room_over_dds() {
     let r = run("crossing");
     assert_commands_finite_and_final_zero(&r);
@@ -735,6 +739,7 @@ fn a_crossing_pedestrian_is_given_room_over_dds() {
 /// (a unicycle on the received `/cmd_vel`) and `/plan`, and checks type names, tracking,
 /// diagnostics, the goal and the zero command on SIGINT.
 #[test]
+#[ignore = "needs the Python venv and network namespaces: run launch_scripts/test"]
 fn node_drives_a_cyclone_peer_along_its_plan() {
     let root = workspace_root();
     let python = std::env::var("FOLLA_PYTHON")

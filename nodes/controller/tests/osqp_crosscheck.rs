@@ -20,6 +20,7 @@ fn python() -> PathBuf {
 }
 
 #[test]
+#[ignore = "needs the Python venv: run launch_scripts/test"]
 fn clarabel_agrees_with_osqp_on_closed_loop_instances() {
     let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("osqp_crosscheck");
     let _ = std::fs::remove_dir_all(&dir);

@@ -195,12 +195,14 @@ fn assert_warned_once(o: &Outcome, name: &str, text: &str) {
 }
 
 #[test]
+#[ignore = "needs the Python venv and network namespaces: run launch_scripts/test"]
 fn good_data_gives_both_people_in_map_frame_with_velocities() {
     let o = outcome();
     assert_phase_healthy(o, "good");
 }
 
 #[test]
+#[ignore = "needs the Python venv and network namespaces: run launch_scripts/test"]
 fn nan_and_negative_ranges_are_skipped_the_valid_rays_used_and_inf_is_no_fault() {
     let o = outcome();
     // The walker is seen only by these scans: still tracked means their valid rays were used.
@@ -223,6 +225,7 @@ fn nan_and_negative_ranges_are_skipped_the_valid_rays_used_and_inf_is_no_fault()
 }
 
 #[test]
+#[ignore = "needs the Python venv and network namespaces: run launch_scripts/test"]
 fn a_range_count_that_does_not_match_the_angles_is_dropped() {
     let o = outcome();
     assert_phase_healthy(o, "count_mismatch");
@@ -234,6 +237,7 @@ fn a_range_count_that_does_not_match_the_angles_is_dropped() {
 }
 
 #[test]
+#[ignore = "needs the Python venv and network namespaces: run launch_scripts/test"]
 fn a_cloud_without_x_and_y_is_dropped() {
     let o = outcome();
     assert_phase_healthy(o, "cloud_without_xy");
@@ -245,6 +249,7 @@ fn a_cloud_without_x_and_y_is_dropped() {
 }
 
 #[test]
+#[ignore = "needs the Python venv and network namespaces: run launch_scripts/test"]
 fn a_cloud_whose_data_length_is_not_width_times_point_step_is_dropped() {
     let o = outcome();
     assert_phase_healthy(o, "cloud_bad_length");
@@ -257,6 +262,7 @@ fn a_cloud_whose_data_length_is_not_width_times_point_step_is_dropped() {
 }
 
 #[test]
+#[ignore = "needs the Python venv and network namespaces: run launch_scripts/test"]
 fn a_scan_in_a_frame_tf_does_not_know_is_dropped() {
     let o = outcome();
     assert_phase_healthy(o, "unknown_frame");
@@ -268,6 +274,7 @@ fn a_scan_in_a_frame_tf_does_not_know_is_dropped() {
 }
 
 #[test]
+#[ignore = "needs the Python venv and network namespaces: run launch_scripts/test"]
 fn a_stale_scan_is_dropped_without_resetting_the_tracks() {
     let o = outcome();
     assert_phase_healthy(o, "stale_stamp");
@@ -280,6 +287,7 @@ fn a_stale_scan_is_dropped_without_resetting_the_tracks() {
 }
 
 #[test]
+#[ignore = "needs the Python venv and network namespaces: run launch_scripts/test"]
 fn a_scan_stamped_in_the_future_is_dropped_without_blocking_later_scans() {
     let o = outcome();
     assert_phase_healthy(o, "future_stamp");
@@ -291,6 +299,7 @@ fn a_scan_stamped_in_the_future_is_dropped_without_blocking_later_scans() {
 }
 
 #[test]
+#[ignore = "needs the Python venv and network namespaces: run launch_scripts/test"]
 fn after_all_that_the_same_tracks_go_on_and_the_node_stops_cleanly() {
     let o = outcome();
     assert_phase_healthy(o, "good_after");
@@ -330,6 +339,7 @@ fn tf_warning_stamp(line: &str) -> Option<f64> {
 }
 
 #[test]
+#[ignore = "needs the Python venv and network namespaces: run launch_scripts/test"]
 fn good_data_gives_no_warning_of_its_own() {
     let o = outcome();
     let warm = o.warmup.as_ref().expect("no WARMUP line");

@@ -26,6 +26,7 @@ use folla_system_tests::{venv_python, workspace_root, NetnsRun, Peer};
 const TIMEOUT: Duration = Duration::from_secs(150);
 
 #[test]
+#[ignore = "needs the Python venv and network namespaces: run launch_scripts/test"]
 fn folla_planner_over_dds_with_a_cyclone_peer() {
     let python = std::env::var("FOLLA_PYTHON")
         .map(PathBuf::from)
