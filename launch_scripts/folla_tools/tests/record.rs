@@ -81,7 +81,8 @@ fn recorded_mcap_decodes_completely_with_the_python_reader() {
     assert_eq!(j["profile"], "ros2");
     assert!(j["chunks"].as_u64().unwrap() >= 1, "{j}");
     let channels = j["channels"].as_object().unwrap();
-    assert_eq!(channels.len(), 19, "{j}");
+    // The 19 topics of docs/interfaces.md and the three nodes' ~/inputs records.
+    assert_eq!(channels.len(), 22, "{j}");
     for (topic, c) in channels {
         assert_eq!(c["schema_encoding"], "ros2msg", "{topic}");
         assert_eq!(c["message_encoding"], "cdr", "{topic}");
@@ -95,6 +96,10 @@ fn recorded_mcap_decodes_completely_with_the_python_reader() {
         "folla_msgs/msg/ObstacleArray"
     );
     assert_eq!(channels["/rosout"]["schema"], "rcl_interfaces/msg/Log");
+    assert_eq!(
+        channels["/global_planner/inputs"]["schema"],
+        "folla_msgs/msg/InputRecord"
+    );
 
     let topics = &j["topics"];
     let count = |t: &str| topics[t]["count"].as_u64().unwrap_or(0);
