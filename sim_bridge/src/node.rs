@@ -106,6 +106,8 @@ pub struct SimNode {
     reported: bool,
     /// Scans of the current instant not yet emitted, in the simulation's lidar order.
     pending_scans: Vec<LaserScan>,
+    /// Whether `/cloud` is built (a runner whose perception reads only the scans turns it off).
+    cloud: bool,
     throttle: LogThrottle,
 }
 
@@ -123,8 +125,16 @@ impl SimNode {
             ended: false,
             reported: false,
             pending_scans: Vec::new(),
+            cloud: true,
             throttle: LogThrottle::new(WARN_PERIOD),
         })
+    }
+
+    /// The same node without `/cloud`: for a runner whose perception subscribes only the
+    /// scans, so that no point cloud is built at every scan instant for nobody.
+    pub fn without_cloud(mut self) -> Self {
+        self.cloud = false;
+        self
     }
 
     /// The simulation (state, parameters, record) for read access.
@@ -259,21 +269,24 @@ impl SimNode {
             return;
         }
         let scans = std::mem::take(&mut self.pending_scans);
-        for s in scans.iter().rev() {
+        // Built before the scans are moved into their messages.
+        let cloud = self.cloud.then(|| {
+            let pairs: Vec<_> = self
+                .sim
+                .lidars()
+                .iter()
+                .map(|l| l.mount)
+                .zip(scans.iter())
+                .collect();
+            ros_convert::cloud(scans[0].stamp, &pairs)
+        });
+        for s in scans.into_iter().rev() {
             out.push(SimOutput::Scan {
                 topic: scan_topic(&s.frame_id),
                 msg: ros_convert::scan(s),
             });
         }
-        let pairs: Vec<_> = self
-            .sim
-            .lidars()
-            .iter()
-            .map(|l| l.mount)
-            .zip(scans.iter())
-            .collect();
-        let stamp = scans[0].stamp;
-        out.push(SimOutput::Cloud(ros_convert::cloud(stamp, &pairs)));
+        out.extend(cloud.map(SimOutput::Cloud));
     }
 
     /// Ends a run still going at the current simulated time (the last instant the record has

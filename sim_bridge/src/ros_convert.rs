@@ -10,10 +10,11 @@ use folla_msgs::std_msgs::Header;
 use folla_msgs::Time;
 use folla_types::{Pose2, Vec2};
 
-/// A simulated TiM561 sweep as `sensor_msgs/LaserScan` in its lidar's frame.
-pub fn scan(s: &LaserScan) -> LaserScanMsg {
+/// A simulated TiM561 sweep as `sensor_msgs/LaserScan` in its lidar's frame (its ranges moved,
+/// not copied).
+pub fn scan(s: LaserScan) -> LaserScanMsg {
     LaserScanMsg {
-        header: Header::new(Time::from_seconds(s.stamp), s.frame_id.clone()),
+        header: Header::new(Time::from_seconds(s.stamp), s.frame_id),
         angle_min: s.angle_min,
         angle_max: s.angle_max,
         angle_increment: s.angle_increment,
@@ -21,8 +22,8 @@ pub fn scan(s: &LaserScan) -> LaserScanMsg {
         scan_time: s.scan_time,
         range_min: s.range_min,
         range_max: s.range_max,
-        ranges: s.ranges.clone(),
-        intensities: s.intensities.clone(),
+        ranges: s.ranges,
+        intensities: s.intensities,
     }
 }
 

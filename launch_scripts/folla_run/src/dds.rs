@@ -20,13 +20,11 @@ use crate::node_params::{self, RunParams};
 use anyhow::{bail, Context as _};
 use folla_msgs::diagnostic_msgs::DiagnosticArray;
 use folla_msgs::folla_msgs::ObstacleArray;
-use folla_msgs::geometry_msgs::{Point, Pose, PoseStamped, Quaternion};
+use folla_msgs::geometry_msgs::PoseStamped;
 use folla_msgs::nav_msgs::{Odometry, Path as PathMsg};
-use folla_msgs::std_msgs::Header;
 use folla_msgs::RosMessage;
-use folla_ros::ros2_client::qos::{Durability, History, QosProfile, Reliability, WhenFull};
 use folla_ros::ros2_client::{Publisher, Subscription};
-use folla_ros::{qos, NodeRuntime, NodeSetup};
+use folla_ros::{convert, qos, NodeRuntime, NodeSetup};
 use folla_sim::{scenario::Scenario, RunReport, Sample};
 use folla_types::{NodeParameters, ParamError};
 use futures::StreamExt;
@@ -491,14 +489,8 @@ async fn run_async(
     events.push((0.0, format!("nodes up after {waited:.1} s")));
     procs.spawn(Role::Sim)?;
 
-    let limits = Limits {
-        epsilon_max: params.controller.epsilon_max,
-        v_max: params.controller.v_max,
-        wheel_speed_max: params.controller.v_max / params.controller.wheel_radius,
-        robot_radius: params.sim.robot_radius,
-    };
     let mut listener = Listener {
-        log: RunLog::new(scenario, Variant::Full, limits),
+        log: RunLog::new(scenario, Variant::Full, Limits::of(params)),
         live: Live::default(),
         frame: params.controller.global_frame.clone(),
     };
@@ -531,7 +523,8 @@ async fn run_async(
                     let plans = listener.log.plans.len();
                     let readers = io.goal_readers();
                     if goal_sender.due(t, readers >= io.want_goal_readers, plans) {
-                        let msg = goal_message(clock.now(), &listener.frame, goal);
+                        let position = folla_types::Vec2::new(goal.0, goal.1);
+                        let msg = convert::goal::goal_pose(clock.now(), &listener.frame, position, None);
                         match io.goal_pub.publish(msg) {
                             Ok(()) => {
                                 goal_sender.sent(t, plans);
@@ -605,9 +598,10 @@ impl RunnerIo {
             goal_pub: node.publisher::<PoseStamped>("/goal_pose", qos::command())?,
             // What the nodes report: reliable readers, deep enough not to lose a step.
             plan_sub: node.subscription::<PathMsg>("/plan", qos::latched())?,
-            ctrl_sub: node.subscription("/mpc_controller/diagnostics", diagnostics_reader())?,
+            ctrl_sub: node
+                .subscription("/mpc_controller/diagnostics", qos::diagnostics_reader())?,
             plan_diag_sub: node
-                .subscription("/global_planner/diagnostics", diagnostics_reader())?,
+                .subscription("/global_planner/diagnostics", qos::diagnostics_reader())?,
             odom_sub: node.subscription::<Odometry>("/odom", qos::sensor_subscriber())?,
             peds_sub: node.subscription("/sim/pedestrians", qos::sensor_subscriber())?,
             obstacles_probe: node.subscription("/obstacles", qos::sensor_subscriber())?,
@@ -859,30 +853,10 @@ impl Listener {
     }
 }
 
-/// Reliable, volatile, keep last 100: every step's diagnostics at 10 Hz, with room for a stall.
-fn diagnostics_reader() -> QosProfile {
-    QosProfile::subscription_default()
-        .reliability(Reliability::Reliable {
-            when_full: WhenFull::DEFAULT,
-        })
-        .durability(Durability::Volatile)
-        .history(History::KeepLast { depth: 100 })
-}
-
 fn read_json<T: serde::de::DeserializeOwned>(path: &Path) -> anyhow::Result<T> {
     let text =
         std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
     serde_json::from_str(&text).with_context(|| format!("parsing {}", path.display()))
-}
-
-fn goal_message(stamp: folla_msgs::Time, frame: &str, goal: (f64, f64)) -> PoseStamped {
-    PoseStamped {
-        header: Header::new(stamp, frame),
-        pose: Pose {
-            position: Point::new(goal.0, goal.1, 0.0),
-            orientation: Quaternion::IDENTITY,
-        },
-    }
 }
 
 fn print_progress(mode: Progress, live: &mut Live, goal: (f64, f64), replans: usize) {

@@ -32,7 +32,7 @@ use std::collections::VecDeque;
 
 /// CPU time consumed by the calling thread so far, s (0 if the clock is unavailable). Robust
 /// to other processes sharing the machine, unlike wall time.
-pub fn thread_cpu_s() -> f64 {
+fn thread_cpu_s() -> f64 {
     cpu_time::ThreadTime::try_now().map_or(0.0, |t| t.as_duration().as_secs_f64())
 }
 
@@ -204,22 +204,17 @@ struct Cores {
 
 impl Cores {
     fn new(scenario: &Scenario, params: &RunParams, variant: Variant) -> anyhow::Result<Self> {
-        let c = &params.controller;
-        let limits = Limits {
-            epsilon_max: c.epsilon_max,
-            v_max: c.v_max,
-            wheel_speed_max: c.v_max / c.wheel_radius,
-            robot_radius: c.wheelchair_radius,
-        };
+        let cloud = params.perception.cloud_topics.iter().any(|t| t == "/cloud");
+        let sim =
+            SimNode::with_seed(scenario, params.sim.clone(), scenario.seed).context("simulator")?;
         Ok(Self {
-            sim: SimNode::with_seed(scenario, params.sim.clone(), scenario.seed)
-                .context("simulator")?,
+            sim: if cloud { sim } else { sim.without_cloud() },
             perception: PerceptionNode::new(params.perception.clone()).context("perception")?,
             planner: PlannerNode::new(params.planner.clone()),
             controller: ControllerNode::new(params.controller.clone()).context("controller")?,
-            cloud: params.perception.cloud_topics.iter().any(|t| t == "/cloud"),
+            cloud,
             frame: params.controller.global_frame.clone(),
-            log: RunLog::new(scenario, variant, limits),
+            log: RunLog::new(scenario, variant, Limits::of(params)),
             times: PhaseTimes::default(),
             ended: false,
         })

@@ -2,6 +2,7 @@
 //! (every plan, every controller step), from which report.json and the plots are made.
 
 use crate::headless::Variant;
+use crate::node_params::RunParams;
 use folla_controller::ros_convert::diag_keys as keys;
 use folla_msgs::diagnostic_msgs::{DiagnosticArray, DiagnosticStatus};
 use folla_msgs::nav_msgs::Path as PathMsg;
@@ -43,6 +44,19 @@ pub struct Limits {
     pub wheel_speed_max: f64,
     /// Wheelchair radius, m.
     pub robot_radius: f64,
+}
+
+impl Limits {
+    /// The limits of a run's parameters (the controller's: what the plots hold the ride to).
+    pub fn of(params: &RunParams) -> Self {
+        let c = &params.controller;
+        Self {
+            epsilon_max: c.epsilon_max,
+            v_max: c.v_max,
+            wheel_speed_max: c.v_max / c.wheel_radius,
+            robot_radius: c.wheelchair_radius,
+        }
+    }
 }
 
 /// The whole run.

@@ -13,15 +13,14 @@
 //! Writes `DIR/replay.mcap` (the replayed outputs) and `DIR/replay.json` ([`ReplayReport`]).
 
 use anyhow::{bail, Context as _};
-use folla_controller::{
-    CmdVel, ControllerInput, ControllerNode, ControllerOutput, ControllerParams,
-};
+use folla_controller::{CmdVel, ControllerNode, ControllerOutput, ControllerParams};
 use folla_msgs::folla_msgs::{InputRecord, ObstacleArray};
 use folla_msgs::geometry_msgs::{Twist, TwistStamped};
 use folla_msgs::nav_msgs::Path as PathMsg;
 use folla_msgs::{cdr, Time};
-use folla_perception::{PerceptionInput, PerceptionNode, PerceptionOutput, PerceptionParams};
-use folla_planner::{PlannerInput, PlannerNode, PlannerOutput, PlannerParams};
+use folla_perception::{PerceptionNode, PerceptionOutput, PerceptionParams};
+use folla_planner::{PlannerNode, PlannerOutput, PlannerParams};
+use folla_ros::core::NodeCore;
 use folla_ros::input_record::{split_runs, Payload, RecordedInput, RecordedRun};
 use folla_tools::McapRecorder;
 use serde::Serialize;
@@ -84,17 +83,27 @@ impl ReplayReport {
     }
 }
 
-/// A node core as replay drives it.
-trait ReplayCore: Sized {
+/// A node core as replay drives it: built from its run's parameters record, fed each
+/// recorded input through [`NodeCore::handle`], its compared outputs picked out.
+trait ReplayCore: NodeCore + Sized {
     /// The node name (its records are on `/<NODE>/inputs`).
     const NODE: &'static str;
     fn start(run: &RecordedRun) -> anyhow::Result<Self>;
-    /// Feeds one input; returns the compared outputs as `(topic, CDR bytes)`.
-    fn feed(
-        &mut self,
-        now: Option<Time>,
-        p: &Payload,
-    ) -> anyhow::Result<Vec<(&'static str, Vec<u8>)>>;
+    /// The compared message of an output, as `(topic, CDR bytes)`; `None` for the others.
+    fn compared(out: Self::Output) -> anyhow::Result<Option<(&'static str, Vec<u8>)>>;
+}
+
+/// Feeds one recorded input; returns the compared outputs.
+fn feed<C: ReplayCore>(
+    core: &mut C,
+    now: Option<Time>,
+    p: &Payload,
+) -> anyhow::Result<Vec<(&'static str, Vec<u8>)>> {
+    let input = C::Input::from_payload(p)?;
+    core.handle(now, input)
+        .into_iter()
+        .filter_map(|o| C::compared(o).transpose())
+        .collect()
 }
 
 impl ReplayCore for ControllerNode {
@@ -105,21 +114,12 @@ impl ReplayCore for ControllerNode {
         Ok(ControllerNode::new(params)?)
     }
 
-    fn feed(
-        &mut self,
-        now: Option<Time>,
-        p: &Payload,
-    ) -> anyhow::Result<Vec<(&'static str, Vec<u8>)>> {
-        let input = ControllerInput::from_payload(p)?;
-        let mut out = Vec::new();
-        for o in self.handle(now, input) {
-            match o {
-                ControllerOutput::Cmd(CmdVel::Plain(m)) => out.push((CMD_VEL, cdr::to_vec(&m)?)),
-                ControllerOutput::Cmd(CmdVel::Stamped(m)) => out.push((CMD_VEL, cdr::to_vec(&m)?)),
-                _ => {}
-            }
-        }
-        Ok(out)
+    fn compared(out: ControllerOutput) -> anyhow::Result<Option<(&'static str, Vec<u8>)>> {
+        Ok(match out {
+            ControllerOutput::Cmd(CmdVel::Plain(m)) => Some((CMD_VEL, cdr::to_vec(&m)?)),
+            ControllerOutput::Cmd(CmdVel::Stamped(m)) => Some((CMD_VEL, cdr::to_vec(&m)?)),
+            _ => None,
+        })
     }
 }
 
@@ -131,19 +131,11 @@ impl ReplayCore for PlannerNode {
         Ok(PlannerNode::new(params))
     }
 
-    fn feed(
-        &mut self,
-        now: Option<Time>,
-        p: &Payload,
-    ) -> anyhow::Result<Vec<(&'static str, Vec<u8>)>> {
-        let input = PlannerInput::from_payload(p)?;
-        let mut out = Vec::new();
-        for o in self.handle(now, input) {
-            if let PlannerOutput::Plan(m) = o {
-                out.push((PLAN, cdr::to_vec(&m)?));
-            }
-        }
-        Ok(out)
+    fn compared(out: PlannerOutput) -> anyhow::Result<Option<(&'static str, Vec<u8>)>> {
+        Ok(match out {
+            PlannerOutput::Plan(m) => Some((PLAN, cdr::to_vec(&m)?)),
+            _ => None,
+        })
     }
 }
 
@@ -155,19 +147,11 @@ impl ReplayCore for PerceptionNode {
         Ok(PerceptionNode::new(params)?)
     }
 
-    fn feed(
-        &mut self,
-        now: Option<Time>,
-        p: &Payload,
-    ) -> anyhow::Result<Vec<(&'static str, Vec<u8>)>> {
-        let input = PerceptionInput::from_payload(p)?;
-        let mut out = Vec::new();
-        for o in self.handle(now, input) {
-            if let PerceptionOutput::Obstacles(m) = o {
-                out.push((OBSTACLES, cdr::to_vec(&m)?));
-            }
-        }
-        Ok(out)
+    fn compared(out: PerceptionOutput) -> anyhow::Result<Option<(&'static str, Vec<u8>)>> {
+        Ok(match out {
+            PerceptionOutput::Obstacles(m) => Some((OBSTACLES, cdr::to_vec(&m)?)),
+            _ => None,
+        })
     }
 }
 
@@ -214,10 +198,12 @@ fn read_recording(path: &Path) -> anyhow::Result<Recording> {
 }
 
 /// Replays one node's records; `None` when the recording has none of it.
+/// The replayed messages of each compared topic, with the node time they were output at, ns.
+type Replayed = BTreeMap<&'static str, Vec<(u64, Vec<u8>)>>;
+
 fn replay_node<C: ReplayCore>(
     rec: &Recording,
-    outputs: &mut BTreeMap<&'static str, Vec<Vec<u8>>>,
-    stamps: &mut BTreeMap<&'static str, Vec<u64>>,
+    outputs: &mut Replayed,
 ) -> anyhow::Result<Option<NodeReplay>> {
     let Some(records) = rec.inputs.get(C::NODE) else {
         return Ok(None);
@@ -228,15 +214,11 @@ fn replay_node<C: ReplayCore>(
     for run in &runs {
         let mut core = C::start(run).with_context(|| format!("{}: parameters", C::NODE))?;
         for (now, p) in &run.inputs {
-            let out = core
-                .feed(*now, p)
+            let out = feed(&mut core, *now, p)
                 .with_context(|| format!("{}: input {fed} ({})", C::NODE, p.input))?;
+            let stamp = now.map_or(0, |t| t.as_nanos().max(0) as u64);
             for (topic, data) in out {
-                outputs.entry(topic).or_default().push(data);
-                stamps
-                    .entry(topic)
-                    .or_default()
-                    .push(now.map_or(0, |t| t.as_nanos().max(0) as u64));
+                outputs.entry(topic).or_default().push((stamp, data));
             }
             fed += 1;
         }
@@ -258,27 +240,27 @@ pub fn replay(mcap: &Path, out: &Path) -> anyhow::Result<ReplayReport> {
             mcap.display()
         );
     }
-    let mut outputs = BTreeMap::new();
-    let mut stamps = BTreeMap::new();
+    let mut outputs = Replayed::new();
     let mut nodes = Vec::new();
-    nodes.extend(replay_node::<PerceptionNode>(
-        &rec,
-        &mut outputs,
-        &mut stamps,
-    )?);
-    nodes.extend(replay_node::<PlannerNode>(&rec, &mut outputs, &mut stamps)?);
-    nodes.extend(replay_node::<ControllerNode>(
-        &rec,
-        &mut outputs,
-        &mut stamps,
-    )?);
+    nodes.extend(replay_node::<PerceptionNode>(&rec, &mut outputs)?);
+    nodes.extend(replay_node::<PlannerNode>(&rec, &mut outputs)?);
+    nodes.extend(replay_node::<ControllerNode>(&rec, &mut outputs)?);
     let topics = [OBSTACLES, PLAN, CMD_VEL]
         .into_iter()
         .filter(|t| rec.outputs.contains_key(t) || outputs.contains_key(t))
-        .map(|t| compare(t, rec.outputs.get(t), outputs.get(t)))
+        .map(|t| {
+            let replayed: Vec<&[u8]> = outputs
+                .get(t)
+                .map_or_else(Vec::new, |v| v.iter().map(|(_, d)| d.as_slice()).collect());
+            let recorded: Vec<&[u8]> = rec
+                .outputs
+                .get(t)
+                .map_or_else(Vec::new, |v| v.iter().map(Vec::as_slice).collect());
+            compare(t, &recorded, &replayed)
+        })
         .collect();
     std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
-    write_mcap(&out.join("replay.mcap"), &rec, &outputs, &stamps)?;
+    write_mcap(&out.join("replay.mcap"), &rec, &outputs)?;
     let report = ReplayReport {
         recording: mcap.to_path_buf(),
         nodes,
@@ -290,12 +272,7 @@ pub fn replay(mcap: &Path, out: &Path) -> anyhow::Result<ReplayReport> {
     Ok(report)
 }
 
-fn write_mcap(
-    path: &Path,
-    rec: &Recording,
-    outputs: &BTreeMap<&'static str, Vec<Vec<u8>>>,
-    stamps: &BTreeMap<&'static str, Vec<u64>>,
-) -> anyhow::Result<()> {
+fn write_mcap(path: &Path, rec: &Recording, outputs: &Replayed) -> anyhow::Result<()> {
     let cmd_type = rec
         .cmd_vel_type
         .clone()
@@ -311,13 +288,8 @@ fn write_mcap(
     let mut w = McapRecorder::with_channels(std::io::BufWriter::new(file), channels)?;
     for (topic, msgs) in outputs {
         let ch = w.channel(topic).context("replay channel")?;
-        for (i, data) in msgs.iter().enumerate() {
-            let t = stamps
-                .get(topic)
-                .and_then(|s| s.get(i))
-                .copied()
-                .unwrap_or(0);
-            w.write(ch, t, t, data)?;
+        for (t, data) in msgs {
+            w.write(ch, *t, *t, data)?;
         }
     }
     w.finish()?;
@@ -325,13 +297,7 @@ fn write_mcap(
 }
 
 /// Compares one topic's recorded and replayed messages pair by pair.
-fn compare(
-    topic: &str,
-    recorded: Option<&Vec<Vec<u8>>>,
-    replayed: Option<&Vec<Vec<u8>>>,
-) -> TopicComparison {
-    let empty = Vec::new();
-    let (a, b) = (recorded.unwrap_or(&empty), replayed.unwrap_or(&empty));
+fn compare(topic: &str, a: &[&[u8]], b: &[&[u8]]) -> TopicComparison {
     let mut c = TopicComparison {
         topic: topic.to_string(),
         recorded: a.len(),
@@ -420,20 +386,25 @@ mod tests {
     use super::*;
     use folla_types::Twist2;
 
+    fn slices(v: &[Vec<u8>]) -> Vec<&[u8]> {
+        v.iter().map(Vec::as_slice).collect()
+    }
+
     #[test]
     fn comparison_counts_pairs_and_measures_the_largest_difference() {
         let tw =
             |v: f64| cdr::to_vec(&folla_ros::convert::twist::twist(&Twist2::new(v, 0.0))).unwrap();
         let rec = vec![tw(0.1), tw(0.2), tw(0.3)];
         let rep = vec![tw(0.1), tw(0.25), tw(0.3), tw(0.4)];
-        let c = compare(CMD_VEL, Some(&rec), Some(&rep));
+        let (rec, rep) = (slices(&rec), slices(&rep));
+        let c = compare(CMD_VEL, &rec, &rep);
         assert_eq!(
             (c.recorded, c.replayed, c.identical, c.differing),
             (3, 4, 2, 1)
         );
         assert_eq!(c.first_difference, Some(1));
         assert!((c.largest_difference.unwrap() - 0.05).abs() < 1e-12);
-        let same = compare(CMD_VEL, Some(&rec), Some(&rec));
+        let same = compare(CMD_VEL, &rec, &rec);
         let report = ReplayReport {
             recording: PathBuf::new(),
             nodes: vec![],

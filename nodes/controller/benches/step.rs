@@ -10,38 +10,12 @@ use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
 use folla_controller::qp::warm_start::WarmStartMode;
 use folla_controller::qp::{MpcQpSolver, QpData, QpSolver, QpSolverKind};
 use folla_controller::{Controller, ControllerParams, MpcOutcome, StepStatus};
-use folla_types::{Obstacle, Pose2, Trajectory, TrajectoryPoint, Twist2, Vec2, World};
+use folla_types::{Obstacle, Pose2, Twist2, World};
 use std::time::Instant;
 
-fn trajectory() -> Trajectory {
-    let pts = (0..=150)
-        .map(|k| {
-            let t = k as f64 * 0.2;
-            let v = (0.25 * t).min(0.5);
-            let x = if t < 2.0 {
-                0.125 * t * t
-            } else {
-                0.5 + 0.5 * (t - 2.0)
-            };
-            TrajectoryPoint::new(t, Vec2::new(0.75 + x, 4.0), Vec2::new(v, 0.0))
-        })
-        .collect();
-    Trajectory::new(pts).unwrap()
-}
-
-/// `n` pedestrians spread over the room, walking slowly across the wheelchair's path.
-fn crowd(n: usize) -> Vec<Obstacle> {
-    (0..n)
-        .map(|j| {
-            let col = (j / 4) as f64;
-            let row = (j % 4) as f64;
-            let x = 2.5 + 1.6 * col;
-            let y = 1.0 + 2.0 * row + 0.3 * (j % 3) as f64;
-            let vy = if j % 2 == 0 { 0.15 } else { -0.15 };
-            Obstacle::new(j as u32, Vec2::new(x, y), Vec2::new(-0.05, vy), 0.3)
-        })
-        .collect()
-}
+#[path = "scene/room_crowd.rs"]
+mod room_crowd;
+use room_crowd::{crowd, trajectory};
 
 fn controller_with(params: ControllerParams) -> Controller {
     let mut c = Controller::new(params).unwrap();

@@ -23,7 +23,7 @@ use folla_msgs::tf2_msgs::TFMessage;
 use folla_msgs::visualization_msgs::MarkerArray;
 use folla_msgs::Time;
 use folla_ros::convert::{self, obstacles::Decoded};
-use folla_ros::core::{LogEvent, LogThrottle};
+use folla_ros::core::{insert_tf, LogEvent, LogThrottle, NodeCore};
 use folla_ros::input_record::{Payload, RecordError, RecordedInput, TICK};
 use folla_ros::tf::{LookupTime, TfBuffer};
 use folla_types::{Obstacle, Pose2, Twist2};
@@ -36,8 +36,7 @@ pub mod inputs {
     pub const OBSTACLES: &str = "/obstacles";
     pub const PLAN: &str = "/plan";
     pub const MAP: &str = "/map";
-    pub const TF: &str = "/tf";
-    pub const TF_STATIC: &str = "/tf_static";
+    pub use folla_ros::core::{TF, TF_STATIC};
     pub const REPLAN: &str = "/replan";
     pub const SHUTDOWN: &str = "shutdown";
 }
@@ -269,14 +268,8 @@ impl ControllerNode {
         is_static: bool,
         out: &mut Vec<ControllerOutput>,
     ) {
-        let topic = if is_static {
-            inputs::TF_STATIC
-        } else {
-            inputs::TF
-        };
-        for e in self.tf.insert_msgs(&msg.transforms, is_static) {
-            self.warn(topic, t, format!("{topic}: {e}"), out);
-        }
+        let warnings = insert_tf(&mut self.tf, &mut self.throttle, t, msg, is_static);
+        out.extend(warnings.into_iter().map(ControllerOutput::Log));
     }
 
     fn on_replan_reply(
@@ -525,6 +518,15 @@ fn stale_diagnostics(now: Time, why: &str) -> DiagnosticArray {
 }
 
 const REPLAN_RESPONSE_TYPE: &str = "folla_msgs/srv/Replan_Response";
+
+impl NodeCore for ControllerNode {
+    type Input = ControllerInput;
+    type Output = ControllerOutput;
+
+    fn handle(&mut self, now: Option<Time>, input: ControllerInput) -> Vec<ControllerOutput> {
+        ControllerNode::handle(self, now, input)
+    }
+}
 
 impl RecordedInput for ControllerInput {
     fn payload(&self) -> Result<Payload, RecordError> {

@@ -406,35 +406,34 @@ impl std::fmt::Debug for QpSolver {
 
 impl QpSolver {
     pub fn new(max_iterations: u32) -> Self {
-        // Presolve and zero-dropping off so that `update_*` keep the pattern (Clarabel docs).
-        let settings = DefaultSettingsBuilder::default()
-            .verbose(false)
-            .presolve_enable(false)
-            .input_sparse_dropzeros(false)
-            .max_iter(max_iterations)
-            .build()
-            .unwrap_or_default();
-        Self {
-            settings,
-            built: None,
-            builds: 0,
-        }
+        Self::with_settings(Self::settings(max_iterations).build().unwrap_or_default())
     }
 
     /// A solver with tolerances far below the defaults (1e-8): duality gap and feasibility
     /// 1e-12 (cross-checks, where the default's last digits would hide a difference).
     pub fn precise(max_iterations: u32) -> Self {
-        let settings = DefaultSettingsBuilder::default()
-            .verbose(false)
-            .presolve_enable(false)
-            .input_sparse_dropzeros(false)
-            .max_iter(max_iterations)
+        let settings = Self::settings(max_iterations)
             .tol_gap_abs(1e-12)
             .tol_gap_rel(1e-12)
             .tol_feas(1e-12)
             .tol_ktratio(1e-10)
             .build()
             .unwrap_or_default();
+        Self::with_settings(settings)
+    }
+
+    /// The settings every solver shares. Presolve and zero-dropping off so that `update_*`
+    /// keep the pattern (Clarabel docs).
+    fn settings(max_iterations: u32) -> DefaultSettingsBuilder<f64> {
+        let mut b = DefaultSettingsBuilder::default();
+        b.verbose(false)
+            .presolve_enable(false)
+            .input_sparse_dropzeros(false)
+            .max_iter(max_iterations);
+        b
+    }
+
+    fn with_settings(settings: DefaultSettings<f64>) -> Self {
         Self {
             settings,
             built: None,

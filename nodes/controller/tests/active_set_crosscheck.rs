@@ -7,16 +7,19 @@
 //! 1e-8, which on objectives of 1e2–1e8 leaves more than 1e-6 m undetermined).
 
 mod common;
+#[path = "../benches/scene/room_crowd.rs"]
+mod room_crowd;
 
 use clarabel::solver::SolverStatus;
 use common::*;
 use folla_controller::qp::active_set::{ActiveSetSettings, ActiveSetSolver, WarmStart};
 use folla_controller::qp::{QpData, QpSolver, QpSolverKind, RowKind};
 use folla_controller::{Controller, ControllerParams, MpcOutcome, StepStatus};
-use folla_types::{Obstacle, Pose2, Trajectory, TrajectoryPoint, Vec2, World};
+use folla_types::{Obstacle, Pose2, Trajectory, Vec2, World};
 use nalgebra::{DMatrix, DVector};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
+use room_crowd::{crowd, trajectory};
 
 /// Agreement threshold in physical units.
 const TOL: f64 = 1e-6;
@@ -34,32 +37,11 @@ struct Scenario {
 
 /// The bench's room: 14 × 8 m, a straight run at y = 4 through a crowd walking across it.
 fn room_crowd(n: usize) -> Scenario {
-    let pts = (0..=150)
-        .map(|k| {
-            let t = k as f64 * 0.2;
-            let v = (0.25 * t).min(0.5);
-            let x = if t < 2.0 {
-                0.125 * t * t
-            } else {
-                0.5 + 0.5 * (t - 2.0)
-            };
-            TrajectoryPoint::new(t, Vec2::new(0.75 + x, 4.0), Vec2::new(v, 0.0))
-        })
-        .collect();
-    let pedestrians = (0..n)
-        .map(|j| {
-            let col = (j / 4) as f64;
-            let row = (j % 4) as f64;
-            let x = 2.5 + 1.6 * col;
-            let y = 1.0 + 2.0 * row + 0.3 * (j % 3) as f64;
-            let vy = if j % 2 == 0 { 0.15 } else { -0.15 };
-            Obstacle::new(j as u32, Vec2::new(x, y), Vec2::new(-0.05, vy), 0.3)
-        })
-        .collect();
+    let pedestrians = crowd(n);
     Scenario {
         name: format!("room/{n}"),
         world: Some(World::new([0.0, 0.0, 14.0, 8.0], vec![]).unwrap()),
-        trajectory: Trajectory::new(pts).unwrap(),
+        trajectory: trajectory(),
         start: Pose2::new(0.5, 4.0, 0.0),
         pedestrians,
         duration: 30.0,

@@ -34,7 +34,7 @@ use folla_msgs::tf2_msgs::TFMessage;
 use folla_msgs::visualization_msgs::MarkerArray;
 use folla_msgs::{RosMessage, Time};
 use folla_ros::convert;
-use folla_ros::core::{seconds, LogEvent, LogThrottle};
+use folla_ros::core::{seconds, LogEvent, LogThrottle, NodeCore};
 use folla_ros::input_record::{Payload, RecordError, RecordedInput};
 use folla_ros::tf::{LookupTime, TfBuffer};
 use folla_types::{ParamError, Pose2, Vec2};
@@ -467,6 +467,15 @@ impl PerceptionNode {
             s.sweeps,
             s.dropped
         ))
+    }
+}
+
+impl NodeCore for PerceptionNode {
+    type Input = PerceptionInput;
+    type Output = PerceptionOutput;
+
+    fn handle(&mut self, now: Option<Time>, input: PerceptionInput) -> Vec<PerceptionOutput> {
+        PerceptionNode::handle(self, now, input)
     }
 }
 

@@ -40,7 +40,7 @@ use folla_msgs::tf2_msgs::TFMessage;
 use folla_msgs::visualization_msgs::MarkerArray;
 use folla_msgs::Time;
 use folla_ros::convert;
-use folla_ros::core::{LogEvent, LogThrottle};
+use folla_ros::core::{insert_tf, LogEvent, LogThrottle, NodeCore};
 use folla_ros::input_record::{Payload, RecordError, RecordedInput, TICK};
 use folla_ros::tf::{LookupTime, TfBuffer};
 use folla_types::stats::Percentiles;
@@ -60,8 +60,7 @@ pub mod inputs {
     pub const OBSTACLES: &str = "/obstacles";
     pub const GOAL: &str = "/goal_pose";
     pub const ODOM: &str = "/odom";
-    pub const TF: &str = "/tf";
-    pub const TF_STATIC: &str = "/tf_static";
+    pub use folla_ros::core::{TF, TF_STATIC};
     pub const REPLAN: &str = "/replan";
     pub const SHUTDOWN: &str = "shutdown";
 }
@@ -177,7 +176,9 @@ pub struct PlannerNode {
     /// as: `Goal`/`Map` while it waits for a pose or a clock, `Retry` once the planner has
     /// answered "no path".
     plan_pending: Option<PlanEvent>,
-    /// Last forward speed from `/odom` (its magnitude), m/s.
+    /// Last forward speed from `/odom` (its magnitude), m/s: the speed the time law starts
+    /// from. Deviation: the trajectory is P's, whose speed is √(v² + ε²ω²) (eq. 4.3
+    /// differentiated), not |v|; the two differ while the chair turns, by at most ε|ω|.
     speed: f64,
     said_no_map: bool,
     timings: Timings,
@@ -280,14 +281,8 @@ impl PlannerNode {
         is_static: bool,
         out: &mut Vec<PlannerOutput>,
     ) {
-        let topic = if is_static {
-            inputs::TF_STATIC
-        } else {
-            inputs::TF
-        };
-        for e in self.tf.insert_msgs(&msg.transforms, is_static) {
-            self.warn(topic, t, format!("{topic}: {e}"), out);
-        }
+        let warnings = insert_tf(&mut self.tf, &mut self.throttle, t, msg, is_static);
+        out.extend(warnings.into_iter().map(PlannerOutput::Log));
     }
 
     /// A `/map`: true when a goal was (re-)accepted on it, so a first plan is due.
@@ -468,6 +463,8 @@ impl PlannerNode {
             self.obstacles = obstacles;
             return None;
         };
+        // `deferred` (the default) departs from RRTx, which repairs at every update: the
+        // repair waits for the next plan or growth (see `ObstacleRepair`, docs/thesis.md).
         let (result, ms) = cpu_ms(|| match repair {
             ObstacleRepair::Immediate => p.update_obstacles(&obstacles).map(|_| ()),
             ObstacleRepair::Deferred => p.defer_obstacles(&obstacles),
@@ -765,6 +762,15 @@ fn straight_line(
 }
 
 const REPLAN_REQUEST_TYPE: &str = "folla_msgs/srv/Replan_Request";
+
+impl NodeCore for PlannerNode {
+    type Input = PlannerInput;
+    type Output = PlannerOutput;
+
+    fn handle(&mut self, now: Option<Time>, input: PlannerInput) -> Vec<PlannerOutput> {
+        PlannerNode::handle(self, now, input)
+    }
+}
 
 impl RecordedInput for PlannerInput {
     fn payload(&self) -> Result<Payload, RecordError> {

@@ -10,8 +10,40 @@
 //!
 //! See `docs/architecture.md` for how the cores, the binaries and the headless runner fit.
 
+use crate::input_record::RecordedInput;
+use crate::tf::TfBuffer;
+use folla_msgs::tf2_msgs::TFMessage;
 use folla_msgs::Time;
 use std::collections::BTreeMap;
+
+/// A node's sans-IO core as its binary, the headless runner and replay drive it: one input at
+/// the node clock's time in (`None` before the clock has one), what to publish, call and log
+/// out. Its inputs are recordable, so a run can be replayed through the same core.
+pub trait NodeCore {
+    type Input: RecordedInput;
+    type Output;
+    fn handle(&mut self, now: Option<Time>, input: Self::Input) -> Vec<Self::Output>;
+}
+
+/// The input names of the two tf topics (their standard names, whatever the remapping).
+pub const TF: &str = "/tf";
+pub const TF_STATIC: &str = "/tf_static";
+
+/// Inserts a `/tf` (or, `is_static`, `/tf_static`) message into `tf`: each transform refused
+/// is a warning, throttled per topic, the rule every core follows.
+pub fn insert_tf(
+    tf: &mut TfBuffer,
+    throttle: &mut LogThrottle,
+    t: Option<f64>,
+    msg: &TFMessage,
+    is_static: bool,
+) -> Vec<LogEvent> {
+    let topic = if is_static { TF_STATIC } else { TF };
+    tf.insert_msgs(&msg.transforms, is_static)
+        .into_iter()
+        .filter_map(|e| throttle.warn(topic, t, format!("{topic}: {e}")))
+        .collect()
+}
 
 /// Severity of a [`LogEvent`] (the `tracing` levels a node uses).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]

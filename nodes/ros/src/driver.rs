@@ -5,8 +5,10 @@
 //! reply), read the node clock, record the input ([`InputLog::record`]), hand it to the core,
 //! publish what the core returns. Nothing else: every decision is the core's.
 
+use crate::core::NodeCore;
 use crate::input_record::{InputRecorder, RecordedInput};
 use crate::runtime::{NodeRuntime, RosError};
+use crate::Clock;
 use crate::{qos, Throttle};
 use folla_msgs::folla_msgs::InputRecord;
 use folla_msgs::{RosMessage, Time};
@@ -96,6 +98,19 @@ pub struct InputLog {
 }
 
 impl InputLog {
+    /// One turn of a binary's loop: reads the node clock, records the input and hands it to
+    /// the core at that time; returns what the core outputs.
+    pub fn handle<C: NodeCore>(
+        &mut self,
+        core: &mut C,
+        clock: &Clock,
+        input: C::Input,
+    ) -> Vec<C::Output> {
+        let now = clock.now_opt();
+        self.record(now, &input);
+        core.handle(now, input)
+    }
+
     /// Records `input`, handled at node time `now`.
     pub fn record<I: RecordedInput>(&mut self, now: Option<Time>, input: &I) {
         let Some(sink) = self.sink.as_mut() else {

@@ -111,6 +111,24 @@ pub const fn service() -> QosProfile {
         .history(keep_last(10))
 }
 
+/// `/global_planner/diagnostics` publisher: reliable, volatile, keep last 10, so a burst of
+/// plan records is queued, not collapsed (the runner must not miss one).
+pub const fn diagnostics_queue() -> QosProfile {
+    QosProfile::publisher_default()
+        .reliability(RELIABLE)
+        .durability(Durability::Volatile)
+        .history(keep_last(10))
+}
+
+/// A reader of every `~/diagnostics` status (the runner's): reliable, volatile, keep last
+/// 100, deep enough for a step at 10 Hz with room for a stall.
+pub const fn diagnostics_reader() -> QosProfile {
+    QosProfile::subscription_default()
+        .reliability(RELIABLE)
+        .durability(Durability::Volatile)
+        .history(keep_last(100))
+}
+
 /// `~/inputs` (a node's input records, for replay): reliable, transient local, keep last
 /// 1000, so a recorder that joins a moment late still gets the first records (the parameters),
 /// and a burst of scans waits in the history instead of being dropped.

@@ -16,9 +16,9 @@ use folla_msgs::diagnostic_msgs::DiagnosticArray;
 use folla_msgs::folla_msgs::{Replan, ReplanResponse};
 use folla_msgs::geometry_msgs::{Twist, TwistStamped};
 use folla_msgs::visualization_msgs::MarkerArray;
-use folla_ros::driver::{InputLog, Received};
+use folla_ros::driver::Received;
 use folla_ros::ros2_client::Publisher;
-use folla_ros::{qos, run_node, warn_throttled, Clock, NodeRuntime, ServiceClient, Throttle};
+use folla_ros::{qos, run_node, warn_throttled, NodeRuntime, ServiceClient, Throttle};
 use futures::stream::{self, FuturesUnordered, StreamExt};
 use std::future::Future;
 use std::pin::Pin;
@@ -103,7 +103,7 @@ async fn run(mut rt: NodeRuntime<ControllerParams>) -> anyhow::Result<()> {
                 _ => continue,
             },
         };
-        for out in handle(&mut core, &mut log, &clock, input) {
+        for out in log.handle(&mut core, &clock, input) {
             match out {
                 ControllerOutput::ReplanCall { call_id, request } => {
                     let client = &replan;
@@ -120,24 +120,12 @@ async fn run(mut rt: NodeRuntime<ControllerParams>) -> anyhow::Result<()> {
             }
         }
     }
-    for out in handle(&mut core, &mut log, &clock, I::Shutdown) {
+    for out in log.handle(&mut core, &clock, I::Shutdown) {
         publish(&outputs, out);
     }
     // Give the reliable writer a moment to deliver the final zero.
     tokio::time::sleep(Duration::from_millis(100)).await;
     Ok(())
-}
-
-/// Records the input, hands it to the core at the node clock's time.
-fn handle(
-    core: &mut ControllerNode,
-    log: &mut InputLog,
-    clock: &Clock,
-    input: ControllerInput,
-) -> Vec<ControllerOutput> {
-    let now = clock.now_opt();
-    log.record(now, &input);
-    core.handle(now, input)
 }
 
 fn publish(o: &Outputs, out: ControllerOutput) {

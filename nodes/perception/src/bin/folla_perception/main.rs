@@ -15,9 +15,9 @@
 use folla_msgs::folla_msgs::ObstacleArray;
 use folla_msgs::visualization_msgs::MarkerArray;
 use folla_perception::{PerceptionInput, PerceptionNode, PerceptionOutput, PerceptionParams};
-use folla_ros::driver::{InputLog, Received};
+use folla_ros::driver::Received;
 use folla_ros::ros2_client::Publisher;
-use folla_ros::{qos, run_node, warn_throttled, Clock, NodeRuntime, Throttle};
+use folla_ros::{qos, run_node, warn_throttled, NodeRuntime, Throttle};
 use futures::stream::{self, StreamExt};
 use std::process::ExitCode;
 use std::time::Duration;
@@ -93,26 +93,14 @@ async fn run(mut rt: NodeRuntime<PerceptionParams>) -> anyhow::Result<()> {
                 None => break,
             },
         };
-        for out in handle(&mut core, &mut log, &clock, input) {
+        for out in log.handle(&mut core, &clock, input) {
             publish(&outputs, out);
         }
     }
-    for out in handle(&mut core, &mut log, &clock, I::Shutdown) {
+    for out in log.handle(&mut core, &clock, I::Shutdown) {
         publish(&outputs, out);
     }
     Ok(())
-}
-
-/// Records the input, hands it to the core at the node clock's time.
-fn handle(
-    core: &mut PerceptionNode,
-    log: &mut InputLog,
-    clock: &Clock,
-    input: PerceptionInput,
-) -> Vec<PerceptionOutput> {
-    let now = clock.now_opt();
-    log.record(now, &input);
-    core.handle(now, input)
 }
 
 fn publish(o: &Outputs, out: PerceptionOutput) {

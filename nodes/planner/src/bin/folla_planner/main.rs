@@ -17,10 +17,9 @@ use folla_msgs::folla_msgs::Replan;
 use folla_msgs::nav_msgs::Path;
 use folla_msgs::visualization_msgs::MarkerArray;
 use folla_planner::{PlannerInput, PlannerNode, PlannerOutput, PlannerParams};
-use folla_ros::driver::{InputLog, Received};
-use folla_ros::ros2_client::qos::{Durability, History, QosProfile, Reliability, WhenFull};
+use folla_ros::driver::Received;
 use folla_ros::ros2_client::Publisher;
-use folla_ros::{qos, run_node, warn_throttled, Clock, NodeRuntime, Throttle};
+use folla_ros::{qos, run_node, warn_throttled, NodeRuntime, Throttle};
 use futures::stream::{self, StreamExt};
 use std::process::ExitCode;
 use std::time::Duration;
@@ -29,17 +28,6 @@ const NODE: &str = "global_planner";
 
 fn main() -> ExitCode {
     run_node::<PlannerParams, _, _, anyhow::Error>(NODE, run)
-}
-
-/// `~/diagnostics`: reliable (the orchestrator must not miss a plan record), volatile,
-/// keep last 10 (a burst of plans is queued, not collapsed).
-fn diagnostics_qos() -> QosProfile {
-    QosProfile::publisher_default()
-        .reliability(Reliability::Reliable {
-            when_full: WhenFull::DEFAULT,
-        })
-        .durability(Durability::Volatile)
-        .history(History::KeepLast { depth: 10 })
 }
 
 struct Outputs {
@@ -59,7 +47,7 @@ async fn run(mut rt: NodeRuntime<PlannerParams>) -> anyhow::Result<()> {
         plan: rt.publisher("/plan", qos::latched())?,
         // Reliable, volatile, keep last 1: only the newest drawing counts.
         markers: rt.publisher("~/markers", qos::command())?,
-        diagnostics: rt.publisher("~/diagnostics", diagnostics_qos())?,
+        diagnostics: rt.publisher("~/diagnostics", qos::diagnostics_queue())?,
         throttle: Throttle::new(Duration::from_secs(5)),
     };
     use PlannerInput as I;
@@ -113,7 +101,7 @@ async fn run(mut rt: NodeRuntime<PlannerParams>) -> anyhow::Result<()> {
             },
             _ = tick.tick() => I::Tick,
         };
-        for out in handle(&mut core, &mut log, &clock, input) {
+        for out in log.handle(&mut core, &clock, input) {
             match out {
                 PlannerOutput::ReplanResponse { call_id, response } => {
                     let Some(k) = requests.iter().position(|(c, _)| *c == call_id) else {
@@ -132,23 +120,11 @@ async fn run(mut rt: NodeRuntime<PlannerParams>) -> anyhow::Result<()> {
             }
         }
     }
-    for out in handle(&mut core, &mut log, &clock, I::Shutdown) {
+    for out in log.handle(&mut core, &clock, I::Shutdown) {
         publish(&outputs, out);
     }
     tracing::info!("global planner stopped");
     Ok(())
-}
-
-/// Records the input, hands it to the core at the node clock's time.
-fn handle(
-    core: &mut PlannerNode,
-    log: &mut InputLog,
-    clock: &Clock,
-    input: PlannerInput,
-) -> Vec<PlannerOutput> {
-    let now = clock.now_opt();
-    log.record(now, &input);
-    core.handle(now, input)
 }
 
 fn publish(o: &Outputs, out: PlannerOutput) {
