@@ -32,6 +32,7 @@
 #![cfg(feature = "ros")]
 
 use std::path::{Path, PathBuf};
+use std::sync::Mutex;
 use std::time::Duration;
 
 use folla_controller::ros_convert::diag_keys as keys;
@@ -49,6 +50,10 @@ const WHEEL_SEPARATION: f64 = 0.56;
 const R_C: f64 = 0.75;
 
 /// `<target>/<profile>/examples/controller_dds_peer`, next to this test's `deps/`.
+/// The runs are closed loops in real time (the peer integrates the chair on the wall clock):
+/// one at a time, so that on a two-core machine no run's timing depends on the others'.
+static SERIAL: Mutex<()> = Mutex::new(());
+
 fn peer_exe() -> PathBuf {
     let exe = std::env::current_exe().expect("test executable path");
     let profile_dir = exe
@@ -82,8 +87,24 @@ impl Run {
                 .into_iter()
                 .rev()
         };
+        // The chair every 0.5 s (the peer's states are at 50 Hz), to see what it did.
+        let track: String = self
+            .states()
+            .iter()
+            .step_by(25)
+            .map(|s| {
+                format!(
+                    "  t {:.2} x {:.3} y {:.3} yaw {:.3} err {}\n",
+                    s.0,
+                    s.1,
+                    s.2,
+                    s.3,
+                    s.4.map_or("-".into(), |e| format!("{e:.3}"))
+                )
+            })
+            .collect();
         format!(
-            "events {}\nreplans {}\n--- node log (tail)\n{}\n--- peer log (tail)\n{}",
+            "events {}\nreplans {}\n--- chair\n{track}--- node log (tail)\n{}\n--- peer log (tail)\n{}",
             self.result["events"],
             self.result["replans"],
             tail(&strip_ansi(&self.node_log)).collect::<String>(),
@@ -171,6 +192,7 @@ fn run(scenario: &str) -> Run {
         workspace_root().join("params/mpc_controller.yaml"),
     ]
     .map(|a| a.display().to_string());
+    let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
     let out = NetnsRun::new(Duration::from_secs(90))
         .peer(Peer::new("peer", &argv).env("RUST_LOG", "warn,rustdds=off,ros2_client=error"))
         .run()
@@ -726,9 +748,11 @@ fn a_crossing_pedestrian_is_given_room_over_dds() {
     // wide detour to its side; 1.26 m was the least of 17 runs by the end).
     let passed = r.states().iter().map(|s| s.1).fold(0.0, f64::max);
     assert!(passed > 1.0, "the wheelchair hardly moved (x ≤ {passed})");
+    let worst_err = r.states().iter().filter_map(|s| s.4).fold(0.0, f64::max);
     println!(
         "crossing: min centre distance {min_d:.3} m (r_c {R_C}; {inside} samples of 20 ms \
-         inside), {} constrained steps, markers {ns:?}; node: {}",
+         inside), largest tracking error {worst_err:.2} m, {} constrained steps, markers \
+         {ns:?}; node: {}",
         constrained.len(),
         node_step_timing(&strip_ansi(&r.node_log))
     );
@@ -757,6 +781,7 @@ fn node_drives_a_cyclone_peer_along_its_plan() {
         root.join("params/mpc_controller.yaml"),
     ]
     .map(|a| a.display().to_string());
+    let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
     let out = NetnsRun::new(Duration::from_secs(300))
         .peer(Peer::new("cyclone", &argv))
         .run()
