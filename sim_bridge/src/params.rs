@@ -172,16 +172,16 @@ impl SimParams {
     /// applied (unknown names and wrong types refused, the result validated).
     pub fn with_overrides(
         &self,
-        overrides: &std::collections::BTreeMap<String, serde_yaml::Value>,
+        overrides: &std::collections::BTreeMap<String, serde_yaml_ng::Value>,
     ) -> Result<Self, ParamError> {
-        let mut value = serde_yaml::to_value(self)
+        let mut value = serde_yaml_ng::to_value(self)
             .map_err(|e| ParamError::new("wheelchair_sim", e.to_string()))?;
-        if let serde_yaml::Value::Mapping(map) = &mut value {
+        if let serde_yaml_ng::Value::Mapping(map) = &mut value {
             for (k, v) in overrides {
-                map.insert(serde_yaml::Value::String(k.clone()), v.clone());
+                map.insert(serde_yaml_ng::Value::String(k.clone()), v.clone());
             }
         }
-        let merged: Self = serde_yaml::from_value(value).map_err(|e| {
+        let merged: Self = serde_yaml_ng::from_value(value).map_err(|e| {
             let name = overrides.keys().cloned().collect::<Vec<_>>().join(", ");
             ParamError::new(name, e.to_string())
         })?;
@@ -302,14 +302,14 @@ mod tests {
         let mut o = std::collections::BTreeMap::new();
         o.insert(
             "heading_noise_sigma".to_string(),
-            serde_yaml::Value::from(0.05),
+            serde_yaml_ng::Value::from(0.05),
         );
         let p = SimParams::default().with_overrides(&o).unwrap();
         assert_eq!(p.heading_noise_sigma, 0.05);
-        o.insert("no_such_param".to_string(), serde_yaml::Value::from(1));
+        o.insert("no_such_param".to_string(), serde_yaml_ng::Value::from(1));
         assert!(SimParams::default().with_overrides(&o).is_err());
         let mut bad = std::collections::BTreeMap::new();
-        bad.insert("v_max".to_string(), serde_yaml::Value::from(-1.0));
+        bad.insert("v_max".to_string(), serde_yaml_ng::Value::from(-1.0));
         assert_eq!(
             SimParams::default().with_overrides(&bad).unwrap_err().name,
             "v_max"
@@ -318,9 +318,9 @@ mod tests {
 
     #[test]
     fn yaml_refuses_unknown_keys_and_fills_defaults() {
-        let p: SimParams = serde_yaml::from_str("v_max: 0.5\n").unwrap();
+        let p: SimParams = serde_yaml_ng::from_str("v_max: 0.5\n").unwrap();
         assert_eq!(p.v_max, 0.5);
         assert_eq!(p.range_max, 10.0);
-        assert!(serde_yaml::from_str::<SimParams>("vmax: 0.5\n").is_err());
+        assert!(serde_yaml_ng::from_str::<SimParams>("vmax: 0.5\n").is_err());
     }
 }

@@ -99,7 +99,7 @@ fn missing_field() {
     let e = invalid("missing_field.yaml");
     assert_eq!(e.kind, ScenarioErrorKind::MissingField);
     assert_eq!(e.field, "wheelchair.goal");
-    // serde_yaml points at the mapping lacking the key: `wheelchair:`'s body, line 8.
+    // serde_yaml_ng points at the mapping lacking the key: `wheelchair:`'s body, line 8.
     assert_eq!(e.line, Some(8));
     assert!(e.reason.contains("missing field `goal`"), "{e}");
 }

@@ -318,9 +318,9 @@ impl Proc {
 /// simulator drives, and the scenario's
 /// `parameters:` (with `--set` applied) for every node, in the ROS 2 parameter file format.
 fn write_overrides(scenario: &Scenario, path: &Path, record: bool) -> anyhow::Result<()> {
-    let mut doc = serde_yaml::Mapping::new();
+    let mut doc = serde_yaml_ng::Mapping::new();
     for role in [Role::Perception, Role::Planner, Role::Controller, Role::Sim] {
-        let mut params = serde_yaml::Mapping::new();
+        let mut params = serde_yaml_ng::Mapping::new();
         if role != Role::Sim {
             params.insert("use_sim_time".into(), true.into());
             // What replay needs: every input as the node handled it, in run.mcap.
@@ -329,14 +329,14 @@ fn write_overrides(scenario: &Scenario, path: &Path, record: bool) -> anyhow::Re
         for (name, value) in scenario.parameters.get(role.node()).into_iter().flatten() {
             params.insert(name.as_str().into(), value.clone());
         }
-        let mut section = serde_yaml::Mapping::new();
+        let mut section = serde_yaml_ng::Mapping::new();
         section.insert("ros__parameters".into(), params.into());
         doc.insert(role.node().into(), section.into());
     }
     let text = format!(
         "# Written by run_scenario: use_sim_time and the scenario's overrides, applied after \
          params/<node>.yaml.\n{}",
-        serde_yaml::to_string(&doc)?
+        serde_yaml_ng::to_string(&doc)?
     );
     std::fs::write(path, text).with_context(|| format!("writing {}", path.display()))
 }

@@ -39,7 +39,7 @@ struct Options {
     jobs: usize,
     variants: Vec<Variant>,
     /// `--set node.name=value` overrides, applied over the scenario's `parameters:`.
-    sets: Vec<(String, String, serde_yaml::Value)>,
+    sets: Vec<(String, String, serde_yaml_ng::Value)>,
     bin_dir: Option<PathBuf>,
     record: bool,
     progress: bool,
@@ -56,7 +56,7 @@ fn parse_variant(s: &str) -> anyhow::Result<Variant> {
 }
 
 /// `node.name=value`, the value read as a YAML scalar (as `-p name:=value` is).
-fn parse_set(text: &str) -> anyhow::Result<(String, String, serde_yaml::Value)> {
+fn parse_set(text: &str) -> anyhow::Result<(String, String, serde_yaml_ng::Value)> {
     let (key, value) = text
         .split_once('=')
         .context("--set takes node.name=value")?;
@@ -69,7 +69,7 @@ fn parse_set(text: &str) -> anyhow::Result<(String, String, serde_yaml::Value)> 
 }
 
 /// Applies `--set` overrides to a scenario's `parameters:` section.
-fn apply_sets(scenario: &mut Scenario, sets: &[(String, String, serde_yaml::Value)]) {
+fn apply_sets(scenario: &mut Scenario, sets: &[(String, String, serde_yaml_ng::Value)]) {
     for (node, name, value) in sets {
         scenario
             .parameters

@@ -17,7 +17,7 @@ fn check<P: NodeParameters>(node: &str) {
     merge_parameters::<P>(&format!("/{node}"), std::slice::from_ref(&doc), &[])
         .unwrap_or_else(|e| panic!("{e}"));
 
-    let file: serde_yaml::Value = serde_yaml::from_str(&doc.text).unwrap();
+    let file: serde_yaml_ng::Value = serde_yaml_ng::from_str(&doc.text).unwrap();
     let in_file: BTreeSet<String> = file[node]["ros__parameters"]
         .as_mapping()
         .unwrap_or_else(|| panic!("{}: no `{node}: ros__parameters:` mapping", path.display()))

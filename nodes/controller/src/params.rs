@@ -330,11 +330,11 @@ mod tests {
 
     #[test]
     fn qp_solver_takes_the_two_names_only() {
-        let p: ControllerParams = serde_yaml::from_str("qp_solver: clarabel").unwrap();
+        let p: ControllerParams = serde_yaml_ng::from_str("qp_solver: clarabel").unwrap();
         assert_eq!(p.qp_solver, QpSolverKind::Clarabel);
-        let p: ControllerParams = serde_yaml::from_str("qp_solver: active_set").unwrap();
+        let p: ControllerParams = serde_yaml_ng::from_str("qp_solver: active_set").unwrap();
         assert_eq!(p.qp_solver, QpSolverKind::ActiveSet);
-        assert!(serde_yaml::from_str::<ControllerParams>("qp_solver: osqp").is_err());
+        assert!(serde_yaml_ng::from_str::<ControllerParams>("qp_solver: osqp").is_err());
         assert_eq!(
             serde_json::to_value(ControllerParams::default()).unwrap()["qp_solver"],
             "active_set"
@@ -343,9 +343,9 @@ mod tests {
 
     #[test]
     fn unknown_fields_are_refused() {
-        let ok: ControllerParams = serde_yaml::from_str("epsilon_max: 0.5").unwrap();
+        let ok: ControllerParams = serde_yaml_ng::from_str("epsilon_max: 0.5").unwrap();
         assert_eq!(ok.epsilon_max, 0.5);
         assert_eq!(ok.tau, 0.2);
-        assert!(serde_yaml::from_str::<ControllerParams>("epsilon_mx: 0.5").is_err());
+        assert!(serde_yaml_ng::from_str::<ControllerParams>("epsilon_mx: 0.5").is_err());
     }
 }

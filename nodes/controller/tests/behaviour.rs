@@ -427,9 +427,9 @@ fn params_yaml_file_loads() {
         "/../../params/mpc_controller.yaml"
     ))
     .unwrap();
-    let v: serde_yaml::Value = serde_yaml::from_str(&text).unwrap();
+    let v: serde_yaml_ng::Value = serde_yaml_ng::from_str(&text).unwrap();
     let inner = v["mpc_controller"]["ros__parameters"].clone();
-    let p: ControllerParams = serde_yaml::from_value(inner).unwrap();
+    let p: ControllerParams = serde_yaml_ng::from_value(inner).unwrap();
     assert_eq!(p, ControllerParams::default());
 }
 

@@ -314,12 +314,12 @@ mod tests {
     fn the_params_file_matches_the_struct() {
         let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../params/perception.yaml");
         let text = std::fs::read_to_string(path).unwrap();
-        let doc: serde_yaml::Value = serde_yaml::from_str(&text).unwrap();
+        let doc: serde_yaml_ng::Value = serde_yaml_ng::from_str(&text).unwrap();
         let section = doc["perception"]["ros__parameters"].clone();
-        let p: PerceptionParams = serde_yaml::from_value(section.clone()).unwrap();
+        let p: PerceptionParams = serde_yaml_ng::from_value(section.clone()).unwrap();
         assert_eq!(p.validate(), Ok(()));
-        let defaults = serde_yaml::to_value(PerceptionParams::default()).unwrap();
-        let names = |v: &serde_yaml::Value| -> Vec<String> {
+        let defaults = serde_yaml_ng::to_value(PerceptionParams::default()).unwrap();
+        let names = |v: &serde_yaml_ng::Value| -> Vec<String> {
             v.as_mapping()
                 .unwrap()
                 .keys()
@@ -337,10 +337,10 @@ mod tests {
     #[test]
     fn yaml_overrides_and_unknown_fields() {
         let p: PerceptionParams =
-            serde_yaml::from_str("cluster_distance: 0.2\nscan_topics: [/a]\n").unwrap();
+            serde_yaml_ng::from_str("cluster_distance: 0.2\nscan_topics: [/a]\n").unwrap();
         assert_eq!(p.cluster_distance, 0.2);
         assert_eq!(p.scan_topics, vec!["/a".to_string()]);
         assert_eq!(p.body_radius, 0.30);
-        assert!(serde_yaml::from_str::<PerceptionParams>("bogus: 1\n").is_err());
+        assert!(serde_yaml_ng::from_str::<PerceptionParams>("bogus: 1\n").is_err());
     }
 }

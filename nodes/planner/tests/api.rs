@@ -13,19 +13,19 @@ global_planner:
     cruise_speed: 0.4
     seed: 7
 ";
-    let doc: serde_yaml::Value = serde_yaml::from_str(yaml).unwrap();
+    let doc: serde_yaml_ng::Value = serde_yaml_ng::from_str(yaml).unwrap();
     let params: PlannerParams =
-        serde_yaml::from_value(doc["global_planner"]["ros__parameters"].clone()).unwrap();
+        serde_yaml_ng::from_value(doc["global_planner"]["ros__parameters"].clone()).unwrap();
     assert_eq!(params.prediction_horizon, 2.5);
     assert_eq!(params.cruise_speed, 0.4);
     assert_eq!(params.seed, 7);
     assert_eq!(params.tau, PlannerParams::default().tau);
     assert!(params.validate().is_ok());
-    let bad: Result<PlannerParams, _> = serde_yaml::from_str("cruise_sped: 0.4");
+    let bad: Result<PlannerParams, _> = serde_yaml_ng::from_str("cruise_sped: 0.4");
     assert!(bad.unwrap_err().to_string().contains("cruise_sped"));
     // Defaults round-trip.
-    let text = serde_yaml::to_string(&PlannerParams::default()).unwrap();
-    let back: PlannerParams = serde_yaml::from_str(&text).unwrap();
+    let text = serde_yaml_ng::to_string(&PlannerParams::default()).unwrap();
+    let back: PlannerParams = serde_yaml_ng::from_str(&text).unwrap();
     assert_eq!(back, PlannerParams::default());
 }
 

@@ -11,9 +11,9 @@ fn params_yaml_file_loads_and_equals_defaults() {
         "/../../params/global_planner.yaml"
     ))
     .unwrap();
-    let v: serde_yaml::Value = serde_yaml::from_str(&text).unwrap();
+    let v: serde_yaml_ng::Value = serde_yaml_ng::from_str(&text).unwrap();
     let inner = v["global_planner"]["ros__parameters"].clone();
-    let p: PlannerParams = serde_yaml::from_value(inner).unwrap();
+    let p: PlannerParams = serde_yaml_ng::from_value(inner).unwrap();
     assert_eq!(p, PlannerParams::default());
     assert!(p.validate().is_ok());
 }

@@ -10,7 +10,7 @@ use std::collections::BTreeMap;
 
 use ros2_client::{NodeOptions, ParameterValue};
 use serde::Serialize;
-use serde_yaml::Value;
+use serde_yaml_ng::Value;
 
 use crate::params::{flatten_value, USE_SIM_TIME};
 
@@ -42,7 +42,7 @@ pub fn to_parameter_value(v: &Value) -> Option<ParameterValue> {
                 ParameterValue::StringArray(
                     s.iter()
                         .map(|e| {
-                            serde_yaml::to_string(e)
+                            serde_yaml_ng::to_string(e)
                                 .unwrap_or_default()
                                 .trim()
                                 .to_string()
@@ -61,7 +61,7 @@ pub fn ros_parameters<P: Serialize>(
     params: &P,
     use_sim_time: bool,
 ) -> Vec<(String, ParameterValue)> {
-    let flat = serde_yaml::to_value(params)
+    let flat = serde_yaml_ng::to_value(params)
         .map(|v| flatten_value(&v))
         .unwrap_or_default();
     let mut out: BTreeMap<String, ParameterValue> = flat

@@ -23,7 +23,7 @@
 use std::{collections::BTreeMap, fmt, path::Path};
 
 use folla_types::NodeParameters;
-use serde_yaml::{Mapping, Value};
+use serde_yaml_ng::{Mapping, Value};
 use thiserror::Error;
 
 use crate::args::ParamArg;
@@ -188,7 +188,7 @@ pub fn parse_scalar(text: &str) -> Value {
     if text.is_empty() {
         return Value::String(String::new());
     }
-    match serde_yaml::from_str::<Value>(text) {
+    match serde_yaml_ng::from_str::<Value>(text) {
         Ok(Value::Mapping(_)) | Ok(Value::Tagged(_)) | Err(_) => Value::String(text.to_string()),
         Ok(Value::Null) if text != "null" && text != "~" => Value::String(text.to_string()),
         Ok(v) => v,
@@ -338,7 +338,7 @@ fn sections(
 /// The (name, value) pairs a document gives node `fqn`, wildcard sections first.
 fn doc_entries(doc: &ParamDoc, fqn: &str) -> Result<Vec<(String, Value)>, ParamLoadError> {
     let origin = Origin::File(doc.origin.clone());
-    let root: Value = serde_yaml::from_str(&doc.text).map_err(|e| ParamLoadError::Layout {
+    let root: Value = serde_yaml_ng::from_str(&doc.text).map_err(|e| ParamLoadError::Layout {
         origin: origin.clone(),
         reason: format!("not valid YAML: {e}"),
     })?;
@@ -420,7 +420,7 @@ fn coerce(default: &Value, given: &Value) -> Result<Value, String> {
 }
 
 fn show(v: &Value) -> String {
-    serde_yaml::to_string(v)
+    serde_yaml_ng::to_string(v)
         .map(|s| s.trim_end().to_string())
         .unwrap_or_else(|_| format!("{v:?}"))
 }
@@ -459,7 +459,7 @@ pub fn merge_parameters<P: NodeParameters>(
     overrides: &[ParamOverride],
 ) -> Result<LoadedParams<P>, ParamLoadError> {
     let defaults_value =
-        serde_yaml::to_value(P::default()).map_err(|e| ParamLoadError::Layout {
+        serde_yaml_ng::to_value(P::default()).map_err(|e| ParamLoadError::Layout {
             origin: Origin::Default,
             reason: format!("the params struct does not serialise: {e}"),
         })?;
@@ -515,7 +515,7 @@ pub fn merge_parameters<P: NodeParameters>(
         origins.insert(name, origin);
     }
 
-    let params: P = match serde_yaml::from_value(unflatten(&flat)) {
+    let params: P = match serde_yaml_ng::from_value(unflatten(&flat)) {
         Ok(p) => p,
         Err(e) => return Err(blame_serde_error::<P>(fqn, &defaults, &flat, &origins, e)),
     };
@@ -546,7 +546,7 @@ fn blame_serde_error<P: NodeParameters>(
     defaults: &BTreeMap<String, Value>,
     flat: &BTreeMap<String, Value>,
     origins: &BTreeMap<String, Origin>,
-    e: serde_yaml::Error,
+    e: serde_yaml_ng::Error,
 ) -> ParamLoadError {
     for (name, v) in flat {
         if defaults.get(name) == Some(v) {
@@ -554,7 +554,7 @@ fn blame_serde_error<P: NodeParameters>(
         }
         let mut trial = defaults.clone();
         trial.insert(name.clone(), v.clone());
-        if let Err(e1) = serde_yaml::from_value::<P>(unflatten(&trial)) {
+        if let Err(e1) = serde_yaml_ng::from_value::<P>(unflatten(&trial)) {
             return ParamLoadError::WrongType {
                 origin: origins.get(name).cloned().unwrap_or(Origin::Default),
                 node: fqn.into(),

@@ -591,7 +591,7 @@ mod tests {
 
     #[test]
     fn wire_is_transparent() {
-        let a = serde_yaml::to_string(&Wire(3.5f64)).unwrap();
+        let a = serde_yaml_ng::to_string(&Wire(3.5f64)).unwrap();
         assert_eq!(a.trim(), "3.5");
     }
 }

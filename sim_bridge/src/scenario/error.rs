@@ -84,9 +84,9 @@ impl ScenarioError {
         }
     }
 
-    /// Converts a serde_yaml error: its location, its key path (the `path: ` prefix of its
+    /// Converts a serde_yaml_ng error: its location, its key path (the `path: ` prefix of its
     /// message) and its message.
-    pub(crate) fn from_yaml(file: &str, e: &serde_yaml::Error) -> Self {
+    pub(crate) fn from_yaml(file: &str, e: &serde_yaml_ng::Error) -> Self {
         let loc = e.location();
         let mut msg = e.to_string();
         if let Some(l) = &loc {
@@ -95,7 +95,7 @@ impl ScenarioError {
                 msg = format!("{}{}", &msg[..i], &msg[i + suffix.len()..]);
             }
         }
-        // serde_yaml writes "<path>: <message>" when the error is tied to a node.
+        // serde_yaml_ng writes "<path>: <message>" when the error is tied to a node.
         let (path, reason) = match msg.split_once(": ") {
             Some((p, r)) if !p.is_empty() && !p.contains(char::is_whitespace) => {
                 (p.to_string(), r.to_string())
@@ -107,7 +107,7 @@ impl ScenarioError {
             (ScenarioErrorKind::MissingField, join(&path, key))
         } else if reason.starts_with("unknown field") {
             let key = backticked(&reason).unwrap_or("");
-            // The path already names the key when serde_yaml reports it at the key.
+            // The path already names the key when serde_yaml_ng reports it at the key.
             let field = if path.ends_with(key) {
                 path.clone()
             } else {

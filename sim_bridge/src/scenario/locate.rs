@@ -1,6 +1,6 @@
 //! Finding the line of a key path (`pedestrians.list[2].radius`) in YAML text.
 //!
-//! serde_yaml attaches the position of the node being deserialized to any error raised there.
+//! serde_yaml_ng attaches the position of the node being deserialized to any error raised there.
 //! [`locate`] walks the document with a seed that skips every value off the path and fails at
 //! the target node, then reads the position from the error. Block and flow styles alike work,
 //! because the YAML parser, not a text search, finds the node.
@@ -39,7 +39,7 @@ fn parse_path(path: &str) -> Option<Vec<Seg>> {
 /// is not in the document.
 pub fn locate(text: &str, path: &str) -> Option<(usize, usize)> {
     let segs = parse_path(path)?;
-    let de = serde_yaml::Deserializer::from_str(text);
+    let de = serde_yaml_ng::Deserializer::from_str(text);
     match (Finder { path: &segs }).deserialize(de) {
         Err(e) if e.to_string().contains(FOUND) => e.location().map(|l| (l.line(), l.column())),
         _ => None,

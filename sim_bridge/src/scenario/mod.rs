@@ -1,12 +1,12 @@
 //! Scenario files (docs/interfaces.md, "Scenario file"): loading into typed structs, with
 //! errors that name the file, line, field and reason, and the `random:N:SEED` crowd generator.
 //!
-//! Loading has two passes. serde_yaml parses the text into raw structs (`deny_unknown_fields`):
+//! Loading has two passes. serde_yaml_ng parses the text into raw structs (`deny_unknown_fields`):
 //! syntax errors, wrong types, missing and unknown keys and unknown pedestrian models come back
-//! with serde_yaml's own line, column and key path. The typed checks that follow (start inside a
+//! with serde_yaml_ng's own line, column and key path. The typed checks that follow (start inside a
 //! wall, goal outside the bounds, negative radius, clockwise polygon, …) know the key path of
-//! the offending value; [`locate`] finds its line by running serde_yaml once more over the text
-//! with a seed that fails exactly at that path, so serde_yaml reports where it stood.
+//! the offending value; [`locate`] finds its line by running serde_yaml_ng once more over the text
+//! with a seed that fails exactly at that path, so serde_yaml_ng reports where it stood.
 
 mod error;
 mod locate;
@@ -51,7 +51,7 @@ pub struct PedestrianSpec {
 }
 
 /// Per-node parameter overrides: node name → parameter name → YAML value.
-pub type ParameterOverrides = BTreeMap<String, BTreeMap<String, serde_yaml::Value>>;
+pub type ParameterOverrides = BTreeMap<String, BTreeMap<String, serde_yaml_ng::Value>>;
 
 /// A validated scenario.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -153,7 +153,7 @@ impl Scenario {
         robot_radius: f64,
     ) -> Result<Self, ScenarioError> {
         let raw: RawScenario =
-            serde_yaml::from_str(text).map_err(|e| ScenarioError::from_yaml(file, &e))?;
+            serde_yaml_ng::from_str(text).map_err(|e| ScenarioError::from_yaml(file, &e))?;
         Self::from_raw(raw, robot_radius)
             .map_err(|(field, reason)| ScenarioError::semantic(file, text, &field, reason))
     }
