@@ -22,7 +22,10 @@ fn run_log(name: &str, epsilon_max: f64) -> folla_run::log::RunLog {
         .parameters
         .entry("mpc_controller".into())
         .or_default()
-        .insert("epsilon_max".into(), serde_yaml_ng::Value::from(epsilon_max));
+        .insert(
+            "epsilon_max".into(),
+            serde_yaml_ng::Value::from(epsilon_max),
+        );
     let params = RunParams::load(&repo().join("params"), &scenario, name).unwrap();
     let log = headless::run(&scenario, &params, Variant::Full).unwrap();
     let report = log.report.as_ref().unwrap();
