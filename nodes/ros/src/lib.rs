@@ -61,6 +61,7 @@
 //! ```
 
 pub mod args;
+pub mod cli;
 pub mod clock;
 pub mod convert;
 pub mod core;
@@ -93,8 +94,8 @@ pub use params::{
 };
 #[cfg(feature = "dds")]
 pub use runtime::{
-    context_from_env, domain_id_from_env, parse_domain_id, run_node, NodeRuntime, NodeSetup,
-    RosError, ServiceClient, ServiceServer, Wire,
+    context_from_env, domain_id_from_env, parse_domain_id, run_node, run_node_with_args, run_setup,
+    NodeRuntime, NodeSetup, RosError, ServiceClient, ServiceServer, Wire,
 };
 #[cfg(feature = "dds")]
 pub use shutdown::Shutdown;

@@ -124,13 +124,18 @@ pub struct NodeSetup<P> {
 
 impl<P: NodeParameters> NodeSetup<P> {
     /// Parses `args` (program name excluded) for a node whose default name is `default_name`
-    /// (root namespace), and loads its parameters.
+    /// (root namespace), and loads its parameters. The binary's own arguments are kept
+    /// unparsed in `user_args`.
     pub fn from_args<I, S>(default_name: &str, args: I) -> Result<Self, RosError>
     where
         I: IntoIterator<Item = S>,
         S: Into<String>,
     {
-        let parsed = crate::args::parse_args(args)?;
+        Self::from_parsed(default_name, crate::args::parse_args(args)?)
+    }
+
+    /// Names and parameters from an already split command line.
+    fn from_parsed(default_name: &str, parsed: ParsedArgs) -> Result<Self, RosError> {
         let names = NameResolver::new(
             default_name,
             "/",
@@ -147,6 +152,33 @@ impl<P: NodeParameters> NodeSetup<P> {
             names,
             params,
         })
+    }
+
+    /// The whole command line `argv` (program name first): the `--ros-args` split, the
+    /// binary's own arguments through clap parser `A` (help text: [`crate::cli`]), then
+    /// names and parameters. No DDS. On `--help`/`--version` (exit 0) or any problem (exit
+    /// 2) it has printed what to print and returns the exit code.
+    pub fn from_command_line<A, I, S>(default_name: &str, argv: I) -> Result<(Self, A), ExitCode>
+    where
+        A: clap::Parser,
+        I: IntoIterator<Item = S>,
+        S: Into<String>,
+    {
+        let mut argv = argv.into_iter().map(Into::into);
+        let argv0 = argv.next();
+        let refuse = |e: RosError| {
+            eprintln!("{default_name}: {e}");
+            ExitCode::from(e.exit_code())
+        };
+        let parsed = crate::args::parse_args(argv).map_err(|e| refuse(e.into()))?;
+        // Own arguments before parameters: `--help` works whatever the parameter files say.
+        let own = crate::cli::parse_own_args::<A>(default_name, argv0.as_deref(), &parsed.user)
+            .map_err(|e| {
+                let _ = e.print();
+                ExitCode::from(u8::try_from(e.exit_code()).unwrap_or(2))
+            })?;
+        let setup = Self::from_parsed(default_name, parsed).map_err(refuse)?;
+        Ok((setup, own))
     }
 }
 
@@ -489,9 +521,11 @@ where
     }
 }
 
-/// Runs a node binary: start-up in the fixed order, then `body`, then a clean drop. Returns
-/// the exit code: 0, 2 for configuration errors (printed to stderr naming file, node,
-/// parameter and reason), 1 for other errors (including `body`'s).
+/// Runs a node binary whose own arguments (outside `--ros-args`) clap parser `A` reads:
+/// [`NodeSetup::from_command_line`] on `std::env::args()` (so `--help` and bad arguments end
+/// here, before any DDS), then [`run_setup`] with `body`. Returns the exit code: 0, 2 for
+/// configuration errors (printed to stderr naming file, node, parameter and reason), 1 for
+/// other errors (including `body`'s).
 ///
 /// ```no_run
 /// use folla_ros::{qos, NodeRuntime};
@@ -502,8 +536,17 @@ where
 /// #     fn validate(&self) -> Result<(), folla_types::ParamError> { Ok(()) }
 /// # }
 ///
+/// /// Plans paths to the goals on /goal_pose (the first line is the `--help` summary).
+/// #[derive(clap::Parser)]
+/// #[command(version)]
+/// struct Cli {
+///     /// Log every goal.
+///     #[arg(long)]
+///     verbose: bool,
+/// }
+///
 /// fn main() -> std::process::ExitCode {
-///     folla_ros::run_node::<MyParams, _, _, anyhow::Error>("global_planner", |mut rt| async move {
+///     folla_ros::run_node_with_args::<MyParams, Cli, _, _, anyhow::Error>("global_planner", |mut rt, cli| async move {
 ///         let goals = rt.subscription::<PoseStamped>("/goal_pose", qos::goal_subscriber())?;
 ///         let stop = rt.shutdown();
 ///         let stream = goals.async_stream();
@@ -512,7 +555,9 @@ where
 ///             tokio::select! {
 ///                 _ = stop.wait() => break,
 ///                 Some(Ok((goal, _))) = futures::StreamExt::next(&mut stream) => {
-///                     tracing::info!(x = goal.pose.position.x, "goal");
+///                     if cli.verbose {
+///                         tracing::info!(x = goal.pose.position.x, "goal");
+///                     }
 ///                 }
 ///             }
 ///         }
@@ -520,6 +565,22 @@ where
 ///     })
 /// }
 /// ```
+pub fn run_node_with_args<P, A, F, Fut, E>(default_name: &str, body: F) -> ExitCode
+where
+    P: NodeParameters + Send + 'static,
+    A: clap::Parser,
+    F: FnOnce(NodeRuntime<P>, A) -> Fut,
+    Fut: Future<Output = Result<(), E>>,
+    E: std::fmt::Display,
+{
+    match NodeSetup::<P>::from_command_line::<A, _, _>(default_name, std::env::args()) {
+        Ok((setup, args)) => run_setup(setup, |rt| body(rt, args)),
+        Err(code) => code,
+    }
+}
+
+/// [`run_node_with_args`] for a binary without arguments of its own: its `--help` names the
+/// node and describes the ROS arguments.
 pub fn run_node<P, F, Fut, E>(default_name: &str, body: F) -> ExitCode
 where
     P: NodeParameters + Send + 'static,
@@ -527,13 +588,19 @@ where
     Fut: Future<Output = Result<(), E>>,
     E: std::fmt::Display,
 {
-    let setup = match NodeSetup::<P>::from_args(default_name, std::env::args().skip(1)) {
-        Ok(s) => s,
-        Err(e) => {
-            eprintln!("{default_name}: {e}");
-            return ExitCode::from(e.exit_code());
-        }
-    };
+    run_node_with_args::<P, crate::cli::NoArgs, _, _, E>(default_name, |rt, _| body(rt))
+}
+
+/// Runs a node from a finished [`NodeSetup`]: logging, tokio runtime, [`NodeRuntime::start`],
+/// `body`, then a clean drop. Exit codes as [`run_node_with_args`].
+pub fn run_setup<P, F, Fut, E>(setup: NodeSetup<P>, body: F) -> ExitCode
+where
+    P: NodeParameters + Send + 'static,
+    F: FnOnce(NodeRuntime<P>) -> Fut,
+    Fut: Future<Output = Result<(), E>>,
+    E: std::fmt::Display,
+{
+    let name = setup.names.node_name().to_string();
     logging::init_logging(setup.args.ros.log_level.as_deref());
     let rt = match tokio::runtime::Builder::new_multi_thread()
         .worker_threads(2)
@@ -542,7 +609,7 @@ where
     {
         Ok(rt) => rt,
         Err(e) => {
-            eprintln!("{default_name}: cannot start tokio: {e}");
+            eprintln!("{name}: cannot start tokio: {e}");
             return ExitCode::from(1);
         }
     };
