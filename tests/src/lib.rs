@@ -285,6 +285,89 @@ impl NetnsRun {
     }
 }
 
+/// What every executable's command line must do, checked inside one network namespace with
+/// `RUST_LOG=trace` (so a DDS participant would log ros2-client's "Creating topic"):
+/// `--help` exits 0 at once and prints a usage naming `needles` (its options; for a node
+/// also the ROS arguments and the environment), `--version` exits 0, and an unknown option
+/// exits 2 with clap's error, all three without creating a DDS participant (a node that
+/// started would run until the timeout). `argv` is the program and the arguments that come
+/// before the option under test (e.g. a subcommand).
+pub fn assert_help_without_dds<S: AsRef<str>>(argv: &[&str], needles: &[S]) {
+    let with = |extra: &'static str| {
+        let mut a = argv.to_vec();
+        a.push(extra);
+        a
+    };
+    let started = Instant::now();
+    let out = NetnsRun::new(Duration::from_secs(20))
+        .peer(Peer::new("help", &with("--help")).env("RUST_LOG", "trace"))
+        .peer(Peer::new("version", &with("--version")).env("RUST_LOG", "trace"))
+        .peer(Peer::new("bad", &with("--no-such-option")).env("RUST_LOG", "trace"))
+        .run()
+        .expect("launch_scripts/netns runs");
+    let elapsed = started.elapsed();
+    assert!(!out.timed_out, "a DDS node started?\n{}", out.dump());
+    assert!(
+        elapsed < Duration::from_secs(10),
+        "took {elapsed:?}\n{}",
+        out.dump()
+    );
+    for p in &out.peers {
+        let all = format!("{}{}", p.stdout, p.stderr);
+        assert!(
+            !all.contains("Creating topic"),
+            "DDS in `{}`:\n{}",
+            p.name,
+            out.dump()
+        );
+    }
+    let help = out.peer("help");
+    assert_eq!(help.code, Some(0), "{}", out.dump());
+    assert!(help.stdout.contains("Usage: "), "{}", out.dump());
+    for n in needles.iter().map(AsRef::as_ref) {
+        assert!(
+            help.stdout.contains(n),
+            "`{n}` not in the help:\n{}",
+            out.dump()
+        );
+    }
+    let version = out.peer("version");
+    assert_eq!(version.code, Some(0), "{}", out.dump());
+    assert!(
+        version.stdout.contains(env!("CARGO_PKG_VERSION")),
+        "{}",
+        out.dump()
+    );
+    let bad = out.peer("bad");
+    assert_eq!(bad.code, Some(2), "{}", out.dump());
+    assert!(
+        bad.stderr
+            .contains("error: unexpected argument '--no-such-option' found"),
+        "{}",
+        out.dump()
+    );
+}
+
+/// The help lines every node binary prints about the ROS arguments and the environment,
+/// the name of its node, and `own` (its own options).
+pub fn node_help_needles(node: &str, own: &[&str]) -> Vec<String> {
+    [
+        format!("ROS node: /{node}"),
+        "[--ros-args ...]".into(),
+        "--params-file FILE".into(),
+        "-p, --param".into(),
+        "-r, --remap".into(),
+        "__ns".into(),
+        "__node".into(),
+        "--log-level".into(),
+        "ROS_DOMAIN_ID".into(),
+        "RUST_LOG".into(),
+    ]
+    .into_iter()
+    .chain(own.iter().map(|s| s.to_string()))
+    .collect()
+}
+
 /// Lines of `text` that start with `prefix`, without it.
 pub fn lines_with<'a>(text: &'a str, prefix: &'a str) -> impl Iterator<Item = &'a str> + 'a {
     text.lines().filter_map(move |l| l.strip_prefix(prefix))

@@ -244,3 +244,27 @@ fn sim_time_tf_listener_rosout_and_clean_leave_seen_from_cyclone() {
     // Lease expiry would take ≥ 10 s; a clean leave is seen within about a second or two.
     assert!(left < 5.0, "left after {left} s: {}", out.dump());
 }
+
+#[test]
+#[ignore = "needs network namespaces: run launch_scripts/test"]
+fn test_nodes_help_names_their_arguments_without_dds() {
+    let runtime_probe = env!("CARGO_BIN_EXE_runtime_probe");
+    for (exe, node, own) in [
+        (PROBE, "probe", &["[SECS]", "[default: 0]"][..]),
+        (PARAM_CLIENT, "param_client", &["<TARGET>"]),
+        (GOAL_LISTENER, "goal_listener", &["[SECS]", "[default: 20]"]),
+        (
+            SENSOR_TALKER,
+            "sensor_talker",
+            &["[POINTS]", "[default: 2000]"],
+        ),
+        (REPLAN_SERVER, "global_planner", &[]),
+        (REPLAN_CLIENT, "mpc_controller", &[]),
+        (runtime_probe, "runtime_probe", &[]),
+    ] {
+        folla_system_tests::assert_help_without_dds(
+            &[exe],
+            &folla_system_tests::node_help_needles(node, own),
+        );
+    }
+}

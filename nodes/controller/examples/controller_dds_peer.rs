@@ -48,7 +48,7 @@ use folla_msgs::visualization_msgs::MarkerArray;
 use folla_msgs::Time;
 use folla_ros::ros2_client::qos::{History, QosProfile};
 use folla_ros::ros2_client::RmwRequestId;
-use folla_ros::{qos, run_node, ServiceServer};
+use folla_ros::{qos, run_node_with_args, ServiceServer};
 use folla_types::{NodeParameters, ParamError};
 use futures::StreamExt;
 use serde_json::{json, Value};
@@ -297,403 +297,424 @@ fn once(
     }
 }
 
+/// The DDS peer of the controller's test: a simulated wheelchair, its clock and a planner.
+#[derive(clap::Parser)]
+#[command(version)]
+struct Cli {
+    /// track | replan | planner_dies | crossing
+    #[arg(value_parser = Scenario::parse)]
+    scenario: Scenario,
+    /// The folla_controller binary to start.
+    node_exe: String,
+    /// Where node.log and result.json go.
+    out_dir: PathBuf,
+    /// The controller's parameter file.
+    params_file: String,
+}
+
 fn main() -> std::process::ExitCode {
-    run_node::<PeerParams, _, _, anyhow::Error>("controller_dds_peer", |mut rt| async move {
-        let args = rt.user_args().to_vec();
-        let [scenario, node_exe, out_dir, params_file] = args.as_slice() else {
-            bail!("usage: controller_dds_peer SCENARIO NODE_EXE OUT_DIR PARAMS_FILE");
-        };
-        let scenario = Scenario::parse(scenario)?;
-        let out_dir = PathBuf::from(out_dir);
+    run_node_with_args::<PeerParams, Cli, _, _, anyhow::Error>(
+        "controller_dds_peer",
+        |mut rt, cli| async move {
+            let Cli {
+                scenario,
+                node_exe,
+                out_dir,
+                params_file,
+            } = cli;
 
-        // Publishers with the QoS of the driver and the planner (docs/interfaces.md, "Topics").
-        let clock_pub = rt.publisher::<Clock>("/clock", qos::clock())?;
-        let tf_static_pub = rt.publisher::<TFMessage>("/tf_static", qos::tf_static())?;
-        let tf_pub = rt.publisher::<TFMessage>("/tf", qos::tf())?;
-        let odom_pub = rt.publisher::<Odometry>("/odom", qos::odom())?;
-        let plan_pub = rt.publisher::<Path>("/plan", qos::latched())?;
-        let obstacles_pub = rt.publisher::<ObstacleArray>("/obstacles", qos::command())?;
-        let map_pub = rt.publisher::<OccupancyGrid>("/map", qos::latched())?;
-        // Readers deeper than the writers' keep-last 1, so the record is complete.
-        let cmd_sub = rt.subscription::<Twist>("/cmd_vel", deep(qos::command_subscriber(), 200))?;
-        let diag_sub = rt.subscription::<DiagnosticArray>(
-            "/mpc_controller/diagnostics",
-            deep(qos::command_subscriber(), 200),
-        )?;
-        let markers_sub =
-            rt.subscription::<MarkerArray>("/mpc_controller/markers", qos::command_subscriber())?;
-        let server: Option<ServiceServer<Replan>> = match scenario {
-            Scenario::Replan => Some(rt.service_server::<Replan>("/replan")?),
-            _ => None,
-        };
-        let stop = rt.shutdown();
+            // Publishers with the QoS of the driver and the planner (docs/interfaces.md, "Topics").
+            let clock_pub = rt.publisher::<Clock>("/clock", qos::clock())?;
+            let tf_static_pub = rt.publisher::<TFMessage>("/tf_static", qos::tf_static())?;
+            let tf_pub = rt.publisher::<TFMessage>("/tf", qos::tf())?;
+            let odom_pub = rt.publisher::<Odometry>("/odom", qos::odom())?;
+            let plan_pub = rt.publisher::<Path>("/plan", qos::latched())?;
+            let obstacles_pub = rt.publisher::<ObstacleArray>("/obstacles", qos::command())?;
+            let map_pub = rt.publisher::<OccupancyGrid>("/map", qos::latched())?;
+            // Readers deeper than the writers' keep-last 1, so the record is complete.
+            let cmd_sub =
+                rt.subscription::<Twist>("/cmd_vel", deep(qos::command_subscriber(), 200))?;
+            let diag_sub = rt.subscription::<DiagnosticArray>(
+                "/mpc_controller/diagnostics",
+                deep(qos::command_subscriber(), 200),
+            )?;
+            let markers_sub = rt.subscription::<MarkerArray>(
+                "/mpc_controller/markers",
+                qos::command_subscriber(),
+            )?;
+            let server: Option<ServiceServer<Replan>> = match scenario {
+                Scenario::Replan => Some(rt.service_server::<Replan>("/replan")?),
+                _ => None,
+            };
+            let stop = rt.shutdown();
 
-        let identity = TFMessage {
-            transforms: vec![TransformStamped {
-                header: Header::new(Time::from_seconds(T0), "map"),
-                child_frame_id: "odom".into(),
-                transform: Transform {
-                    translation: vec3(0.0, 0.0, 0.0),
-                    rotation: Quaternion::from_yaw(0.0),
-                },
-            }],
-        };
-        tf_static_pub
-            .publish(identity)
-            .map_err(|e| anyhow::anyhow!("/tf_static: {e:?}"))?;
+            let identity = TFMessage {
+                transforms: vec![TransformStamped {
+                    header: Header::new(Time::from_seconds(T0), "map"),
+                    child_frame_id: "odom".into(),
+                    transform: Transform {
+                        translation: vec3(0.0, 0.0, 0.0),
+                        rotation: Quaternion::from_yaw(0.0),
+                    },
+                }],
+            };
+            tf_static_pub
+                .publish(identity)
+                .map_err(|e| anyhow::anyhow!("/tf_static: {e:?}"))?;
 
-        if scenario == Scenario::Track {
-            map_pub
-                .publish(corridor())
-                .map_err(|e| anyhow::anyhow!("/map: {e:?}"))?;
-        }
+            if scenario == Scenario::Track {
+                map_pub
+                    .publish(corridor())
+                    .map_err(|e| anyhow::anyhow!("/map: {e:?}"))?;
+            }
 
-        let log = std::fs::File::create(out_dir.join("node.log")).context("node.log")?;
-        let mut cmd = Command::new(node_exe);
-        cmd.args(["--ros-args", "--params-file", params_file]);
-        cmd.args(["-p", "use_sim_time:=true"]);
-        for p in scenario.node_params() {
-            cmd.args(["-p", p]);
-        }
-        let child = cmd
-            .env("RUST_LOG", "info,rustdds=error")
-            .stdin(Stdio::null())
-            .stdout(log.try_clone()?)
-            .stderr(log)
-            .spawn()
-            .with_context(|| format!("starting {node_exe}"))?;
-        let mut node = NodeProcess(child);
+            let log = std::fs::File::create(out_dir.join("node.log")).context("node.log")?;
+            let mut cmd = Command::new(&node_exe);
+            cmd.args(["--ros-args", "--params-file", &params_file]);
+            cmd.args(["-p", "use_sim_time:=true"]);
+            for p in scenario.node_params() {
+                cmd.args(["-p", p]);
+            }
+            let child = cmd
+                .env("RUST_LOG", "info,rustdds=error")
+                .stdin(Stdio::null())
+                .stdout(log.try_clone()?)
+                .stderr(log)
+                .spawn()
+                .with_context(|| format!("starting {node_exe}"))?;
+            let mut node = NodeProcess(child);
 
-        let start = Instant::now();
-        let now = || T0 + start.elapsed().as_secs_f64();
-        let mut chair = Unicycle {
-            x: 0.0,
-            y: 0.0,
-            yaw: 0.0,
-            v: 0.0,
-            omega: 0.0,
-        };
-        let mut held = matches!(scenario, Scenario::Replan | Scenario::PlannerDies);
-        let mut odom_on = true;
-        let mut t_last = now();
-        let mut tick: u64 = 0;
-        let mut plan: Option<Plan> = None;
-        let mut plan_t0 = f64::NAN;
-        let mut node_up: Option<f64> = None;
-        let mut events: BTreeMap<&'static str, f64> = BTreeMap::new();
-        let mut cmds: Vec<Value> = Vec::new();
-        let mut states: Vec<Value> = Vec::new();
-        let mut diags: Vec<Value> = Vec::new();
-        let mut replans: Vec<Value> = Vec::new();
-        let mut in_flight: usize = 0;
-        let mut max_in_flight: usize = 0;
-        let mut pending: Vec<(Instant, RmwRequestId, usize)> = Vec::new();
-        let mut markers: usize = 0;
-        let mut marker_ns: std::collections::BTreeSet<String> = Default::default();
-        let mut min_ped_distance = f64::INFINITY;
-        let mut next_obstacles = 0.0_f64;
-        let mut marker_errors: usize = 0;
-        let mut sigint_at: Option<Instant> = None;
-        let mut node_exit: Option<i32> = None;
-        let mut done_at: Option<Instant> = None;
-        let mut error: Option<String> = None;
+            let start = Instant::now();
+            let now = || T0 + start.elapsed().as_secs_f64();
+            let mut chair = Unicycle {
+                x: 0.0,
+                y: 0.0,
+                yaw: 0.0,
+                v: 0.0,
+                omega: 0.0,
+            };
+            let mut held = matches!(scenario, Scenario::Replan | Scenario::PlannerDies);
+            let mut odom_on = true;
+            let mut t_last = now();
+            let mut tick: u64 = 0;
+            let mut plan: Option<Plan> = None;
+            let mut plan_t0 = f64::NAN;
+            let mut node_up: Option<f64> = None;
+            let mut events: BTreeMap<&'static str, f64> = BTreeMap::new();
+            let mut cmds: Vec<Value> = Vec::new();
+            let mut states: Vec<Value> = Vec::new();
+            let mut diags: Vec<Value> = Vec::new();
+            let mut replans: Vec<Value> = Vec::new();
+            let mut in_flight: usize = 0;
+            let mut max_in_flight: usize = 0;
+            let mut pending: Vec<(Instant, RmwRequestId, usize)> = Vec::new();
+            let mut markers: usize = 0;
+            let mut marker_ns: std::collections::BTreeSet<String> = Default::default();
+            let mut min_ped_distance = f64::INFINITY;
+            let mut next_obstacles = 0.0_f64;
+            let mut marker_errors: usize = 0;
+            let mut sigint_at: Option<Instant> = None;
+            let mut node_exit: Option<i32> = None;
+            let mut done_at: Option<Instant> = None;
+            let mut error: Option<String> = None;
 
-        let cmd_stream = cmd_sub.async_stream();
-        let diag_stream = diag_sub.async_stream();
-        let markers_stream = markers_sub.async_stream();
-        futures::pin_mut!(cmd_stream, diag_stream, markers_stream);
-        let mut interval = tokio::time::interval(Duration::from_millis(10));
-        interval.set_missed_tick_behavior(tokio::time::MissedTickBehavior::Skip);
+            let cmd_stream = cmd_sub.async_stream();
+            let diag_stream = diag_sub.async_stream();
+            let markers_stream = markers_sub.async_stream();
+            futures::pin_mut!(cmd_stream, diag_stream, markers_stream);
+            let mut interval = tokio::time::interval(Duration::from_millis(10));
+            interval.set_missed_tick_behavior(tokio::time::MissedTickBehavior::Skip);
 
-        loop {
-            tokio::select! {
-                _ = stop.wait() => break,
-                m = cmd_stream.next() => {
-                    let Some(Ok((m, _))) = m else { continue };
-                    let t = now();
-                    let (v, w) = (m.linear.x, m.angular.z);
-                    cmds.push(json!([t, v, w]));
-                    // A non-finite command never moves the chair (and fails the test).
-                    let ok = v.is_finite() && w.is_finite();
-                    chair.v = if ok { v } else { 0.0 };
-                    chair.omega = if ok { w } else { 0.0 };
-                    if node_up.is_none() {
-                        node_up = Some(t);
-                    }
-                }
-                m = diag_stream.next() => {
-                    let Some(Ok((m, _))) = m else { continue };
-                    for s in &m.status {
-                        let values: BTreeMap<String, String> =
-                            s.values.iter().map(|kv| (kv.key.clone(), kv.value.clone())).collect();
-                        diags.push(json!({"t": now(), "level": s.level, "name": s.name,
-                                          "message": s.message, "values": values}));
-                    }
-                }
-                m = markers_stream.next() => match m {
-                    Some(Ok((m, _))) => {
-                        markers += 1;
-                        marker_ns.extend(m.markers.iter().map(|mk| mk.ns.clone()));
-                    }
-                    Some(Err(e)) => {
-                        marker_errors += 1;
-                        tracing::warn!("~/markers: {e}");
-                    }
-                    None => {}
-                },
-                r = async {
-                    match &server {
-                        Some(s) => s.next_request().await,
-                        None => std::future::pending().await,
-                    }
-                } => {
-                    match r {
-                        Ok((id, req)) => {
-                            let t = now();
-                            in_flight += 1;
-                            max_in_flight = max_in_flight.max(in_flight);
-                            replans.push(json!({"t_request": t, "reason": req.reason,
-                                                "tracking_error": req.tracking_error,
-                                                "in_flight": in_flight, "t_response": null}));
-                            pending.push((
-                                Instant::now() + Duration::from_secs_f64(REPLAN_DELAY),
-                                id,
-                                replans.len() - 1,
-                            ));
+            loop {
+                tokio::select! {
+                    _ = stop.wait() => break,
+                    m = cmd_stream.next() => {
+                        let Some(Ok((m, _))) = m else { continue };
+                        let t = now();
+                        let (v, w) = (m.linear.x, m.angular.z);
+                        cmds.push(json!([t, v, w]));
+                        // A non-finite command never moves the chair (and fails the test).
+                        let ok = v.is_finite() && w.is_finite();
+                        chair.v = if ok { v } else { 0.0 };
+                        chair.omega = if ok { w } else { 0.0 };
+                        if node_up.is_none() {
+                            node_up = Some(t);
                         }
-                        Err(e) => tracing::warn!("bad /replan request: {e}"),
                     }
-                }
-                _ = interval.tick() => {
-                    let t = now();
-                    tick += 1;
-                    chair.advance(t - t_last, held);
-                    t_last = t;
-                    let stamp = Time::from_seconds(t);
-                    let _ = clock_pub.publish(Clock { clock: stamp });
-                    if tick.is_multiple_of(2) {
-                        let tf = TFMessage {
-                            transforms: vec![TransformStamped {
-                                header: Header::new(stamp, "odom"),
-                                child_frame_id: "base_link".into(),
-                                transform: Transform {
-                                    translation: vec3(chair.x, chair.y, 0.0),
-                                    rotation: Quaternion::from_yaw(chair.yaw),
-                                },
-                            }],
-                        };
-                        let _ = tf_pub.publish(tf);
-                        let (v, w) = if held { (0.0, 0.0) } else { (chair.v, chair.omega) };
-                        if odom_on {
-                            let odom = Odometry {
-                                header: Header::new(stamp, "odom"),
-                                child_frame_id: "base_link".into(),
-                                pose: PoseWithCovariance {
-                                    pose: Pose::from_xy_yaw(chair.x, chair.y, chair.yaw),
-                                    ..PoseWithCovariance::default()
-                                },
-                                twist: TwistWithCovariance {
-                                    twist: Twist {
-                                        linear: vec3(v, 0.0, 0.0),
-                                        angular: vec3(0.0, 0.0, w),
+                    m = diag_stream.next() => {
+                        let Some(Ok((m, _))) = m else { continue };
+                        for s in &m.status {
+                            let values: BTreeMap<String, String> =
+                                s.values.iter().map(|kv| (kv.key.clone(), kv.value.clone())).collect();
+                            diags.push(json!({"t": now(), "level": s.level, "name": s.name,
+                                              "message": s.message, "values": values}));
+                        }
+                    }
+                    m = markers_stream.next() => match m {
+                        Some(Ok((m, _))) => {
+                            markers += 1;
+                            marker_ns.extend(m.markers.iter().map(|mk| mk.ns.clone()));
+                        }
+                        Some(Err(e)) => {
+                            marker_errors += 1;
+                            tracing::warn!("~/markers: {e}");
+                        }
+                        None => {}
+                    },
+                    r = async {
+                        match &server {
+                            Some(s) => s.next_request().await,
+                            None => std::future::pending().await,
+                        }
+                    } => {
+                        match r {
+                            Ok((id, req)) => {
+                                let t = now();
+                                in_flight += 1;
+                                max_in_flight = max_in_flight.max(in_flight);
+                                replans.push(json!({"t_request": t, "reason": req.reason,
+                                                    "tracking_error": req.tracking_error,
+                                                    "in_flight": in_flight, "t_response": null}));
+                                pending.push((
+                                    Instant::now() + Duration::from_secs_f64(REPLAN_DELAY),
+                                    id,
+                                    replans.len() - 1,
+                                ));
+                            }
+                            Err(e) => tracing::warn!("bad /replan request: {e}"),
+                        }
+                    }
+                    _ = interval.tick() => {
+                        let t = now();
+                        tick += 1;
+                        chair.advance(t - t_last, held);
+                        t_last = t;
+                        let stamp = Time::from_seconds(t);
+                        let _ = clock_pub.publish(Clock { clock: stamp });
+                        if tick.is_multiple_of(2) {
+                            let tf = TFMessage {
+                                transforms: vec![TransformStamped {
+                                    header: Header::new(stamp, "odom"),
+                                    child_frame_id: "base_link".into(),
+                                    transform: Transform {
+                                        translation: vec3(chair.x, chair.y, 0.0),
+                                        rotation: Quaternion::from_yaw(chair.yaw),
                                     },
-                                    ..TwistWithCovariance::default()
-                                },
+                                }],
                             };
-                            let _ = odom_pub.publish(odom);
-                        }
-                        let p = chair.p();
-                        let err = plan.as_ref().map(|pl| {
-                            let r = pl.sample(t);
-                            (p.0 - r.0).hypot(p.1 - r.1)
-                        });
-                        let rel = t - plan_t0;
-                        let ped = (scenario == Scenario::Crossing && rel.is_finite())
-                            .then(|| crossing_pedestrian(rel));
-                        states.push(json!([
-                            t,
-                            chair.x,
-                            chair.y,
-                            chair.yaw,
-                            err,
-                            ped.map(|p| p.0),
-                            ped.map(|p| p.1)
-                        ]));
-                    }
-
-                    // Answers due (replan scenario).
-                    if let Some(s) = &server {
-                        let due: Vec<_> = pending
-                            .iter()
-                            .filter(|(d, _, _)| Instant::now() >= *d)
-                            .map(|(_, id, k)| (*id, *k))
-                            .collect();
-                        pending.retain(|(d, _, _)| Instant::now() < *d);
-                        for (id, k) in due {
+                            let _ = tf_pub.publish(tf);
+                            let (v, w) = if held { (0.0, 0.0) } else { (chair.v, chair.omega) };
+                            if odom_on {
+                                let odom = Odometry {
+                                    header: Header::new(stamp, "odom"),
+                                    child_frame_id: "base_link".into(),
+                                    pose: PoseWithCovariance {
+                                        pose: Pose::from_xy_yaw(chair.x, chair.y, chair.yaw),
+                                        ..PoseWithCovariance::default()
+                                    },
+                                    twist: TwistWithCovariance {
+                                        twist: Twist {
+                                            linear: vec3(v, 0.0, 0.0),
+                                            angular: vec3(0.0, 0.0, w),
+                                        },
+                                        ..TwistWithCovariance::default()
+                                    },
+                                };
+                                let _ = odom_pub.publish(odom);
+                            }
                             let p = chair.p();
-                            let new = Plan::straight(p, std::f64::consts::FRAC_PI_2, 2.0, t + 0.2);
-                            let resp = ReplanResponse {
-                                success: true,
-                                message: "replanned towards +y".into(),
-                                trajectory: new.to_path("map"),
-                            };
-                            match s.respond(id, resp).await {
-                                Ok(()) => {
-                                    replans[k]["t_response"] = json!(t);
-                                    replans[k]["new_start"] = json!([p.0, p.1]);
-                                    plan = Some(new);
-                                    held = false;
-                                    events.entry("release").or_insert(t);
-                                    events.entry("first_response").or_insert(t);
-                                }
-                                Err(e) => error = Some(format!("respond: {e}")),
-                            }
-                            in_flight = in_flight.saturating_sub(1);
+                            let err = plan.as_ref().map(|pl| {
+                                let r = pl.sample(t);
+                                (p.0 - r.0).hypot(p.1 - r.1)
+                            });
+                            let rel = t - plan_t0;
+                            let ped = (scenario == Scenario::Crossing && rel.is_finite())
+                                .then(|| crossing_pedestrian(rel));
+                            states.push(json!([
+                                t,
+                                chair.x,
+                                chair.y,
+                                chair.yaw,
+                                err,
+                                ped.map(|p| p.0),
+                                ped.map(|p| p.1)
+                            ]));
                         }
-                    }
 
-                    // The node's first command: publish the plan.
-                    if let (Some(_), None) = (node_up, plan.as_ref()) {
-                        plan_t0 = t + 0.5;
-                        let length = if scenario == Scenario::PlannerDies { 2.0 } else { 3.0 };
-                        let pl = Plan::straight(chair.p(), 0.0, length, plan_t0);
-                        if let Err(e) = plan_pub.publish(pl.to_path("map")) {
-                            error = Some(format!("/plan: {e:?}"));
-                        }
-                        events.insert("plan_t0", plan_t0);
-                        events.insert("plan_end_x", pl.end().0);
-                        events.insert("plan_end_y", pl.end().1);
-                        events.insert("plan_t_end", pl.pts[pl.pts.len() - 1].0);
-                        plan = Some(pl);
-                    }
-                    if node_up.is_none() && start.elapsed() > Duration::from_secs(40) {
-                        error = Some("no /cmd_vel from the node within 40 s".into());
-                        sigint_at.get_or_insert_with(Instant::now);
-                    }
-                    let rel = t - plan_t0; // NaN before the plan: no comparison holds
-                    match scenario {
-                        Scenario::Track => {
-                            let bad = |frame: &str| ObstacleArray {
-                                header: Header::new(stamp, frame),
-                                obstacles: vec![
-                                    obstacle(7, f64::NAN, 1.0, 0.3),
-                                    obstacle(8, 2.0, 3.0, -0.2),
-                                    obstacle(9, 1.5, 4.0, 0.3),
-                                ],
-                            };
-                            if once(&mut events, rel, t, "bad_obstacles", 3.5)
-                                || once(&mut events, rel, t, "bad_obstacles_2", 4.25)
-                                || once(&mut events, rel, t, "bad_obstacles_3", 5.25)
-                            {
-                                let _ = obstacles_pub.publish(bad("map"));
-                            }
-                            if once(&mut events, rel, t, "bad_plan_stamps", 4.0) {
-                                // Towards −y, with a repeated stamp: must be refused.
-                                let mut p = Plan::straight(chair.p(), -1.2, 2.0, t).to_path("map");
-                                p.poses[3].header.stamp = p.poses[2].header.stamp;
-                                let _ = plan_pub.publish(p);
-                            }
-                            if once(&mut events, rel, t, "bad_plan_frame", 4.5) {
-                                let p = Plan::straight(chair.p(), -1.2, 2.0, t).to_path("odom");
-                                let _ = plan_pub.publish(p);
-                            }
-                            if once(&mut events, rel, t, "bad_obstacles_frame", 5.0) {
-                                let _ = obstacles_pub.publish(bad("odom"));
-                            }
-                            if once(&mut events, rel, t, "stale_from", 6.0) {
-                                odom_on = false;
-                            }
-                            if once(&mut events, rel, t, "sigint", 9.0) {
-                                sigint_at.get_or_insert_with(Instant::now);
+                        // Answers due (replan scenario).
+                        if let Some(s) = &server {
+                            let due: Vec<_> = pending
+                                .iter()
+                                .filter(|(d, _, _)| Instant::now() >= *d)
+                                .map(|(_, id, k)| (*id, *k))
+                                .collect();
+                            pending.retain(|(d, _, _)| Instant::now() < *d);
+                            for (id, k) in due {
+                                let p = chair.p();
+                                let new = Plan::straight(p, std::f64::consts::FRAC_PI_2, 2.0, t + 0.2);
+                                let resp = ReplanResponse {
+                                    success: true,
+                                    message: "replanned towards +y".into(),
+                                    trajectory: new.to_path("map"),
+                                };
+                                match s.respond(id, resp).await {
+                                    Ok(()) => {
+                                        replans[k]["t_response"] = json!(t);
+                                        replans[k]["new_start"] = json!([p.0, p.1]);
+                                        plan = Some(new);
+                                        held = false;
+                                        events.entry("release").or_insert(t);
+                                        events.entry("first_response").or_insert(t);
+                                    }
+                                    Err(e) => error = Some(format!("respond: {e}")),
+                                }
+                                in_flight = in_flight.saturating_sub(1);
                             }
                         }
-                        Scenario::Replan => {
-                            if let Some(&tr) = events.get("first_response") {
-                                if t >= tr + 5.0 && !events.contains_key("sigint") {
-                                    events.insert("sigint", t);
+
+                        // The node's first command: publish the plan.
+                        if let (Some(_), None) = (node_up, plan.as_ref()) {
+                            plan_t0 = t + 0.5;
+                            let length = if scenario == Scenario::PlannerDies { 2.0 } else { 3.0 };
+                            let pl = Plan::straight(chair.p(), 0.0, length, plan_t0);
+                            if let Err(e) = plan_pub.publish(pl.to_path("map")) {
+                                error = Some(format!("/plan: {e:?}"));
+                            }
+                            events.insert("plan_t0", plan_t0);
+                            events.insert("plan_end_x", pl.end().0);
+                            events.insert("plan_end_y", pl.end().1);
+                            events.insert("plan_t_end", pl.pts[pl.pts.len() - 1].0);
+                            plan = Some(pl);
+                        }
+                        if node_up.is_none() && start.elapsed() > Duration::from_secs(40) {
+                            error = Some("no /cmd_vel from the node within 40 s".into());
+                            sigint_at.get_or_insert_with(Instant::now);
+                        }
+                        let rel = t - plan_t0; // NaN before the plan: no comparison holds
+                        match scenario {
+                            Scenario::Track => {
+                                let bad = |frame: &str| ObstacleArray {
+                                    header: Header::new(stamp, frame),
+                                    obstacles: vec![
+                                        obstacle(7, f64::NAN, 1.0, 0.3),
+                                        obstacle(8, 2.0, 3.0, -0.2),
+                                        obstacle(9, 1.5, 4.0, 0.3),
+                                    ],
+                                };
+                                if once(&mut events, rel, t, "bad_obstacles", 3.5)
+                                    || once(&mut events, rel, t, "bad_obstacles_2", 4.25)
+                                    || once(&mut events, rel, t, "bad_obstacles_3", 5.25)
+                                {
+                                    let _ = obstacles_pub.publish(bad("map"));
+                                }
+                                if once(&mut events, rel, t, "bad_plan_stamps", 4.0) {
+                                    // Towards −y, with a repeated stamp: must be refused.
+                                    let mut p = Plan::straight(chair.p(), -1.2, 2.0, t).to_path("map");
+                                    p.poses[3].header.stamp = p.poses[2].header.stamp;
+                                    let _ = plan_pub.publish(p);
+                                }
+                                if once(&mut events, rel, t, "bad_plan_frame", 4.5) {
+                                    let p = Plan::straight(chair.p(), -1.2, 2.0, t).to_path("odom");
+                                    let _ = plan_pub.publish(p);
+                                }
+                                if once(&mut events, rel, t, "bad_obstacles_frame", 5.0) {
+                                    let _ = obstacles_pub.publish(bad("odom"));
+                                }
+                                if once(&mut events, rel, t, "stale_from", 6.0) {
+                                    odom_on = false;
+                                }
+                                if once(&mut events, rel, t, "sigint", 9.0) {
                                     sigint_at.get_or_insert_with(Instant::now);
                                 }
-                            } else if once(&mut events, rel, t, "sigint", 12.0) {
-                                error = Some("no /replan call within 12 s of the plan".into());
-                                sigint_at.get_or_insert_with(Instant::now);
                             }
-                        }
-                        Scenario::Crossing => {
-                            if rel.is_finite() {
-                                let ped = crossing_pedestrian(rel);
-                                let d = (chair.x - ped.0).hypot(chair.y - ped.1);
-                                min_ped_distance = min_ped_distance.min(d);
-                                if t >= next_obstacles {
-                                    next_obstacles = t + 1.0 / 15.0;
-                                    let mut o = obstacle(7, ped.0, ped.1, 0.3);
-                                    o.velocity = vec3(0.0, 0.4, 0.0);
-                                    let _ = obstacles_pub.publish(ObstacleArray {
-                                        header: Header::new(stamp, "map"),
-                                        obstacles: vec![o],
-                                    });
+                            Scenario::Replan => {
+                                if let Some(&tr) = events.get("first_response") {
+                                    if t >= tr + 5.0 && !events.contains_key("sigint") {
+                                        events.insert("sigint", t);
+                                        sigint_at.get_or_insert_with(Instant::now);
+                                    }
+                                } else if once(&mut events, rel, t, "sigint", 12.0) {
+                                    error = Some("no /replan call within 12 s of the plan".into());
+                                    sigint_at.get_or_insert_with(Instant::now);
                                 }
                             }
-                            if once(&mut events, rel, t, "sigint", 13.0) {
-                                sigint_at.get_or_insert_with(Instant::now);
+                            Scenario::Crossing => {
+                                if rel.is_finite() {
+                                    let ped = crossing_pedestrian(rel);
+                                    let d = (chair.x - ped.0).hypot(chair.y - ped.1);
+                                    min_ped_distance = min_ped_distance.min(d);
+                                    if t >= next_obstacles {
+                                        next_obstacles = t + 1.0 / 15.0;
+                                        let mut o = obstacle(7, ped.0, ped.1, 0.3);
+                                        o.velocity = vec3(0.0, 0.4, 0.0);
+                                        let _ = obstacles_pub.publish(ObstacleArray {
+                                            header: Header::new(stamp, "map"),
+                                            obstacles: vec![o],
+                                        });
+                                    }
+                                }
+                                if once(&mut events, rel, t, "sigint", 13.0) {
+                                    sigint_at.get_or_insert_with(Instant::now);
+                                }
+                            }
+                            Scenario::PlannerDies => {
+                                if once(&mut events, rel, t, "release", 2.0) {
+                                    held = false;
+                                }
+                                if once(&mut events, rel, t, "sigint", 11.0) {
+                                    sigint_at.get_or_insert_with(Instant::now);
+                                }
                             }
                         }
-                        Scenario::PlannerDies => {
-                            if once(&mut events, rel, t, "release", 2.0) {
-                                held = false;
-                            }
-                            if once(&mut events, rel, t, "sigint", 11.0) {
-                                sigint_at.get_or_insert_with(Instant::now);
-                            }
-                        }
-                    }
 
-                    // Shutdown of the node, then the end of the run.
-                    if let Some(at) = sigint_at {
-                        if !events.contains_key("sigint_sent") {
-                            events.insert("sigint_sent", t);
-                            let pid = node.0.id().to_string();
-                            let _ = Command::new("kill").args(["-INT", &pid]).status();
-                        }
-                        if node_exit.is_none() {
-                            if let Ok(Some(st)) = node.0.try_wait() {
-                                node_exit = Some(st.code().unwrap_or(-1));
-                                events.insert("node_exited", t);
-                                done_at = Some(Instant::now() + Duration::from_millis(500));
-                            } else if at.elapsed() > Duration::from_secs(10) {
-                                error.get_or_insert("node did not exit within 10 s of SIGINT".into());
-                                let _ = node.0.kill();
-                                done_at = Some(Instant::now());
+                        // Shutdown of the node, then the end of the run.
+                        if let Some(at) = sigint_at {
+                            if !events.contains_key("sigint_sent") {
+                                events.insert("sigint_sent", t);
+                                let pid = node.0.id().to_string();
+                                let _ = Command::new("kill").args(["-INT", &pid]).status();
                             }
-                        }
-                        if done_at.is_some_and(|d| Instant::now() >= d) {
-                            break;
+                            if node_exit.is_none() {
+                                if let Ok(Some(st)) = node.0.try_wait() {
+                                    node_exit = Some(st.code().unwrap_or(-1));
+                                    events.insert("node_exited", t);
+                                    done_at = Some(Instant::now() + Duration::from_millis(500));
+                                } else if at.elapsed() > Duration::from_secs(10) {
+                                    error.get_or_insert("node did not exit within 10 s of SIGINT".into());
+                                    let _ = node.0.kill();
+                                    done_at = Some(Instant::now());
+                                }
+                            }
+                            if done_at.is_some_and(|d| Instant::now() >= d) {
+                                break;
+                            }
                         }
                     }
                 }
             }
-        }
 
-        let result = json!({
-            "scenario": format!("{scenario:?}"),
-            "error": error,
-            "events": events,
-            "cmds": cmds,
-            "states": states,
-            "diags": diags,
-            "replans": replans,
-            "max_in_flight": max_in_flight,
-            "markers": markers,
-            "marker_errors": marker_errors,
-            "marker_namespaces": marker_ns,
-            "min_ped_distance": min_ped_distance,
-            "node_exit": node_exit,
-        });
-        std::fs::write(out_dir.join("result.json"), serde_json::to_vec(&result)?)
-            .context("result.json")?;
-        println!(
-            "RESULT written ({} commands)",
-            result["cmds"].as_array().map_or(0, Vec::len)
-        );
-        Ok(())
-    })
+            let result = json!({
+                "scenario": format!("{scenario:?}"),
+                "error": error,
+                "events": events,
+                "cmds": cmds,
+                "states": states,
+                "diags": diags,
+                "replans": replans,
+                "max_in_flight": max_in_flight,
+                "markers": markers,
+                "marker_errors": marker_errors,
+                "marker_namespaces": marker_ns,
+                "min_ped_distance": min_ped_distance,
+                "node_exit": node_exit,
+            });
+            std::fs::write(out_dir.join("result.json"), serde_json::to_vec(&result)?)
+                .context("result.json")?;
+            println!(
+                "RESULT written ({} commands)",
+                result["cmds"].as_array().map_or(0, Vec::len)
+            );
+            Ok(())
+        },
+    )
 }

@@ -798,3 +798,28 @@ fn node_drives_a_cyclone_peer_along_its_plan() {
         "no closing '9 passed, 0 failed' line:\n{stdout}"
     );
 }
+
+#[test]
+#[ignore = "needs network namespaces: run launch_scripts/test"]
+fn help_names_the_node_and_the_ros_arguments_without_dds() {
+    folla_system_tests::assert_help_without_dds(
+        &[env!("CARGO_BIN_EXE_folla_controller")],
+        &folla_system_tests::node_help_needles("mpc_controller", &["MPC", "--version"]),
+    );
+}
+
+#[test]
+#[ignore = "needs network namespaces: run launch_scripts/test"]
+fn peer_help_names_its_arguments_without_dds() {
+    let peer = peer_exe().display().to_string();
+    folla_system_tests::assert_help_without_dds(
+        &[&peer],
+        &folla_system_tests::node_help_needles(
+            "controller_dds_peer",
+            &[
+                "<SCENARIO> <NODE_EXE> <OUT_DIR> <PARAMS_FILE>",
+                "planner_dies",
+            ],
+        ),
+    );
+}

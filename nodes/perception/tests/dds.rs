@@ -379,3 +379,12 @@ fn tf_warning_stamps_are_read() {
     assert_eq!(tf_warning_stamp(line), Some(1000.067));
     assert_eq!(tf_warning_stamp("WARN stale input dropped"), None);
 }
+
+#[test]
+#[ignore = "needs network namespaces: run launch_scripts/test"]
+fn help_names_the_node_and_the_ros_arguments_without_dds() {
+    folla_system_tests::assert_help_without_dds(
+        &[env!("CARGO_BIN_EXE_folla_perception")],
+        &folla_system_tests::node_help_needles("perception", &["/obstacles", "--version"]),
+    );
+}

@@ -67,3 +67,12 @@ fn folla_planner_over_dds_with_a_cyclone_peer() {
     // Every check ran (a peer that stopped early prints fewer).
     assert!(passed >= 52, "only {passed} checks passed:\n{stdout}");
 }
+
+#[test]
+#[ignore = "needs network namespaces: run launch_scripts/test"]
+fn help_names_the_node_and_the_ros_arguments_without_dds() {
+    folla_system_tests::assert_help_without_dds(
+        &[env!("CARGO_BIN_EXE_folla_planner")],
+        &folla_system_tests::node_help_needles("global_planner", &["RRTx", "--version"]),
+    );
+}

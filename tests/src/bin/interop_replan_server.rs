@@ -9,7 +9,7 @@ use folla_msgs::{
     std_msgs::Header,
     Time,
 };
-use folla_ros::run_node;
+use folla_ros::run_node_with_args;
 use folla_system_tests::TestParams;
 
 /// The response the server gives to `(reason, tracking_error)`.
@@ -34,25 +34,33 @@ pub fn answer(reason: &str, tracking_error: f64) -> ReplanResponse {
     }
 }
 
+/// Test node: serves Replan on `replan` until SIGINT/SIGTERM.
+#[derive(clap::Parser)]
+#[command(version)]
+struct Cli {}
+
 fn main() -> std::process::ExitCode {
-    run_node::<TestParams, _, _, anyhow::Error>("global_planner", |mut rt| async move {
-        let server = rt.service_server::<Replan>("replan")?;
-        println!("READY {}", rt.names().resolve("replan")?);
-        let stop = rt.shutdown();
-        let mut served = 0;
-        loop {
-            tokio::select! {
-                _ = stop.wait() => break,
-                r = server.next_request() => match r {
-                    Ok((id, req)) => {
-                        server.respond(id, answer(&req.reason, req.tracking_error)).await?;
-                        served += 1;
-                        println!("SERVED {served}");
-                    }
-                    Err(e) => tracing::warn!("bad request: {e}"),
-                },
+    run_node_with_args::<TestParams, Cli, _, _, anyhow::Error>(
+        "global_planner",
+        |mut rt, Cli {}| async move {
+            let server = rt.service_server::<Replan>("replan")?;
+            println!("READY {}", rt.names().resolve("replan")?);
+            let stop = rt.shutdown();
+            let mut served = 0;
+            loop {
+                tokio::select! {
+                    _ = stop.wait() => break,
+                    r = server.next_request() => match r {
+                        Ok((id, req)) => {
+                            server.respond(id, answer(&req.reason, req.tracking_error)).await?;
+                            served += 1;
+                            println!("SERVED {served}");
+                        }
+                        Err(e) => tracing::warn!("bad request: {e}"),
+                    },
+                }
             }
-        }
-        Ok(())
-    })
+            Ok(())
+        },
+    )
 }

@@ -7,7 +7,6 @@
 
 use std::time::Duration;
 
-use anyhow::Context as _;
 use folla_msgs::{
     geometry_msgs::{Transform, TransformStamped, Vector3},
     point_cloud::{xyzi_cloud, CloudPoint},
@@ -17,7 +16,7 @@ use folla_msgs::{
     tf2_msgs::TFMessage,
     Time,
 };
-use folla_ros::{qos, run_node};
+use folla_ros::{qos, run_node_with_args};
 use folla_system_tests::{data, TestParams};
 
 /// The static transforms: map → odom identity, the two lidars on base_link.
@@ -73,33 +72,42 @@ fn cloud(points: usize, seq: u32) -> PointCloud2 {
     xyzi_cloud(Header::new(Time::new(8, seq), "base_link"), &pts)
 }
 
+/// Test node: publishes /tf_static once, then /scan_front and /cloud every 100 ms.
+#[derive(clap::Parser)]
+#[command(version)]
+struct Cli {
+    /// Points per /cloud message.
+    #[arg(default_value_t = 2000)]
+    points: usize,
+}
+
 fn main() -> std::process::ExitCode {
-    run_node::<TestParams, _, _, anyhow::Error>("sensor_talker", |mut rt| async move {
-        let points: usize = match rt.user_args().first() {
-            Some(s) => s.parse().context("POINTS must be an integer")?,
-            None => 2000,
-        };
-        let tf_static = rt.publisher::<TFMessage>("/tf_static", qos::tf_static())?;
-        let scans = rt.publisher::<LaserScan>("/scan_front", qos::sensor_publisher())?;
-        let clouds = rt.publisher::<PointCloud2>("/cloud", qos::sensor_publisher())?;
-        tf_static
-            .publish(static_transforms())
-            .map_err(|e| anyhow::anyhow!("tf_static: {e}"))?;
-        println!("READY");
-        let stop = rt.shutdown();
-        let mut tick = tokio::time::interval(Duration::from_millis(100));
-        let mut seq = 0u32;
-        loop {
-            tokio::select! {
-                _ = stop.wait() => break,
-                _ = tick.tick() => {
-                    if let Err(e) = scans.publish(scan(seq)) { tracing::warn!("scan: {e}"); }
-                    if let Err(e) = clouds.publish(cloud(points, seq)) { tracing::warn!("cloud: {e}"); }
-                    seq += 1;
+    run_node_with_args::<TestParams, Cli, _, _, anyhow::Error>(
+        "sensor_talker",
+        |mut rt, cli| async move {
+            let points = cli.points;
+            let tf_static = rt.publisher::<TFMessage>("/tf_static", qos::tf_static())?;
+            let scans = rt.publisher::<LaserScan>("/scan_front", qos::sensor_publisher())?;
+            let clouds = rt.publisher::<PointCloud2>("/cloud", qos::sensor_publisher())?;
+            tf_static
+                .publish(static_transforms())
+                .map_err(|e| anyhow::anyhow!("tf_static: {e}"))?;
+            println!("READY");
+            let stop = rt.shutdown();
+            let mut tick = tokio::time::interval(Duration::from_millis(100));
+            let mut seq = 0u32;
+            loop {
+                tokio::select! {
+                    _ = stop.wait() => break,
+                    _ = tick.tick() => {
+                        if let Err(e) = scans.publish(scan(seq)) { tracing::warn!("scan: {e}"); }
+                        if let Err(e) = clouds.publish(cloud(points, seq)) { tracing::warn!("cloud: {e}"); }
+                        seq += 1;
+                    }
                 }
             }
-        }
-        println!("SENT {seq}");
-        Ok(())
-    })
+            println!("SENT {seq}");
+            Ok(())
+        },
+    )
 }

@@ -5,16 +5,21 @@
 
 use std::time::Duration;
 
-use anyhow::Context as _;
-use folla_ros::run_node;
+use folla_ros::run_node_with_args;
 use folla_system_tests::TestParams;
 
+/// Test node: prints its merged parameters as `PARAMS {json}`, then stays up SECS seconds.
+#[derive(clap::Parser)]
+#[command(version)]
+struct Cli {
+    /// How long to stay up after printing, s.
+    #[arg(default_value_t = 0.0)]
+    secs: f64,
+}
+
 fn main() -> std::process::ExitCode {
-    run_node::<TestParams, _, _, anyhow::Error>("probe", |rt| async move {
-        let secs: f64 = match rt.user_args().first() {
-            Some(s) => s.parse().context("SECS must be a number")?,
-            None => 0.0,
-        };
+    run_node_with_args::<TestParams, Cli, _, _, anyhow::Error>("probe", |rt, cli| async move {
+        let secs = cli.secs;
         println!(
             "PARAMS {}",
             serde_json::json!({

@@ -2,6 +2,7 @@
 //!
 //! ```text
 //! folla_controller [--ros-args [--params-file FILE]... [-p name:=value]... [-r from:=to]...]
+//! folla_controller --help
 //! ```
 //! Subscribes `/odom`, `/obstacles`, `/plan`, `/map`, `/tf`, `/tf_static`; publishes
 //! `/cmd_vel` (Twist, or TwistStamped with `stamped_cmd_vel`), `~/diagnostics`, `~/markers`
@@ -18,7 +19,7 @@ use folla_msgs::geometry_msgs::{Twist, TwistStamped};
 use folla_msgs::visualization_msgs::MarkerArray;
 use folla_ros::driver::Received;
 use folla_ros::ros2_client::Publisher;
-use folla_ros::{qos, run_node, warn_throttled, NodeRuntime, ServiceClient, Throttle};
+use folla_ros::{qos, run_node_with_args, warn_throttled, NodeRuntime, ServiceClient, Throttle};
 use futures::stream::{self, FuturesUnordered, StreamExt};
 use std::future::Future;
 use std::pin::Pin;
@@ -29,8 +30,17 @@ const NODE: &str = "mpc_controller";
 /// How often the loop asks the core whether a step is due (wall time).
 const POLL: Duration = Duration::from_millis(5);
 
+/// The MPC controller of folla (node /mpc_controller): tracks /plan around pedestrians.
+///
+/// Subscribes /odom, /obstacles, /plan, /map, /tf and /tf_static; publishes /cmd_vel (Twist,
+/// or TwistStamped with `stamped_cmd_vel`), ~/diagnostics and ~/markers; calls /replan when
+/// the tracking error grows. Parameters: params/mpc_controller.yaml.
+#[derive(clap::Parser)]
+#[command(version)]
+struct Cli {}
+
 fn main() -> ExitCode {
-    run_node::<ControllerParams, _, _, anyhow::Error>(NODE, run)
+    run_node_with_args::<ControllerParams, Cli, _, _, anyhow::Error>(NODE, |rt, Cli {}| run(rt))
 }
 
 /// `/cmd_vel` in the type the parameters ask for.

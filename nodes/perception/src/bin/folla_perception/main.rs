@@ -4,6 +4,7 @@
 //!
 //! ```text
 //! folla_perception [--ros-args [--params-file FILE]... [-p name:=value]... [-r from:=to]...]
+//! folla_perception --help
 //! ```
 //! Subscribes every topic of `scan_topics` (LaserScan) and `cloud_topics` (PointCloud2), `/map`
 //! (optional: without it long straight segments are taken for walls), `/tf`, `/tf_static`;
@@ -17,15 +18,24 @@ use folla_msgs::visualization_msgs::MarkerArray;
 use folla_perception::{PerceptionInput, PerceptionNode, PerceptionOutput, PerceptionParams};
 use folla_ros::driver::Received;
 use folla_ros::ros2_client::Publisher;
-use folla_ros::{qos, run_node, warn_throttled, NodeRuntime, Throttle};
+use folla_ros::{qos, run_node_with_args, warn_throttled, NodeRuntime, Throttle};
 use futures::stream::{self, StreamExt};
 use std::process::ExitCode;
 use std::time::Duration;
 
 const NODE: &str = "perception";
 
+/// The perception of folla (node /perception): lidar scans to tracked pedestrians.
+///
+/// Subscribes the LaserScan topics of `scan_topics`, the PointCloud2 topics of
+/// `cloud_topics`, /map, /tf and /tf_static; publishes each tracked pedestrian's virtual box
+/// on /obstacles (folla_msgs/ObstacleArray) and ~/markers. Parameters: params/perception.yaml.
+#[derive(clap::Parser)]
+#[command(version)]
+struct Cli {}
+
 fn main() -> ExitCode {
-    run_node::<PerceptionParams, _, _, anyhow::Error>(NODE, run)
+    run_node_with_args::<PerceptionParams, Cli, _, _, anyhow::Error>(NODE, |rt, Cli {}| run(rt))
 }
 
 struct Outputs {

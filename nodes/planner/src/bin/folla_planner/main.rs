@@ -2,6 +2,7 @@
 //!
 //! ```text
 //! folla_planner [--ros-args [--params-file FILE]... [-p name:=value]... [-r from:=to]...]
+//! folla_planner --help
 //! ```
 //! Subscribes `/map` (nav_msgs/OccupancyGrid, transient local), `/obstacles`
 //! (folla_msgs/ObstacleArray), `/goal_pose` (geometry_msgs/PoseStamped, best effort), `/odom`
@@ -19,15 +20,24 @@ use folla_msgs::visualization_msgs::MarkerArray;
 use folla_planner::{PlannerInput, PlannerNode, PlannerOutput, PlannerParams};
 use folla_ros::driver::Received;
 use folla_ros::ros2_client::Publisher;
-use folla_ros::{qos, run_node, warn_throttled, NodeRuntime, Throttle};
+use folla_ros::{qos, run_node_with_args, warn_throttled, NodeRuntime, Throttle};
 use futures::stream::{self, StreamExt};
 use std::process::ExitCode;
 use std::time::Duration;
 
 const NODE: &str = "global_planner";
 
+/// The RRTx global planner of folla (node /global_planner).
+///
+/// Plans from the wheelchair's pose to the goal on /goal_pose around the walls of /map and
+/// the pedestrians on /obstacles; publishes /plan (transient local, time-law stamps),
+/// ~/diagnostics and ~/markers, and serves /replan. Parameters: params/global_planner.yaml.
+#[derive(clap::Parser)]
+#[command(version)]
+struct Cli {}
+
 fn main() -> ExitCode {
-    run_node::<PlannerParams, _, _, anyhow::Error>(NODE, run)
+    run_node_with_args::<PlannerParams, Cli, _, _, anyhow::Error>(NODE, |rt, Cli {}| run(rt))
 }
 
 struct Outputs {
