@@ -61,3 +61,40 @@ fn missing_scenario_argument_exits_2() {
         .unwrap();
     assert_eq!(out.status.code(), Some(2));
 }
+
+#[test]
+#[ignore = "needs network namespaces: run launch_scripts/test"]
+fn help_names_every_option_and_the_ros_arguments_without_dds() {
+    folla_system_tests::assert_help_without_dds(
+        &[env!("CARGO_BIN_EXE_folla_sim")],
+        &folla_system_tests::node_help_needles(
+            "wheelchair_sim",
+            &[
+                "<SCENARIO.yaml>",
+                "--rate <X>",
+                "[default: 1]",
+                "--report <FILE>",
+                "[default: report.json]",
+                "--record <FILE>",
+            ],
+        ),
+    );
+}
+
+#[test]
+fn bad_rate_and_two_scenarios_exit_2_before_the_scenario_is_read() {
+    for args in [
+        &["s.yaml", "--rate", "0"][..],
+        &["s.yaml", "--rate", "fast"],
+        &["s.yaml", "--rate"],
+        &["a.yaml", "b.yaml"],
+    ] {
+        let out = Command::new(env!("CARGO_BIN_EXE_folla_sim"))
+            .args(args)
+            .output()
+            .unwrap();
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {stderr}");
+        assert!(stderr.starts_with("error: "), "{args:?}: {stderr}");
+    }
+}

@@ -4,13 +4,9 @@
 //! ```text
 //! folla_sim SCENARIO.yaml [--rate X] [--report FILE] [--record FILE] [--ros-args ...]
 //! ```
-//! - `SCENARIO.yaml`: a scenario file (docs/interfaces.md, "Scenario file"); an invalid one
-//!   exits with code 2 and a message naming file, line, field and reason.
-//! - `--rate X`: simulated seconds per wall second (default 1, real time).
-//! - `--report FILE`: where the run record goes when the run ends (goal reached, duration
-//!   elapsed, SIGINT/SIGTERM); default `report.json`.
-//! - `--record FILE`: also write the ground-truth time series (every sample of the run
-//!   record: pose of C, point P, command, wheel speeds, pedestrians) as JSON, for plots.
+//! The options are [`Cli`]'s (`folla_sim --help`); the scenario file is docs/interfaces.md's
+//! "Scenario file". `--record` writes every sample of the run record (pose of C, point P,
+//! command, wheel speeds, pedestrians) as JSON, for plots.
 //!
 //! Publishes `/odom`, `/tf` (odom → base_link), `/tf_static` (base_link → laser_front,
 //! laser_rear, map → odom), `/clock`, `/map`, `/scan_front`, `/scan_rear`, `/cloud` and
@@ -29,7 +25,7 @@ use folla_msgs::tf2_msgs::TFMessage;
 use folla_msgs::Time;
 use folla_ros::driver::Received;
 use folla_ros::ros2_client::Publisher;
-use folla_ros::{logging, qos, NodeRuntime, NodeSetup};
+use folla_ros::{logging, qos, run_setup, NodeRuntime, NodeSetup};
 use folla_sim::node::{SCAN_FRONT, SCAN_REAR};
 use folla_sim::{RunReport, Scenario, SimInput, SimNode, SimOutput, SimParams};
 use futures::StreamExt;
@@ -39,57 +35,40 @@ use std::time::{Duration, Instant};
 
 const NODE: &str = "wheelchair_sim";
 
-/// The binary's own arguments.
-#[derive(Debug)]
+/// The simulated driver of folla (node /wheelchair_sim): wheelchair, lidars, walls, people.
+///
+/// Publishes /odom, /tf, /tf_static, /clock, /map, /scan_front, /scan_rear, /cloud and
+/// /sim/pedestrians; subscribes /cmd_vel (Twist, or TwistStamped with `stamped_cmd_vel`).
+/// Stamps are simulated time from 0 s, also on /clock: run the nodes with
+/// `-p use_sim_time:=true`. The run ends when the goal is reached, the scenario's duration has
+/// elapsed or on SIGINT/SIGTERM; then the run record is written.
+#[derive(Debug, clap::Parser)]
+#[command(version, args_override_self = true)]
 struct Cli {
+    /// The scenario file; an invalid one exits with code 2 naming file, line, field and
+    /// reason.
+    #[arg(value_name = "SCENARIO.yaml")]
     scenario: PathBuf,
+    /// Simulated seconds per wall second (1: real time).
+    #[arg(long, value_name = "X", default_value_t = 1.0, value_parser = positive_rate)]
     rate: f64,
+    /// Where the run record goes when the run ends.
+    #[arg(long, value_name = "FILE", default_value = "report.json")]
     report: PathBuf,
+    /// Also write the ground-truth time series (every sample of the run record) as JSON.
+    #[arg(long, value_name = "FILE")]
     record: Option<PathBuf>,
 }
 
-fn parse_cli(args: &[String]) -> Result<Cli, String> {
-    let mut scenario = None;
-    let mut rate = 1.0;
-    let mut report = PathBuf::from("report.json");
-    let mut record = None;
-    let mut it = args.iter();
-    while let Some(a) = it.next() {
-        match a.as_str() {
-            "--rate" => {
-                let v = it.next().ok_or("--rate needs a value")?;
-                rate = v
-                    .parse::<f64>()
-                    .ok()
-                    .filter(|r| r.is_finite() && *r > 0.0)
-                    .ok_or(format!("--rate {v}: must be a number > 0"))?;
-            }
-            "--report" => report = PathBuf::from(it.next().ok_or("--report needs a file")?),
-            "--record" => record = Some(PathBuf::from(it.next().ok_or("--record needs a file")?)),
-            "-h" | "--help" => {
-                return Err("usage: folla_sim SCENARIO.yaml [--rate X] [--report FILE] \
-                            [--record FILE] [--ros-args ...]"
-                    .into())
-            }
-            s if s.starts_with('-') => return Err(format!("unknown option {s}")),
-            s => {
-                if scenario.replace(PathBuf::from(s)).is_some() {
-                    return Err("only one scenario file".into());
-                }
-            }
-        }
-    }
-    Ok(Cli {
-        scenario: scenario.ok_or("missing SCENARIO.yaml")?,
-        rate,
-        report,
-        record,
-    })
+fn positive_rate(s: &str) -> Result<f64, String> {
+    s.parse::<f64>()
+        .ok()
+        .filter(|r| r.is_finite() && *r > 0.0)
+        .ok_or_else(|| "must be a number > 0".into())
 }
 
-/// The arguments, the scenario and the node core; `Err` is the message of an exit with code 2.
-fn load(setup: &NodeSetup<SimParams>) -> Result<(Cli, SimNode), String> {
-    let cli = parse_cli(&setup.user_args)?;
+/// The scenario and the node core; `Err` is the message of an exit with code 2.
+fn load(setup: &NodeSetup<SimParams>, cli: &Cli) -> Result<SimNode, String> {
     let scenario = Scenario::load(&cli.scenario).map_err(|e| e.to_string())?;
     // The scenario's `parameters: {wheelchair_sim: {...}}` apply on top of the node's.
     let params = match scenario.parameters.get(NODE) {
@@ -100,55 +79,28 @@ fn load(setup: &NodeSetup<SimParams>) -> Result<(Cli, SimNode), String> {
             .map_err(|e| format!("{}: parameters.{NODE}: {e}", cli.scenario.display()))?,
         None => setup.params.params.clone(),
     };
-    let core = SimNode::new(&scenario, params).map_err(|e| e.to_string())?;
-    Ok((cli, core))
+    SimNode::new(&scenario, params).map_err(|e| e.to_string())
 }
 
 fn main() -> ExitCode {
-    let setup = match NodeSetup::<SimParams>::from_args(NODE, std::env::args().skip(1)) {
-        Ok(s) => s,
-        Err(e) => {
-            eprintln!("{NODE}: {e}");
-            return ExitCode::from(e.exit_code());
-        }
-    };
+    let (setup, cli) =
+        match NodeSetup::<SimParams>::from_command_line::<Cli, _, _>(NODE, std::env::args()) {
+            Ok(parsed) => parsed,
+            Err(code) => return code,
+        };
+    // Logging before the scenario is loaded: the core may warn about it.
     logging::init_logging(setup.args.ros.log_level.as_deref());
-    let (cli, core) = match load(&setup) {
-        Ok(loaded) => loaded,
+    let core = match load(&setup, &cli) {
+        Ok(core) => core,
         Err(e) => {
             eprintln!("{NODE}: {e}");
             return ExitCode::from(2);
         }
     };
-    let rt = match tokio::runtime::Builder::new_multi_thread()
-        .worker_threads(2)
-        .enable_all()
-        .build()
-    {
-        Ok(rt) => rt,
-        Err(e) => {
-            eprintln!("{NODE}: cannot start tokio: {e}");
-            return ExitCode::from(1);
-        }
-    };
-    let code = rt.block_on(async move {
-        let node = match NodeRuntime::start(setup) {
-            Ok(n) => n,
-            Err(e) => {
-                eprintln!("{NODE}: {e}");
-                return ExitCode::from(e.exit_code());
-            }
-        };
-        match run(node, core, &cli).await {
-            Ok(()) => ExitCode::SUCCESS,
-            Err(e) => {
-                tracing::error!("{e:#}");
-                ExitCode::from(1)
-            }
-        }
-    });
-    rt.shutdown_timeout(Duration::from_millis(200));
-    code
+    // `{:#}`: the whole anyhow context chain in the one error line.
+    run_setup(setup, |node| async move {
+        run(node, core, &cli).await.map_err(|e| format!("{e:#}"))
+    })
 }
 
 /// One publisher per output topic.
