@@ -65,7 +65,7 @@ fn goal_without_a_subscriber_publishes_after_the_timeout_and_warns() {
 }
 
 #[test]
-fn bad_arguments_exit_2_with_the_usage() {
+fn bad_arguments_exit_2_with_clap_errors() {
     let cases: &[&[&str]] = &[
         &[],
         &["1"],
@@ -84,7 +84,8 @@ fn bad_arguments_exit_2_with_the_usage() {
     let out = Command::new(GOAL).args(["1", "x"]).output().unwrap();
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(
-        err.contains("Y = `x` is not a finite number") && err.contains("usage"),
+        err.contains("invalid value 'x' for '<Y>': `x` is not a finite number")
+            && err.contains("--help"),
         "{err}"
     );
     // The same through the launch script (pointed at the test build, no cargo build).
@@ -99,5 +100,38 @@ fn bad_arguments_exit_2_with_the_usage() {
         Some(2),
         "{}",
         String::from_utf8_lossy(&out.stderr)
+    );
+}
+
+#[test]
+#[ignore = "needs network namespaces: run launch_scripts/test"]
+fn help_names_the_arguments_and_the_ros_arguments_without_dds() {
+    folla_system_tests::assert_help_without_dds(
+        &[GOAL],
+        &folla_system_tests::node_help_needles(
+            "folla_goal",
+            &[
+                "<X> <Y> [YAW]",
+                "--frame <FRAME>",
+                "[default: map]",
+                "/goal_pose",
+            ],
+        ),
+    );
+}
+
+#[test]
+fn the_launch_script_shows_the_binary_help() {
+    let bin_dir = PathBuf::from(GOAL).parent().unwrap().to_path_buf();
+    let out = Command::new(workspace_root().join("launch_scripts/goal"))
+        .arg("--help")
+        .env("FOLLA_BIN_DIR", &bin_dir)
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(0));
+    let help = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        help.contains("Usage: folla_goal") && help.contains("--frame"),
+        "{help}"
     );
 }

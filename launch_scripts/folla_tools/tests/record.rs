@@ -206,3 +206,28 @@ fn recorder_without_out_exits_2_before_any_dds() {
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("no_such"));
 }
+
+#[test]
+#[ignore = "needs network namespaces: run launch_scripts/test"]
+fn recorder_help_names_its_options_without_dds() {
+    folla_system_tests::assert_help_without_dds(
+        &[RECORD],
+        &folla_system_tests::node_help_needles("recorder", &["-o, --out <FILE.mcap>"]),
+    );
+}
+
+#[test]
+#[ignore = "needs network namespaces: run launch_scripts/test"]
+fn talker_help_names_its_argument_without_dds() {
+    folla_system_tests::assert_help_without_dds(
+        &[TALKER],
+        &folla_system_tests::node_help_needles("test_talker", &["[N]", "[default: 5]"]),
+    );
+}
+
+#[test]
+fn recorder_without_out_exits_2_before_dds() {
+    let out = Command::new(RECORD).output().unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--out <FILE.mcap>"));
+}

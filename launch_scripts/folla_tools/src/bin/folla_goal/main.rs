@@ -1,4 +1,5 @@
 //! `folla_goal X Y [YAW] [--frame map] [--ros-args ...]`: publishes one goal on `/goal_pose`.
+//! `folla_goal --help` says so; the command line is [`GoalArgs`].
 //!
 //! Publisher QoS of `/goal_pose` (docs/interfaces.md): reliable, volatile, keep last 1. Waits until
 //! a subscriber is matched (at most 5 s; then it publishes anyway and warns) and 0.5 s more
@@ -13,8 +14,8 @@ use std::process::ExitCode;
 use std::time::Duration;
 
 use folla_msgs::geometry_msgs::PoseStamped;
-use folla_ros::{qos, run_node};
-use folla_tools::goal::{GoalArgs, GoalArgsError, USAGE};
+use folla_ros::{qos, run_setup, NodeSetup};
+use folla_tools::goal::{self, GoalArgs};
 use folla_tools::GoalParams;
 
 const NODE: &str = "folla_goal";
@@ -28,28 +29,14 @@ const SETTLE: Duration = Duration::from_millis(500);
 const LINGER: Duration = Duration::from_secs(1);
 
 fn main() -> ExitCode {
-    // Our own arguments first: bad numbers exit 2 before any DDS starts. A bad `--ros-args`
-    // part is left to run_node, which reports it and exits 2 too.
-    let user = match folla_ros::parse_args(std::env::args().skip(1)) {
-        Ok(p) => Some(p.user),
-        Err(_) => None,
-    };
-    let goal = match user.as_deref().map(GoalArgs::parse) {
-        Some(Ok(g)) => Some(g),
-        Some(Err(GoalArgsError::Help)) => {
-            println!("{USAGE}");
-            return ExitCode::SUCCESS;
-        }
-        Some(Err(e)) => {
-            eprintln!("folla_goal: {e}");
-            return ExitCode::from(2);
-        }
-        None => None,
-    };
-    run_node::<GoalParams, _, _, anyhow::Error>(NODE, |mut rt| async move {
-        let Some(goal) = goal else {
-            anyhow::bail!("unreachable: arguments were refused");
+    // Own arguments first (GoalArgs): `--help` and bad numbers end here, before any DDS.
+    let argv = std::env::args().map(goal::plain_negative_number);
+    let (setup, goal) =
+        match NodeSetup::<GoalParams>::from_command_line::<GoalArgs, _, _>(NODE, argv) {
+            Ok(parsed) => parsed,
+            Err(code) => return code,
         };
+    run_setup::<_, _, _, anyhow::Error>(setup, |mut rt| async move {
         let publisher = rt.publisher::<PoseStamped>("/goal_pose", qos::command())?;
         let topic = rt.names().resolve("/goal_pose")?;
         let stop = rt.shutdown();

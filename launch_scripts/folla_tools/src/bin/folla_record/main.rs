@@ -33,7 +33,7 @@ use folla_msgs::{
     RosMessage,
 };
 use folla_ros::ros2_client::qos::{Durability, History, QosProfile, Reliability, WhenFull};
-use folla_ros::{run_node, warn_throttled, Clock, NodeRuntime, Shutdown, Throttle};
+use folla_ros::{run_node_with_args, warn_throttled, Clock, NodeRuntime, Shutdown, Throttle};
 use folla_tools::stamp::mcap_nanos;
 use folla_tools::{
     log_msg::Log, topics::with_stamped_cmd_vel, ChannelId, McapRecorder, QosKind, RecorderParams,
@@ -42,7 +42,6 @@ use folla_tools::{
 use futures::{pin_mut, StreamExt};
 
 const NODE: &str = "recorder";
-const USAGE: &str = "usage: folla_record --out FILE.mcap [--ros-args ...]";
 
 /// Reader history depth: the recorder drains its readers continuously; 100 samples bridge a
 /// stall of the writer thread (a disk hiccup) at the highest topic rate (50 Hz odom).
@@ -78,24 +77,24 @@ struct Sample {
     data: Vec<u8>,
 }
 
-fn parse_out(user: &[String]) -> Result<Option<PathBuf>, String> {
-    let mut out = None;
-    let mut it = user.iter();
-    while let Some(a) = it.next() {
-        match a.as_str() {
-            "-h" | "--help" => return Ok(None),
-            "--out" | "-o" => {
-                let f = it.next().ok_or("--out needs a file name")?;
-                out = Some(PathBuf::from(f));
-            }
-            s if s.starts_with("--out=") => out = Some(PathBuf::from(&s["--out=".len()..])),
-            s => return Err(format!("unexpected argument `{s}`")),
-        }
+/// Records every topic of folla's interfaces into an MCAP file, until SIGINT/SIGTERM.
+///
+/// One channel per topic (remapped names as resolved), schema encoding `ros2msg`, message
+/// encoding `cdr`, byte-identical to what the publisher sent. On SIGINT/SIGTERM the file is
+/// finished and one `RECORDED <topic> <count>` line per topic is printed.
+#[derive(Debug, clap::Parser)]
+#[command(version, args_override_self = true)]
+struct Cli {
+    /// The MCAP file to write.
+    #[arg(long, short = 'o', value_name = "FILE.mcap", value_parser = non_empty_path)]
+    out: PathBuf,
+}
+
+fn non_empty_path(s: &str) -> Result<PathBuf, String> {
+    if s.is_empty() {
+        return Err("a file name is not empty".into());
     }
-    match out {
-        Some(p) if !p.as_os_str().is_empty() => Ok(Some(p)),
-        _ => Err("--out FILE.mcap is required".into()),
-    }
+    Ok(PathBuf::from(s))
 }
 
 /// Receive time on the node clock; with sim time and no `/clock` yet, the message's stamp.
@@ -156,132 +155,138 @@ where
 }
 
 fn main() -> ExitCode {
-    // The tool's own arguments first, so a bad one exits 2 before any DDS is started (a bad
-    // `--ros-args` part is reported by run_node, also with 2).
-    let user = folla_ros::parse_args(std::env::args().skip(1))
-        .map(|p| p.user)
-        .unwrap_or_default();
-    let out = match parse_out(&user) {
-        Ok(Some(p)) => p,
-        Ok(None) => {
-            println!("{USAGE}");
-            return ExitCode::SUCCESS;
-        }
-        Err(e) => {
-            eprintln!("folla_record: {e}\n{USAGE}");
-            return ExitCode::from(2);
-        }
-    };
-    run_node::<RecorderParams, _, _, anyhow::Error>(NODE, |mut rt| async move {
-        let topics = with_stamped_cmd_vel(rt.params().stamped_cmd_vel);
-        let mut names = Vec::with_capacity(topics.len());
-        for s in &topics {
-            names.push((rt.names().resolve(s.name)?, s.ros_type));
-        }
-        let file = std::fs::File::create(&out)
-            .with_context(|| format!("cannot create {}", out.display()))?;
-        let mut rec = McapRecorder::with_channels(
-            BufWriter::new(file),
-            names.iter().map(|(n, t)| (n.as_str(), *t)),
-        )?;
-        let (tx, rx) = mpsc::channel::<Sample>();
-        let channels: Vec<ChannelId> = names.iter().filter_map(|(n, _)| rec.channel(n)).collect();
-        let mut tasks = Vec::new();
-        for ((spec, (name, _)), ch) in topics.iter().zip(&names).zip(channels) {
-            let tx = tx.clone();
-            let r = match spec.ros_type {
-                "sensor_msgs/msg/LaserScan" => {
-                    record::<LaserScan, _>(&mut rt, name, spec.qos, ch, tx)
-                }
-                "sensor_msgs/msg/PointCloud2" => {
-                    record::<PointCloud2, _>(&mut rt, name, spec.qos, ch, tx)
-                }
-                "nav_msgs/msg/Odometry" => record::<Odometry, _>(&mut rt, name, spec.qos, ch, tx),
-                "nav_msgs/msg/OccupancyGrid" => {
-                    record::<OccupancyGrid, _>(&mut rt, name, spec.qos, ch, tx)
-                }
-                "nav_msgs/msg/Path" => record::<Path, _>(&mut rt, name, spec.qos, ch, tx),
-                "tf2_msgs/msg/TFMessage" => record::<TFMessage, _>(&mut rt, name, spec.qos, ch, tx),
-                "rosgraph_msgs/msg/Clock" => record::<ClockMsg, _>(&mut rt, name, spec.qos, ch, tx),
-                "geometry_msgs/msg/Twist" => record::<Twist, _>(&mut rt, name, spec.qos, ch, tx),
-                "geometry_msgs/msg/TwistStamped" => {
-                    record::<TwistStamped, _>(&mut rt, name, spec.qos, ch, tx)
-                }
-                "geometry_msgs/msg/PoseStamped" => {
-                    record::<PoseStamped, _>(&mut rt, name, spec.qos, ch, tx)
-                }
-                "folla_msgs/msg/ObstacleArray" => {
-                    record::<ObstacleArray, _>(&mut rt, name, spec.qos, ch, tx)
-                }
-                "visualization_msgs/msg/MarkerArray" => {
-                    record::<MarkerArray, _>(&mut rt, name, spec.qos, ch, tx)
-                }
-                "rcl_interfaces/msg/Log" => record::<Log, _>(&mut rt, name, spec.qos, ch, tx),
-                "folla_msgs/msg/InputRecord" => {
-                    record::<InputRecord, _>(&mut rt, name, spec.qos, ch, tx)
-                }
-                "diagnostic_msgs/msg/DiagnosticArray" => {
-                    record::<DiagnosticArray, _>(&mut rt, name, spec.qos, ch, tx)
-                }
-                other => bail!("no subscriber for type {other}"),
-            };
-            match r {
-                Ok(task) => tasks.push(task),
-                // One topic that cannot be subscribed must not lose the others.
-                Err(e) => tracing::warn!("not recording {name}: {e}"),
+    run_node_with_args::<RecorderParams, Cli, _, _, anyhow::Error>(
+        NODE,
+        |mut rt, Cli { out }| async move {
+            let topics = with_stamped_cmd_vel(rt.params().stamped_cmd_vel);
+            let mut names = Vec::with_capacity(topics.len());
+            for s in &topics {
+                names.push((rt.names().resolve(s.name)?, s.ros_type));
             }
-        }
-        drop(tx);
-        // The writer thread: owns the file; ends when every sender is gone.
-        let writer = std::thread::spawn(move || {
-            for s in rx {
-                rec.write(s.channel, s.log_time, s.publish_time, &s.data)?;
+            let file = std::fs::File::create(&out)
+                .with_context(|| format!("cannot create {}", out.display()))?;
+            let mut rec = McapRecorder::with_channels(
+                BufWriter::new(file),
+                names.iter().map(|(n, t)| (n.as_str(), *t)),
+            )?;
+            let (tx, rx) = mpsc::channel::<Sample>();
+            let channels: Vec<ChannelId> =
+                names.iter().filter_map(|(n, _)| rec.channel(n)).collect();
+            let mut tasks = Vec::new();
+            for ((spec, (name, _)), ch) in topics.iter().zip(&names).zip(channels) {
+                let tx = tx.clone();
+                let r = match spec.ros_type {
+                    "sensor_msgs/msg/LaserScan" => {
+                        record::<LaserScan, _>(&mut rt, name, spec.qos, ch, tx)
+                    }
+                    "sensor_msgs/msg/PointCloud2" => {
+                        record::<PointCloud2, _>(&mut rt, name, spec.qos, ch, tx)
+                    }
+                    "nav_msgs/msg/Odometry" => {
+                        record::<Odometry, _>(&mut rt, name, spec.qos, ch, tx)
+                    }
+                    "nav_msgs/msg/OccupancyGrid" => {
+                        record::<OccupancyGrid, _>(&mut rt, name, spec.qos, ch, tx)
+                    }
+                    "nav_msgs/msg/Path" => record::<Path, _>(&mut rt, name, spec.qos, ch, tx),
+                    "tf2_msgs/msg/TFMessage" => {
+                        record::<TFMessage, _>(&mut rt, name, spec.qos, ch, tx)
+                    }
+                    "rosgraph_msgs/msg/Clock" => {
+                        record::<ClockMsg, _>(&mut rt, name, spec.qos, ch, tx)
+                    }
+                    "geometry_msgs/msg/Twist" => {
+                        record::<Twist, _>(&mut rt, name, spec.qos, ch, tx)
+                    }
+                    "geometry_msgs/msg/TwistStamped" => {
+                        record::<TwistStamped, _>(&mut rt, name, spec.qos, ch, tx)
+                    }
+                    "geometry_msgs/msg/PoseStamped" => {
+                        record::<PoseStamped, _>(&mut rt, name, spec.qos, ch, tx)
+                    }
+                    "folla_msgs/msg/ObstacleArray" => {
+                        record::<ObstacleArray, _>(&mut rt, name, spec.qos, ch, tx)
+                    }
+                    "visualization_msgs/msg/MarkerArray" => {
+                        record::<MarkerArray, _>(&mut rt, name, spec.qos, ch, tx)
+                    }
+                    "rcl_interfaces/msg/Log" => record::<Log, _>(&mut rt, name, spec.qos, ch, tx),
+                    "folla_msgs/msg/InputRecord" => {
+                        record::<InputRecord, _>(&mut rt, name, spec.qos, ch, tx)
+                    }
+                    "diagnostic_msgs/msg/DiagnosticArray" => {
+                        record::<DiagnosticArray, _>(&mut rt, name, spec.qos, ch, tx)
+                    }
+                    other => bail!("no subscriber for type {other}"),
+                };
+                match r {
+                    Ok(task) => tasks.push(task),
+                    // One topic that cannot be subscribed must not lose the others.
+                    Err(e) => tracing::warn!("not recording {name}: {e}"),
+                }
             }
-            rec.finish()
-        });
-        tracing::info!(file = %out.display(), topics = tasks.len(), "recording");
-        println!("RECORDING {} topics to {}", tasks.len(), out.display());
-        rt.shutdown().wait().await;
-        for t in tasks {
-            let _ = t.await;
-        }
-        let counts = tokio::task::spawn_blocking(move || writer.join())
-            .await
-            .context("writer thread")?
-            .map_err(|_| anyhow::anyhow!("the writer thread panicked"))?
-            .with_context(|| format!("writing {}", out.display()))?;
-        for (topic, n, _) in &counts.topics {
-            println!("RECORDED {topic} {n}");
-        }
-        println!("WROTE {} messages to {}", counts.total(), out.display());
-        tracing::info!(messages = counts.total(), file = %out.display(), "recording finished");
-        Ok(())
-    })
+            drop(tx);
+            // The writer thread: owns the file; ends when every sender is gone.
+            let writer = std::thread::spawn(move || {
+                for s in rx {
+                    rec.write(s.channel, s.log_time, s.publish_time, &s.data)?;
+                }
+                rec.finish()
+            });
+            tracing::info!(file = %out.display(), topics = tasks.len(), "recording");
+            println!("RECORDING {} topics to {}", tasks.len(), out.display());
+            rt.shutdown().wait().await;
+            for t in tasks {
+                let _ = t.await;
+            }
+            let counts = tokio::task::spawn_blocking(move || writer.join())
+                .await
+                .context("writer thread")?
+                .map_err(|_| anyhow::anyhow!("the writer thread panicked"))?
+                .with_context(|| format!("writing {}", out.display()))?;
+            for (topic, n, _) in &counts.topics {
+                println!("RECORDED {topic} {n}");
+            }
+            println!("WROTE {} messages to {}", counts.total(), out.display());
+            tracing::info!(messages = counts.total(), file = %out.display(), "recording finished");
+            Ok(())
+        },
+    )
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
 
-    fn args(a: &[&str]) -> Vec<String> {
-        a.iter().map(|s| s.to_string()).collect()
+    fn parse(a: &[&str]) -> Result<Cli, clap::Error> {
+        <Cli as clap::Parser>::try_parse_from(
+            std::iter::once("folla_record").chain(a.iter().copied()),
+        )
     }
 
     #[test]
     fn out_is_required_and_alone() {
         assert_eq!(
-            parse_out(&args(&["--out", "a.mcap"])),
-            Ok(Some("a.mcap".into()))
+            parse(&["--out", "a.mcap"]).unwrap().out,
+            PathBuf::from("a.mcap")
         );
         assert_eq!(
-            parse_out(&args(&["--out=b.mcap"])),
-            Ok(Some("b.mcap".into()))
+            parse(&["--out=b.mcap"]).unwrap().out,
+            PathBuf::from("b.mcap")
         );
-        assert_eq!(parse_out(&args(&["-h"])), Ok(None));
-        assert!(parse_out(&args(&[])).is_err());
-        assert!(parse_out(&args(&["--out"])).is_err());
-        assert!(parse_out(&args(&["--out="])).is_err());
-        assert!(parse_out(&args(&["--out", "a", "extra"])).is_err());
+        assert_eq!(
+            parse(&["-o", "c.mcap"]).unwrap().out,
+            PathBuf::from("c.mcap")
+        );
+        // As before clap: the last --out wins.
+        assert_eq!(
+            parse(&["-o", "a", "--out", "d"]).unwrap().out,
+            PathBuf::from("d")
+        );
+        assert_eq!(parse(&["-h"]).unwrap_err().exit_code(), 0);
+        for bad in [&[][..], &["--out"], &["--out="], &["--out", "a", "extra"]] {
+            assert_eq!(parse(bad).unwrap_err().exit_code(), 2, "{bad:?}");
+        }
     }
 
     #[test]

@@ -28,7 +28,7 @@ use folla_msgs::{
     tf2_msgs::TFMessage,
     Time,
 };
-use folla_ros::{qos, run_node};
+use folla_ros::{qos, run_node_with_args};
 use folla_tools::GoalParams;
 
 /// Beams per scan (a TiM561's 270° at 1/3°).
@@ -121,61 +121,69 @@ fn plan() -> Path {
     }
 }
 
+/// Test peer of the recorder's test: publishes known messages on folla's topics.
+#[derive(clap::Parser)]
+#[command(version)]
+struct Cli {
+    /// How many scans, odometries, obstacle arrays and commands to send.
+    #[arg(default_value_t = 5)]
+    n: u32,
+}
+
 fn main() -> std::process::ExitCode {
-    run_node::<GoalParams, _, _, anyhow::Error>("test_talker", |mut rt| async move {
-        let n: u32 = match rt.user_args().first() {
-            Some(s) => s.parse().context("N must be an integer")?,
-            None => 5,
-        };
-        let p_tf = rt.publisher::<TFMessage>("/tf_static", qos::tf_static())?;
-        let p_plan = rt.publisher::<Path>("/plan", qos::latched())?;
-        let p_scan = rt.publisher::<LaserScan>("/scan_front", qos::sensor_publisher())?;
-        let p_odom = rt.publisher::<Odometry>("/odom", qos::odom())?;
-        let p_obs = rt.publisher::<ObstacleArray>("/obstacles", qos::command())?;
-        let p_cmd = rt.publisher::<Twist>("/cmd_vel", qos::command())?;
-        let err = |t: &str, e: String| anyhow::anyhow!("{t}: {e}");
-        p_tf.publish(tf_static())
-            .map_err(|e| err("tf_static", e.to_string()))?;
-        p_plan
-            .publish(plan())
-            .map_err(|e| err("plan", e.to_string()))?;
-        println!("LATCHED");
-        let node = rt.node();
-        let all = async {
-            p_tf.wait_for_subscription(node).await;
-            p_plan.wait_for_subscription(node).await;
-            p_scan.wait_for_subscription(node).await;
-            p_odom.wait_for_subscription(node).await;
-            p_obs.wait_for_subscription(node).await;
-            p_cmd.wait_for_subscription(node).await;
-        };
-        tokio::time::timeout(Duration::from_secs(20), all)
-            .await
-            .context("no recorder matched within 20 s")?;
-        // Matching is seen by this side first; give the reader side a moment too.
-        tokio::time::sleep(Duration::from_millis(300)).await;
-        println!("MATCHED");
-        for i in 0..n {
-            p_scan
-                .publish(scan(i))
-                .map_err(|e| err("scan", e.to_string()))?;
-            p_odom
-                .publish(odom(i))
-                .map_err(|e| err("odom", e.to_string()))?;
-            p_obs
-                .publish(obstacles(i))
-                .map_err(|e| err("obstacles", e.to_string()))?;
-            let cmd = Twist {
-                linear: Vector3::new(0.1 * f64::from(i), 0.0, 0.0),
-                angular: Vector3::new(0.0, 0.0, -0.2),
+    run_node_with_args::<GoalParams, Cli, _, _, anyhow::Error>(
+        "test_talker",
+        |mut rt, Cli { n }| async move {
+            let p_tf = rt.publisher::<TFMessage>("/tf_static", qos::tf_static())?;
+            let p_plan = rt.publisher::<Path>("/plan", qos::latched())?;
+            let p_scan = rt.publisher::<LaserScan>("/scan_front", qos::sensor_publisher())?;
+            let p_odom = rt.publisher::<Odometry>("/odom", qos::odom())?;
+            let p_obs = rt.publisher::<ObstacleArray>("/obstacles", qos::command())?;
+            let p_cmd = rt.publisher::<Twist>("/cmd_vel", qos::command())?;
+            let err = |t: &str, e: String| anyhow::anyhow!("{t}: {e}");
+            p_tf.publish(tf_static())
+                .map_err(|e| err("tf_static", e.to_string()))?;
+            p_plan
+                .publish(plan())
+                .map_err(|e| err("plan", e.to_string()))?;
+            println!("LATCHED");
+            let node = rt.node();
+            let all = async {
+                p_tf.wait_for_subscription(node).await;
+                p_plan.wait_for_subscription(node).await;
+                p_scan.wait_for_subscription(node).await;
+                p_odom.wait_for_subscription(node).await;
+                p_obs.wait_for_subscription(node).await;
+                p_cmd.wait_for_subscription(node).await;
             };
-            p_cmd
-                .publish(cmd)
-                .map_err(|e| err("cmd_vel", e.to_string()))?;
-            tokio::time::sleep(Duration::from_millis(50)).await;
-        }
-        println!("SENT {n}");
-        tokio::time::sleep(Duration::from_secs(1)).await;
-        Ok(())
-    })
+            tokio::time::timeout(Duration::from_secs(20), all)
+                .await
+                .context("no recorder matched within 20 s")?;
+            // Matching is seen by this side first; give the reader side a moment too.
+            tokio::time::sleep(Duration::from_millis(300)).await;
+            println!("MATCHED");
+            for i in 0..n {
+                p_scan
+                    .publish(scan(i))
+                    .map_err(|e| err("scan", e.to_string()))?;
+                p_odom
+                    .publish(odom(i))
+                    .map_err(|e| err("odom", e.to_string()))?;
+                p_obs
+                    .publish(obstacles(i))
+                    .map_err(|e| err("obstacles", e.to_string()))?;
+                let cmd = Twist {
+                    linear: Vector3::new(0.1 * f64::from(i), 0.0, 0.0),
+                    angular: Vector3::new(0.0, 0.0, -0.2),
+                };
+                p_cmd
+                    .publish(cmd)
+                    .map_err(|e| err("cmd_vel", e.to_string()))?;
+                tokio::time::sleep(Duration::from_millis(50)).await;
+            }
+            println!("SENT {n}");
+            tokio::time::sleep(Duration::from_secs(1)).await;
+            Ok(())
+        },
+    )
 }
