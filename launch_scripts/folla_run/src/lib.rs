@@ -8,6 +8,7 @@
 //! - [`node_params`]: every node's parameters merged as the nodes merge them.
 //! - [`log`]: what a run leaves behind; [`report`] writes report.json and the plots.
 //! - [`evaluate`]: many scenarios and the two baselines, summary.json and a table.
+//! - [`cli`]: the `folla_run` command line.
 //!
 //! ```no_run
 //! use folla_run::{headless, node_params::RunParams};
@@ -18,6 +19,7 @@
 //! println!("{:?}", log.report);
 //! ```
 
+pub mod cli;
 pub mod dds;
 pub mod evaluate;
 pub mod headless;

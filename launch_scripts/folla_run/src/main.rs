@@ -1,16 +1,20 @@
 //! `folla_run` — the engine behind `launch_scripts/run_scenario` and `launch_scripts/evaluate`.
 //!
 //! ```text
-//! folla_run scenario FILE --out DIR [--headless] [--params-dir DIR] [--variant NAME]
-//!                      [--bin-dir DIR] [--no-record] [--no-progress] [--fault NODE@T[:T2]]...
+//! folla_run scenario FILE --out DIR [--headless] [--params-dir DIR] [--set node.name=value]...
+//!                    [--variant NAME] [--bin-dir DIR] [--no-record] [--no-progress]
+//!                    [--fault NODE@T[:T2]]...
 //! folla_run evaluate SPEC... --out DIR [--params-dir DIR] [--jobs N] [--variants A,B,...]
+//!                    [--set node.name=value]...
 //! folla_run replay RUN.mcap --out DIR
+//! folla_run defaults
 //! ```
-//! SPEC is a scenario file, a folder of them, or `random:N:SEED`. Variants: `full`,
-//! `mpc_straight_line`, `rrtx_no_pedestrian_constraints`.
+//! The options are [`folla_run::cli`]'s (`folla_run SUBCOMMAND --help`).
 
 use anyhow::{bail, Context as _};
-use folla_run::dds::{self, DdsOptions, Fault, Progress};
+use clap::Parser as _;
+use folla_run::cli::{apply_sets, Cli, Command, EvaluateArgs, ReplayArgs, ScenarioArgs};
+use folla_run::dds::{self, DdsOptions, Progress};
 use folla_run::evaluate;
 use folla_run::headless::{self, Variant};
 use folla_run::node_params::RunParams;
@@ -19,121 +23,12 @@ use folla_sim::scenario::Scenario;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-const USAGE: &str = "usage:
-  folla_run scenario FILE --out DIR [--headless] [--params-dir DIR] [--set node.name=value]...
-            headless only:   [--variant NAME]
-            over DDS only:   [--bin-dir DIR] [--no-record] [--no-progress] [--fault NODE@T[:T2]]...
-  folla_run evaluate SPEC... --out DIR [--params-dir DIR] [--jobs N] [--variants A,B,...]
-  folla_run replay RUN.mcap --out DIR   (a DDS run's inputs through the node cores again)
-  folla_run defaults        (every node's default parameters, JSON)
-SPEC: a scenario file, a folder of them, or random:N:SEED.
-NAME: full | mpc_straight_line | rrtx_no_pedestrian_constraints
-Without --headless every node is its own process over DDS (run it inside launch_scripts/netns);
---fault kills NODE (perception, planner, controller) at sim time T and restarts it at T2.";
-
-struct Options {
-    positional: Vec<String>,
-    out: Option<PathBuf>,
-    params_dir: PathBuf,
-    headless: bool,
-    jobs: usize,
-    variants: Vec<Variant>,
-    /// `--set node.name=value` overrides, applied over the scenario's `parameters:`.
-    sets: Vec<(String, String, serde_yaml::Value)>,
-    bin_dir: Option<PathBuf>,
-    record: bool,
-    progress: bool,
-    faults: Vec<Fault>,
-}
-
-fn parse_variant(s: &str) -> anyhow::Result<Variant> {
-    Ok(match s {
-        "full" => Variant::Full,
-        "mpc_straight_line" => Variant::MpcStraightLine,
-        "rrtx_no_pedestrian_constraints" => Variant::RrtxNoPedestrianConstraints,
-        other => bail!("unknown variant `{other}`\n{USAGE}"),
-    })
-}
-
-/// `node.name=value`, the value read as a YAML scalar (as `-p name:=value` is).
-fn parse_set(text: &str) -> anyhow::Result<(String, String, serde_yaml::Value)> {
-    let (key, value) = text
-        .split_once('=')
-        .context("--set takes node.name=value")?;
-    let (node, name) = key.split_once('.').context("--set takes node.name=value")?;
-    Ok((
-        node.to_string(),
-        name.to_string(),
-        folla_ros::params::parse_scalar(value),
-    ))
-}
-
-/// Applies `--set` overrides to a scenario's `parameters:` section.
-fn apply_sets(scenario: &mut Scenario, sets: &[(String, String, serde_yaml::Value)]) {
-    for (node, name, value) in sets {
-        scenario
-            .parameters
-            .entry(node.clone())
-            .or_default()
-            .insert(name.clone(), value.clone());
-    }
-}
-
-fn parse(args: &[String]) -> anyhow::Result<Options> {
-    let mut o = Options {
-        positional: Vec::new(),
-        out: None,
-        params_dir: PathBuf::from("params"),
-        headless: false,
-        jobs: std::thread::available_parallelism().map_or(1, |n| n.get()),
-        variants: Vec::new(),
-        sets: Vec::new(),
-        bin_dir: None,
-        record: true,
-        progress: true,
-        faults: Vec::new(),
-    };
-    let mut it = args.iter();
-    while let Some(a) = it.next() {
-        let mut value = |name: &str| {
-            it.next()
-                .cloned()
-                .with_context(|| format!("{name} needs a value\n{USAGE}"))
-        };
-        match a.as_str() {
-            "--out" => o.out = Some(PathBuf::from(value("--out")?)),
-            "--params-dir" => o.params_dir = PathBuf::from(value("--params-dir")?),
-            "--headless" => o.headless = true,
-            "--bin-dir" => o.bin_dir = Some(PathBuf::from(value("--bin-dir")?)),
-            "--no-record" => o.record = false,
-            "--no-progress" => o.progress = false,
-            "--fault" => o.faults.push(Fault::parse(&value("--fault")?)?),
-            "--set" => o.sets.push(parse_set(&value("--set")?)?),
-            "--jobs" => o.jobs = value("--jobs")?.parse().context("--jobs takes a number")?,
-            "--variant" | "--variants" => {
-                for v in value(a)?.split(',') {
-                    o.variants.push(parse_variant(v.trim())?);
-                }
-            }
-            "-h" | "--help" => {
-                println!("{USAGE}");
-                std::process::exit(0);
-            }
-            s if s.starts_with("--") => bail!("unknown option `{s}`\n{USAGE}"),
-            s => o.positional.push(s.to_string()),
-        }
-    }
-    Ok(o)
-}
-
-fn scenario_cmd(o: Options) -> anyhow::Result<()> {
-    let [file] = o.positional.as_slice() else {
-        bail!("scenario takes one FILE\n{USAGE}")
-    };
-    let out = o.out.clone().context("--out DIR is required")?;
+fn scenario_cmd(o: ScenarioArgs) -> anyhow::Result<()> {
+    let file = &o.file;
+    let out = o.common.out.clone();
     let mut scenario = Scenario::load(file.as_ref())?;
-    apply_sets(&mut scenario, &o.sets);
-    let params = RunParams::load(&o.params_dir, &scenario, file)?;
+    apply_sets(&mut scenario, &o.common.sets);
+    let params = RunParams::load(&o.common.params_dir, &scenario, file)?;
     if !o.headless {
         return dds_scenario(file.as_ref(), &scenario, &params, &o, &out);
     }
@@ -187,7 +82,7 @@ fn dds_scenario(
     file: &std::path::Path,
     scenario: &Scenario,
     params: &RunParams,
-    o: &Options,
+    o: &ScenarioArgs,
     out: &std::path::Path,
 ) -> anyhow::Result<()> {
     if !o.variants.is_empty() {
@@ -198,10 +93,10 @@ fn dds_scenario(
             Some(d) => d.clone(),
             None => own_bin_dir()?,
         },
-        params_dir: o.params_dir.clone(),
+        params_dir: o.common.params_dir.clone(),
         out: out.to_path_buf(),
-        record: o.record,
-        progress: if o.progress {
+        record: !o.no_record,
+        progress: if !o.no_progress {
             Progress::auto()
         } else {
             Progress::Off
@@ -237,11 +132,8 @@ fn dds_scenario(
     Ok(())
 }
 
-fn evaluate_cmd(o: Options) -> anyhow::Result<()> {
-    if o.positional.is_empty() {
-        bail!("evaluate needs at least one SPEC\n{USAGE}");
-    }
-    let out = o.out.context("--out DIR is required")?;
+fn evaluate_cmd(o: EvaluateArgs) -> anyhow::Result<()> {
+    let out = o.common.out.clone();
     let variants = if o.variants.is_empty() {
         vec![
             Variant::Full,
@@ -251,9 +143,9 @@ fn evaluate_cmd(o: Options) -> anyhow::Result<()> {
     } else {
         o.variants
     };
-    let mut sources = evaluate::collect(&o.positional)?;
+    let mut sources = evaluate::collect(&o.specs)?;
     for s in &mut sources {
-        apply_sets(&mut s.scenario, &o.sets);
+        apply_sets(&mut s.scenario, &o.common.sets);
     }
     eprintln!(
         "evaluate: {} scenarios × {} variants, {} jobs",
@@ -261,7 +153,7 @@ fn evaluate_cmd(o: Options) -> anyhow::Result<()> {
         variants.len(),
         o.jobs
     );
-    let summary = evaluate::evaluate(&sources, &variants, &o.params_dir, o.jobs)?;
+    let summary = evaluate::evaluate(&sources, &variants, &o.common.params_dir, o.jobs)?;
     std::fs::create_dir_all(&out).with_context(|| format!("creating {}", out.display()))?;
     let path = out.join("summary.json");
     std::fs::write(&path, serde_json::to_string_pretty(&summary)? + "\n")
@@ -272,12 +164,9 @@ fn evaluate_cmd(o: Options) -> anyhow::Result<()> {
 }
 
 /// Replays a recorded DDS run through the node cores; fails when an output differs.
-fn replay_cmd(o: Options) -> anyhow::Result<()> {
-    let [file] = o.positional.as_slice() else {
-        bail!("replay takes one RUN.mcap\n{USAGE}")
-    };
-    let out = o.out.context("--out DIR is required")?;
-    let report = folla_run::replay::replay(file.as_ref(), &out)?;
+fn replay_cmd(o: ReplayArgs) -> anyhow::Result<()> {
+    let out = o.out;
+    let report = folla_run::replay::replay(o.file.as_ref(), &out)?;
     for n in &report.nodes {
         println!(
             "{}: {} run(s), {} inputs replayed",
@@ -329,18 +218,13 @@ fn main() -> ExitCode {
         )
         .with_writer(std::io::stderr)
         .init();
-    let args: Vec<String> = std::env::args().skip(1).collect();
-    let Some((cmd, rest)) = args.split_first() else {
-        eprintln!("{USAGE}");
-        return ExitCode::from(2);
+    // Usage errors exit 2 and --help 0, as the hand-written parser before clap did.
+    let result = match Cli::parse().command {
+        Command::Scenario(o) => scenario_cmd(o),
+        Command::Evaluate(o) => evaluate_cmd(o),
+        Command::Replay(o) => replay_cmd(o),
+        Command::Defaults => defaults_cmd(),
     };
-    let result = parse(rest).and_then(|o| match cmd.as_str() {
-        "scenario" => scenario_cmd(o),
-        "evaluate" => evaluate_cmd(o),
-        "replay" => replay_cmd(o),
-        "defaults" => defaults_cmd(),
-        other => bail!("unknown command `{other}`\n{USAGE}"),
-    });
     match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {

@@ -462,3 +462,50 @@ fn planner_restarted_mid_run_gets_the_goal_again_and_navigation_resumes() {
     );
     assert_eq!(run.report["reached_goal"], Value::Bool(true), "{why}");
 }
+
+/// `folla_run` parses its command line before anything else (no node, no DDS), so its help
+/// and usage errors are tested without a network namespace.
+#[test]
+fn help_of_every_subcommand_and_usage_errors() {
+    let run = |args: &[&str]| {
+        let out = Command::new(env!("CARGO_BIN_EXE_folla_run"))
+            .args(args)
+            .output()
+            .unwrap();
+        let text = String::from_utf8_lossy(&out.stdout).to_string()
+            + &String::from_utf8_lossy(&out.stderr);
+        (out.status.code(), text)
+    };
+    for (args, needles) in [
+        (
+            &["--help"][..],
+            &["scenario", "evaluate", "replay", "defaults"][..],
+        ),
+        (
+            &["scenario", "--help"],
+            &["--out <DIR>", "--fault <NODE@T[:T2]>", "--set"],
+        ),
+        (
+            &["evaluate", "--help"],
+            &["<SPEC>...", "--jobs <N>", "--variants"],
+        ),
+        (&["replay", "--help"], &["<RUN.mcap>", "--out <DIR>"]),
+        (&["defaults", "--help"], &["Usage: folla_run defaults"]),
+    ] {
+        let (code, text) = run(args);
+        assert_eq!(code, Some(0), "{args:?}: {text}");
+        for n in needles {
+            assert!(text.contains(n), "{args:?}: `{n}` missing:\n{text}");
+        }
+    }
+    for args in [
+        &[][..],
+        &["bogus"],
+        &["scenario", "s.yaml"],
+        &["scenario", "s.yaml", "--out", "o", "--no-such-option"],
+        &["evaluate", "--out", "o"],
+    ] {
+        let (code, text) = run(args);
+        assert_eq!(code, Some(2), "{args:?}: {text}");
+    }
+}
