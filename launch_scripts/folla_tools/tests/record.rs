@@ -196,7 +196,12 @@ fn recorder_without_out_exits_2_before_any_dds() {
     for args in [&[][..], &["--out"][..], &["--out", "a.mcap", "extra"][..]] {
         let out = Command::new(RECORD).args(args).output().unwrap();
         assert_eq!(out.status.code(), Some(2), "{args:?}");
-        assert!(String::from_utf8_lossy(&out.stderr).contains("usage: folla_record"));
+        // clap's error, naming the option (and pointing at --help).
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(
+            err.starts_with("error: ") && err.contains("--help"),
+            "{args:?}: {err}"
+        );
     }
     // An unknown parameter is refused the same way (a parameters struct with deny_unknown).
     let out = Command::new(RECORD)
@@ -223,11 +228,4 @@ fn talker_help_names_its_argument_without_dds() {
         &[TALKER],
         &folla_system_tests::node_help_needles("test_talker", &["[N]", "[default: 5]"]),
     );
-}
-
-#[test]
-fn recorder_without_out_exits_2_before_dds() {
-    let out = Command::new(RECORD).output().unwrap();
-    assert_eq!(out.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&out.stderr).contains("--out <FILE.mcap>"));
 }
