@@ -63,6 +63,11 @@ global_planner:
     # Radius within which the wheelchair's position is joined to the tree on a replan
     # (updateRobot, fig. 3.10; at least the current ball radius), m. Default 1.0; range (0, 10].
     join_radius: 1.0
+    # A goal inside a static obstacle inflated by the wheelchair radius is moved to the nearest
+    # point the wheelchair fits within this distance, with a warning naming both points (as
+    # Nav2's planners do); beyond it the goal is refused. 0 refuses every such goal, m.
+    # Default 0.5; range [0, 5].
+    goal_tolerance: 0.5
     # Seed of the sampler (ChaCha8): same seed and inputs give the same graph. Default 1.
     seed: 1
     # Publish every handled input on ~/inputs (folla_msgs/InputRecord) for replay. Bool;

@@ -13,9 +13,13 @@ pub enum GoalRefused {
     /// Outside the map (the grid's extent or the world's bounds).
     #[error("goal ({x}, {y}) is outside the map")]
     OutsideMap { x: f64, y: f64 },
-    /// Inside a static obstacle inflated by the wheelchair radius.
-    #[error("goal ({x}, {y}) is inside an obstacle (inflated by the wheelchair radius)")]
-    InObstacle { x: f64, y: f64 },
+    /// Inside a static obstacle inflated by the wheelchair radius, with no point the
+    /// wheelchair fits within `tolerance` (m, the `goal_tolerance` parameter).
+    #[error(
+        "goal ({x}, {y}) is inside an obstacle (inflated by the wheelchair radius) and no \
+         free point lies within goal_tolerance {tolerance} m of it"
+    )]
+    InObstacle { x: f64, y: f64, tolerance: f64 },
     /// Not expressed in the planner's global frame.
     #[error("goal frame {got:?} is not the global frame {expected:?}")]
     WrongFrame { got: String, expected: String },

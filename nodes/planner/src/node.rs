@@ -363,13 +363,26 @@ impl PlannerNode {
             return false;
         };
         match p.set_goal_in_frame(frame, g) {
-            Ok(()) => {
+            Ok(placed) => {
+                if placed != g {
+                    out.push(PlannerOutput::Log(LogEvent::warn(format!(
+                        "goal ({:.3}, {:.3}) is inside an obstacle (inflated by the \
+                         wheelchair radius): moved {:.3} m to the nearest free point \
+                         ({:.3}, {:.3}) (goal_tolerance {} m)",
+                        g.x,
+                        g.y,
+                        (placed - g).norm(),
+                        placed.x,
+                        placed.y,
+                        self.params.goal_tolerance
+                    ))));
+                }
                 let (rep, ms) = cpu_ms(|| p.grow_initial());
                 let nodes = p.stats().map_or(0, |s| s.nodes);
                 out.push(PlannerOutput::Log(LogEvent::info(format!(
                     "new goal ({:.3}, {:.3}): tree re-rooted, {nodes} nodes ({} added in \
                      {ms:.1} ms)",
-                    g.x, g.y, rep.added
+                    placed.x, placed.y, rep.added
                 ))));
                 self.plan_pending = Some(event);
                 true
@@ -388,7 +401,7 @@ impl PlannerNode {
         let current = self
             .planner
             .as_ref()
-            .and_then(|p| p.goal())
+            .and_then(Planner::requested_goal)
             .map(|g| (frame, g, PlanEvent::Map));
         let pending = self
             .pending_goal

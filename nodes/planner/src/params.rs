@@ -102,6 +102,11 @@ pub struct PlannerParams {
     pub join_radius: f64,
     /// Seed of the sampler (ChaCha8); the same seed and inputs give the same graph.
     pub seed: u64,
+    /// A goal inside a static obstacle inflated by the wheelchair radius is moved to the
+    /// nearest point the wheelchair fits within this distance (with a warning naming both
+    /// points), as Nav2's planners do; beyond it the goal is refused. 0 refuses every such
+    /// goal, m. Range [0, 5].
+    pub goal_tolerance: f64,
 }
 
 impl Default for PlannerParams {
@@ -129,6 +134,7 @@ impl Default for PlannerParams {
             unknown_is_occupied: true,
             join_radius: 1.0,
             seed: 1,
+            goal_tolerance: 0.5,
         }
     }
 }
@@ -153,6 +159,7 @@ impl NodeParameters for PlannerParams {
         check_range("wheelchair_radius", self.wheelchair_radius, 0.0, 2.0)?;
         check_positive("join_radius", self.join_radius)?;
         check_range("join_radius", self.join_radius, 0.0, 10.0)?;
+        check_range("goal_tolerance", self.goal_tolerance, 0.0, 5.0)?;
         if !(1..=1_000_000).contains(&self.iterations_per_cycle) {
             return Err(ParamError::new(
                 "iterations_per_cycle",

@@ -113,6 +113,8 @@ pub struct Planner {
     /// True when `peds` holds pedestrians given by [`Planner::defer_obstacles`] that the
     /// RRTx graph has not seen yet.
     peds_pending: bool,
+    /// The goal given to the last accepted [`Planner::set_goal`].
+    requested_goal: Option<Vec2>,
 }
 
 impl Planner {
@@ -160,6 +162,7 @@ impl Planner {
             rng: Some(rng),
             last_path: Vec::new(),
             peds_pending: false,
+            requested_goal: None,
         })
     }
 
@@ -185,8 +188,11 @@ impl Planner {
         self.rrtx.as_ref().map(|r| r.stats())
     }
 
-    /// Checks a goal without setting it.
-    pub fn check_goal(&self, goal: Vec2) -> Result<(), GoalRefused> {
+    /// Where a requested goal goes, without setting it: the goal itself when the wheelchair
+    /// fits there, else the nearest point it fits within `goal_tolerance` (the convention of
+    /// Nav2's planners: a goal a few centimetres inside the inflated walls — an occupancy
+    /// grid's rounding, a click in RViz — is still a goal); refused beyond that.
+    pub fn place_goal(&self, goal: Vec2) -> Result<Vec2, GoalRefused> {
         let (x, y) = (goal.x, goal.y);
         if !(x.is_finite() && y.is_finite()) {
             return Err(GoalRefused::NotFinite { x, y });
@@ -194,14 +200,17 @@ impl Planner {
         if !self.map.contains(goal) {
             return Err(GoalRefused::OutsideMap { x, y });
         }
-        if !self.map.point_free(goal) {
-            return Err(GoalRefused::InObstacle { x, y });
+        if self.map.point_free(goal) {
+            return Ok(goal);
         }
-        Ok(())
+        let tolerance = self.params.goal_tolerance;
+        nearest_free_point(goal, tolerance, |p| self.map.point_free(p))
+            .ok_or(GoalRefused::InObstacle { x, y, tolerance })
     }
 
-    /// A goal given in `frame`; refused unless `frame` is the global frame.
-    pub fn set_goal_in_frame(&mut self, frame: &str, goal: Vec2) -> Result<(), PlannerError> {
+    /// A goal given in `frame`; refused unless `frame` is the global frame. Returns where the
+    /// goal was placed (see [`Planner::place_goal`]).
+    pub fn set_goal_in_frame(&mut self, frame: &str, goal: Vec2) -> Result<Vec2, PlannerError> {
         if frame != self.params.global_frame {
             return Err(GoalRefused::WrongFrame {
                 got: frame.to_string(),
@@ -214,10 +223,12 @@ impl Planner {
 
     /// A new goal re-roots the tree: the graph is rebuilt with the goal as root, re-inserting
     /// the previous graph's node positions (nearest to the new goal first, two passes) so the
-    /// new tree is as dense as the old one at once. Refused (previous goal kept) when the
-    /// goal is not finite, outside the map or inside an inflated static obstacle.
-    pub fn set_goal(&mut self, goal: Vec2) -> Result<(), PlannerError> {
-        self.check_goal(goal)?;
+    /// new tree is as dense as the old one at once. The tree's root is where
+    /// [`Planner::place_goal`] puts the goal, which is returned. Refused (previous goal kept)
+    /// when the goal is not finite, outside the map, or inside an inflated static obstacle
+    /// farther than `goal_tolerance` from a point the wheelchair fits.
+    pub fn set_goal(&mut self, requested: Vec2) -> Result<Vec2, PlannerError> {
+        let goal = self.place_goal(requested)?;
         let (old_positions, rng) = match self.rrtx.take() {
             Some(old) => {
                 let pos: Vec<Vec2> = old.positions().collect();
@@ -255,7 +266,13 @@ impl Planner {
         self.rrtx = Some(rrtx);
         self.peds_pending = false; // the new graph was built with the current pedestrians
         self.last_path.clear();
-        Ok(())
+        self.requested_goal = Some(requested);
+        Ok(goal)
+    }
+
+    /// The goal as last requested (before [`Planner::place_goal`] moved it, if it did).
+    pub fn requested_goal(&self) -> Option<Vec2> {
+        self.requested_goal
     }
 
     /// Replaces the pedestrians (the whole `/obstacles` list). Each is validated (finite,
@@ -465,9 +482,70 @@ impl Planner {
     }
 }
 
+/// Radial step of [`nearest_free_point`]'s search, m: the placed goal is within this of the
+/// nearest free point.
+const GOAL_SEARCH_STEP: f64 = 0.01;
+
+/// The free point nearest to `p` within `tolerance`, to [`GOAL_SEARCH_STEP`]: circles around
+/// `p` of radius `k · GOAL_SEARCH_STEP`, each sampled at most `GOAL_SEARCH_STEP` apart; on the
+/// first circle with a free sample, the middle of its longest run of free samples (on a
+/// circle all samples are equally far from `p`; the run's middle faces the nearest free
+/// point, by symmetry, for a wall face as for a corner). Deterministic.
+fn nearest_free_point(p: Vec2, tolerance: f64, free: impl Fn(Vec2) -> bool) -> Option<Vec2> {
+    let rings = (tolerance / GOAL_SEARCH_STEP).floor() as usize;
+    (1..=rings).find_map(|k| {
+        let r = k as f64 * GOAL_SEARCH_STEP;
+        let n = ((std::f64::consts::TAU * r / GOAL_SEARCH_STEP).ceil() as usize).max(8);
+        let at = |i: usize| {
+            let a = std::f64::consts::TAU * (i % n) as f64 / n as f64;
+            p + Vec2::new(r * a.cos(), r * a.sin())
+        };
+        let is_free: Vec<bool> = (0..n).map(|i| free(at(i))).collect();
+        longest_circular_run(&is_free).map(|(first, len)| at(first + len / 2))
+    })
+}
+
+/// The longest run of `true` in `flags` read as a circle: (first index, length), the
+/// earliest first index among equal lengths; `None` when there is no `true`.
+fn longest_circular_run(flags: &[bool]) -> Option<(usize, usize)> {
+    let n = flags.len();
+    if flags.iter().all(|f| *f) {
+        return (n > 0).then_some((0, n));
+    }
+    // Start scanning just after a `false`, so that no run is split at the wrap.
+    let origin = flags.iter().position(|f| !f)? + 1;
+    let mut best: Option<(usize, usize)> = None;
+    let mut run_start = None;
+    for j in 0..=n {
+        let i = (origin + j) % n;
+        match (j < n && flags[i], run_start) {
+            (true, None) => run_start = Some(j),
+            (false, Some(s)) => {
+                let len = j - s;
+                if best.is_none_or(|(_, l)| len > l) {
+                    best = Some(((origin + s) % n, len));
+                }
+                run_start = None;
+            }
+            _ => {}
+        }
+    }
+    best
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn longest_circular_run_joins_the_run_across_the_wrap() {
+        let (t, f) = (true, false);
+        assert_eq!(longest_circular_run(&[f, f, f]), None);
+        assert_eq!(longest_circular_run(&[t, t, t]), Some((0, 3)));
+        assert_eq!(longest_circular_run(&[t, f, t, t, f, t, t]), Some((5, 3)));
+        assert_eq!(longest_circular_run(&[f, t, t, f, t, t]), Some((1, 2)));
+        assert_eq!(longest_circular_run(&[]), None);
+    }
 
     fn room() -> Planner {
         let world = World::new([0.0, 0.0, 10.0, 5.0], vec![]).unwrap();

@@ -35,23 +35,14 @@ fn nan_goal_is_refused() {
 fn goal_in_an_obstacle_or_outside_is_refused_and_the_old_goal_kept() {
     let mut p = room();
     p.set_goal(Vec2::new(8.0, 1.0)).unwrap();
+    // The pillar's centre is 0.95 m from any point the chair fits (0.5 m to its edge, then
+    // the 0.45 m radius): beyond the 0.5 m goal tolerance.
     let e = p.set_goal(Vec2::new(5.0, 2.5)).unwrap_err();
     assert!(
-        matches!(e, PlannerError::Goal(GoalRefused::InObstacle { .. })),
+        matches!(e, PlannerError::Goal(GoalRefused::InObstacle { tolerance, .. }) if tolerance == 0.5),
         "{e}"
     );
-    // Within the wheelchair radius of the pillar counts as inside the inflated obstacle.
-    let e = p.set_goal(Vec2::new(3.7, 2.5)).unwrap_err();
-    assert!(
-        matches!(e, PlannerError::Goal(GoalRefused::InObstacle { .. })),
-        "{e}"
-    );
-    // Too close to a wall.
-    let e = p.set_goal(Vec2::new(9.8, 1.0)).unwrap_err();
-    assert!(
-        matches!(e, PlannerError::Goal(GoalRefused::InObstacle { .. })),
-        "{e}"
-    );
+    assert!(e.to_string().contains("goal_tolerance 0.5 m"), "{e}");
     let e = p.set_goal(Vec2::new(12.0, 1.0)).unwrap_err();
     assert!(
         matches!(e, PlannerError::Goal(GoalRefused::OutsideMap { .. })),
@@ -65,6 +56,52 @@ fn goal_in_an_obstacle_or_outside_is_refused_and_the_old_goal_kept() {
         "{e}"
     );
     assert_eq!(p.goal(), Some(Vec2::new(8.0, 1.0)));
+}
+
+#[test]
+fn goal_within_goal_tolerance_of_free_space_is_moved_to_the_nearest_free_point() {
+    let mut p = room();
+    // 0.15 m inside the pillar's inflation (its west face at x = 4, radius 0.45 m).
+    let placed = p.set_goal(Vec2::new(3.7, 2.5)).unwrap();
+    assert!(
+        (placed.x - 3.55).abs() <= 0.011 && (placed.y - 2.5).abs() < 0.006,
+        "{placed:?}"
+    );
+    assert_eq!(p.goal(), Some(placed));
+    assert_eq!(p.requested_goal(), Some(Vec2::new(3.7, 2.5)));
+    // 0.25 m inside the east wall's (x = 10).
+    let placed = p.set_goal(Vec2::new(9.8, 1.0)).unwrap();
+    assert!(
+        (placed.x - 9.55).abs() <= 0.011 && (placed.y - 1.0).abs() < 0.006,
+        "{placed:?}"
+    );
+    // Into a corner: both walls' inflations, the nearest free point is on the diagonal.
+    let placed = p.set_goal(Vec2::new(9.7, 4.7)).unwrap();
+    assert!(
+        (placed - Vec2::new(9.55, 4.55)).norm() <= 0.015,
+        "{placed:?}"
+    );
+    // A free goal stays where it is.
+    assert_eq!(
+        p.set_goal(Vec2::new(2.0, 1.0)).unwrap(),
+        Vec2::new(2.0, 1.0)
+    );
+}
+
+#[test]
+fn goal_tolerance_zero_refuses_every_goal_in_an_inflated_obstacle() {
+    let world = World::new([0.0, 0.0, 10.0, 5.0], vec![]).unwrap();
+    let params = PlannerParams {
+        goal_tolerance: 0.0,
+        ..PlannerParams::default()
+    };
+    let mut p = Planner::from_world(params, world).unwrap();
+    let e = p.set_goal(Vec2::new(9.8, 1.0)).unwrap_err();
+    assert!(
+        matches!(e, PlannerError::Goal(GoalRefused::InObstacle { .. })),
+        "{e}"
+    );
+    assert_eq!(p.goal(), None);
 }
 
 #[test]

@@ -209,6 +209,76 @@ fn refused_goals_and_maps_keep_the_previous_ones() {
     assert_eq!(plans(&out).len(), 1, "a replan republishes /plan");
 }
 
+/// The last pose of the only `/plan` in `out`.
+fn plan_end(out: &[O]) -> Vec2 {
+    let p = plans(out);
+    assert_eq!(p.len(), 1, "one /plan");
+    let last = &p[0].poses.last().expect("poses").pose.position;
+    Vec2::new(last.x, last.y)
+}
+
+#[test]
+fn a_goal_the_chair_fits_but_the_grid_inflation_does_not_is_moved_with_a_warning() {
+    // 0.48 m from the room's east wall (x = 10): the chair (radius 0.45 m) fits, but the
+    // grid's rasterised wall (cells within half a diagonal of the wall line) and the cell-centre
+    // test block everything beyond x = 9.5.
+    let mut node = ready(PlannerParams::default());
+    let out = node.handle(t(1.0), goal(9.52, 5.0));
+    let end = plan_end(&out);
+    let moved = (end - Vec2::new(9.52, 5.0)).norm();
+    assert!(moved > 0.0 && moved < 0.04, "moved {moved} m to {end:?}");
+    assert!(end.x <= 9.5 + 1e-9 && (end.y - 5.0).abs() < 0.01, "{end:?}");
+    let w = warnings(&out);
+    assert!(
+        w.iter().any(|m| m.contains("(9.520, 5.000)")
+            && m.contains(&format!("({:.3}, {:.3})", end.x, end.y))
+            && m.contains("goal_tolerance 0.5 m")),
+        "{w:?}"
+    );
+    assert_eq!(value(statuses(&out)[0], "event"), Some("goal"));
+    // A goal the grid leaves free is taken as it is, without a warning.
+    let out = node.handle(t(2.0), goal(9.0, 5.0));
+    assert!((plan_end(&out) - Vec2::new(9.0, 5.0)).norm() < 1e-9);
+    assert!(warnings(&out).is_empty(), "{:?}", warnings(&out));
+}
+
+#[test]
+fn a_goal_farther_than_goal_tolerance_from_free_space_is_refused() {
+    // 0.45 m inside the wall's inflation: within the default 0.5 m tolerance, but not 0.3 m.
+    let mut node = ready(PlannerParams::default());
+    let out = node.handle(t(1.0), goal(9.9, 5.0));
+    let end = plan_end(&out);
+    assert!(end.x <= 9.5 + 1e-9 && end.x > 9.45, "{end:?}");
+    let params = PlannerParams {
+        goal_tolerance: 0.3,
+        ..PlannerParams::default()
+    };
+    let mut node = ready(params);
+    node.handle(t(1.0), goal(8.0, 8.0));
+    let out = node.handle(t(2.0), goal(9.9, 5.0));
+    assert!(plans(&out).is_empty());
+    assert_eq!(value(statuses(&out)[0], "event"), Some("goal_refused"));
+    let w = warnings(&out);
+    assert!(
+        w.iter()
+            .any(|m| m.contains("inside an obstacle") && m.contains("goal_tolerance 0.3 m")),
+        "{w:?}"
+    );
+}
+
+#[test]
+fn a_new_map_places_the_requested_goal_again() {
+    let mut node = ready(PlannerParams::default());
+    node.handle(t(1.0), goal(9.52, 5.0));
+    // The same room with its east wall 1 m farther out (an 11 m wide room): the requested
+    // goal is now free and is planned to as it was given, not to where it had been moved.
+    let world = World::new([0.0, 0.0, 11.0, 10.0], vec![]).expect("world");
+    let grid = GridMap::from_world(&world, 0.05).expect("grid");
+    let map = convert::occupancy::occupancy_grid(Time::default(), "map", &grid);
+    let out = node.handle(t(2.0), I::Map(map));
+    assert!((plan_end(&out) - Vec2::new(9.52, 5.0)).norm() < 1e-9);
+}
+
 #[test]
 fn a_replan_without_a_map_answers_why() {
     let mut node = PlannerNode::new(PlannerParams::default());
