@@ -27,6 +27,7 @@ use folla_controller::{CmdVel, ControllerInput, ControllerNode, ControllerOutput
 use folla_msgs::Time;
 use folla_perception::{PerceptionInput, PerceptionNode, PerceptionOutput};
 use folla_planner::{PlannerInput, PlannerKind, PlannerNode, PlannerOutput};
+use folla_ros::core::{Level, LogEvent};
 use folla_sim::{scenario::Scenario, SimInput, SimNode, SimOutput};
 use std::collections::VecDeque;
 
@@ -234,7 +235,8 @@ impl Cores {
                 Msg::Perception(i) => {
                     let out = self.perception.handle(Some(now), i);
                     self.times.perception += thread_cpu_s() - c;
-                    out.into_iter().for_each(|o| route_perception(o, queue));
+                    out.into_iter()
+                        .for_each(|o| route_perception(now, o, queue));
                 }
                 Msg::Planner(i) => {
                     let out = self.planner.handle(Some(now), i);
@@ -246,7 +248,7 @@ impl Cores {
                     let out = self.controller.handle(Some(now), i);
                     self.times.controller += thread_cpu_s() - c;
                     out.into_iter()
-                        .for_each(|o| self.route_controller(o, queue));
+                        .for_each(|o| self.route_controller(now, o, queue));
                 }
             }
         }
@@ -286,7 +288,7 @@ impl Cores {
                 msg,
             })),
             SimOutput::Ended { .. } => self.ended = true,
-            SimOutput::Log(e) => tracing::debug!("wheelchair_sim: {}", e.message),
+            SimOutput::Log(e) => node_log("wheelchair_sim", None, &e),
             // The clock is `now`; ground truth and the report are read from the simulation.
             SimOutput::Cloud(_)
             | SimOutput::Clock(_)
@@ -312,14 +314,14 @@ impl Cores {
                 }));
             }
             PlannerOutput::Diagnostics(d) => self.log.on_planner_diagnostics(&d),
-            PlannerOutput::Log(e) => tracing::debug!("global_planner: {}", e.message),
+            PlannerOutput::Log(e) => node_log("global_planner", Some(now), &e),
             PlannerOutput::Markers(_) => {}
         }
     }
 
     /// The controller's outputs: `/cmd_vel` to the simulator, a `/replan` call to the planner,
     /// its diagnostics to the log.
-    fn route_controller(&mut self, out: ControllerOutput, q: &mut VecDeque<Msg>) {
+    fn route_controller(&mut self, now: Time, out: ControllerOutput, q: &mut VecDeque<Msg>) {
         match out {
             ControllerOutput::Cmd(CmdVel::Plain(m)) => q.push_back(Msg::Sim(SimInput::CmdVel(m))),
             ControllerOutput::Cmd(CmdVel::Stamped(m)) => {
@@ -329,20 +331,36 @@ impl Cores {
                 q.push_back(Msg::Planner(PlannerInput::Replan { call_id, request }))
             }
             ControllerOutput::Diagnostics(d) => self.log.on_controller_diagnostics(&d),
-            ControllerOutput::Log(e) => tracing::debug!("mpc_controller: {}", e.message),
+            ControllerOutput::Log(e) => node_log("mpc_controller", Some(now), &e),
             ControllerOutput::Markers(_) => {}
         }
     }
 }
 
+/// The `tracing` target of the node cores' own log lines in headless runs (`evaluate`
+/// silences it by default; `RUST_LOG` overrides).
+pub const NODE_LOG_TARGET: &str = "folla_run::node";
+
+/// A core's log line at its own level (what the node would put on `/rosout`), with the node's
+/// name and the sim time.
+fn node_log(node: &str, now: Option<Time>, e: &LogEvent) {
+    let t = now.map_or(String::new(), |t| format!(" [t {:.2} s]", t.as_seconds()));
+    match e.level {
+        Level::Debug => tracing::debug!(target: NODE_LOG_TARGET, "{node}{t}: {}", e.message),
+        Level::Info => tracing::info!(target: NODE_LOG_TARGET, "{node}{t}: {}", e.message),
+        Level::Warn => tracing::warn!(target: NODE_LOG_TARGET, "{node}{t}: {}", e.message),
+        Level::Error => tracing::error!(target: NODE_LOG_TARGET, "{node}{t}: {}", e.message),
+    }
+}
+
 /// Perception's `/obstacles` to planner and controller.
-fn route_perception(out: PerceptionOutput, q: &mut VecDeque<Msg>) {
+fn route_perception(now: Time, out: PerceptionOutput, q: &mut VecDeque<Msg>) {
     match out {
         PerceptionOutput::Obstacles(m) => {
             q.push_back(Msg::Planner(PlannerInput::Obstacles(m.clone())));
             q.push_back(Msg::Controller(ControllerInput::Obstacles(m)));
         }
-        PerceptionOutput::Log(e) => tracing::debug!("perception: {}", e.message),
+        PerceptionOutput::Log(e) => node_log("perception", Some(now), &e),
         PerceptionOutput::Markers(_) => {}
     }
 }

@@ -210,16 +210,25 @@ fn defaults_cmd() -> anyhow::Result<()> {
 }
 
 fn main() -> ExitCode {
+    // Usage errors exit 2 and --help 0, as the hand-written parser before clap did.
+    let command = Cli::parse().command;
+    // Warnings by default, the node cores' own (headless) among them; `evaluate` runs hundreds
+    // of crowds, so it leaves their lines out unless RUST_LOG asks for them.
+    let default_filter = match command {
+        Command::Evaluate(_) => format!(
+            "warn,rustdds=off,ros2_client=off,{}=off",
+            headless::NODE_LOG_TARGET
+        ),
+        _ => "warn,rustdds=off,ros2_client=off".to_string(),
+    };
     tracing_subscriber::fmt()
         .with_env_filter(
-            tracing_subscriber::EnvFilter::try_from_default_env().unwrap_or_else(|_| {
-                tracing_subscriber::EnvFilter::new("warn,rustdds=off,ros2_client=off")
-            }),
+            tracing_subscriber::EnvFilter::try_from_default_env()
+                .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new(default_filter)),
         )
         .with_writer(std::io::stderr)
         .init();
-    // Usage errors exit 2 and --help 0, as the hand-written parser before clap did.
-    let result = match Cli::parse().command {
+    let result = match command {
         Command::Scenario(o) => scenario_cmd(o),
         Command::Evaluate(o) => evaluate_cmd(o),
         Command::Replay(o) => replay_cmd(o),
