@@ -5,6 +5,10 @@ wheelchair_sim:
   ros__parameters:
     # Command watchdog: no `/cmd_vel` for this long → the wheelchair stops, s (0.5).
     cmd_timeout_s: 0.5
+    # Comfort limit of the chair's linear acceleration for the run record, m/s²: a braking harder
+    # than 1.05 × this is counted in report.json `comfort.emergency_stops`. Set it to the
+    # controller's `a_max` (0.3). Range (0, 10].
+    comfort_accel_limit: 0.3
     # Feedback-linearisation offset ε of point P ahead of C, m (section 4.1.2, 0.25).
     epsilon: 0.25
     # Goal reached when point P is this close to the goal, m.

@@ -30,6 +30,7 @@
 //! assert!((sim.wheelchair().pose().x - 1.06).abs() < 1e-9);
 //! ```
 
+pub mod comfort;
 pub mod geometry;
 pub mod lidar;
 pub mod map;

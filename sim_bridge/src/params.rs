@@ -60,6 +60,10 @@ pub struct SimParams {
     /// counts "intrusion" time while a centre distance is below r_c + this floor
     /// (Hall's intimate distance 0.45 m).
     pub personal_space_floor: f64,
+    /// Comfort limit of the chair's linear acceleration for the run record, m/s²: a braking
+    /// harder than 1.05 × this is counted in report.json `comfort.emergency_stops`. Set it to
+    /// the controller's `a_max` (0.3). Range (0, 10].
+    pub comfort_accel_limit: f64,
     /// Social force: relaxation time τ_α of the goal attraction, s (Helbing–Molnár 1995: 0.5).
     pub sf_relaxation_time: f64,
     /// Social force: strength A of pedestrian–pedestrian repulsion, m/s² (Helbing–Molnár: V⁰/σ ≈ 7 at contact; 3.0 here, with collision prediction).
@@ -128,6 +132,7 @@ impl Default for SimParams {
             map_resolution: 0.05,
             goal_tolerance: 0.2,
             personal_space_floor: 0.45,
+            comfort_accel_limit: 0.3,
             sf_relaxation_time: 0.5,
             sf_ped_strength: 3.0,
             sf_ped_range: 0.3,
@@ -247,6 +252,8 @@ impl NodeParameters for SimParams {
         check_range("map_resolution", self.map_resolution, 0.005, 1.0)?;
         check_positive("goal_tolerance", self.goal_tolerance)?;
         check_range("personal_space_floor", self.personal_space_floor, 0.0, 10.0)?;
+        check_positive("comfort_accel_limit", self.comfort_accel_limit)?;
+        check_range("comfort_accel_limit", self.comfort_accel_limit, 0.0, 10.0)?;
         check_positive("sf_relaxation_time", self.sf_relaxation_time)?;
         check_range("sf_ped_strength", self.sf_ped_strength, 0.0, 1e4)?;
         check_positive("sf_ped_range", self.sf_ped_range)?;

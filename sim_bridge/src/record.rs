@@ -28,6 +28,7 @@
 //!   the pedestrian walked into it (a `constant_velocity` pedestrian walks through everything,
 //!   a standing wheelchair included). The two always add up to `collisions`.
 
+use crate::comfort::{Comfort, ComfortMeter};
 use folla_types::{Obstacle, Pose2, Twist2, Vec2, World};
 use serde::{Deserialize, Serialize};
 
@@ -95,6 +96,9 @@ pub struct RunReport {
     /// Extra: every collision and wall-collision episode, in time order.
     #[serde(default)]
     pub contacts: Vec<Contact>,
+    /// Extra: what the passenger felt (see [`crate::comfort`] for the definitions).
+    #[serde(default)]
+    pub comfort: Comfort,
 }
 
 /// Speed toward the other body, m/s, above which the wheelchair counts as closing in.
@@ -156,6 +160,9 @@ pub struct RecordRules {
     pub epsilon: f64,
     pub personal_space_floor: f64,
     pub goal_tolerance: f64,
+    /// Comfort limit of the chair's linear acceleration, m/s²: braking harder than 1.05 × it
+    /// counts as an emergency stop.
+    pub comfort_accel_limit: f64,
 }
 
 /// The ground truth of one run, accumulated step by step.
@@ -180,6 +187,7 @@ pub struct RunRecord {
     time_to_goal: Option<f64>,
     end: Option<(f64, EndReason)>,
     last_t: f64,
+    comfort: ComfortMeter,
 }
 
 impl RunRecord {
@@ -201,6 +209,7 @@ impl RunRecord {
             time_to_goal: None,
             end: None,
             last_t: 0.0,
+            comfort: ComfortMeter::new(rules.comfort_accel_limit),
         }
     }
 
@@ -308,6 +317,12 @@ impl RunRecord {
         reached
     }
 
+    /// Feeds the twist C moved with over the step that ended at `t` (`dt` long), for the
+    /// comfort figures.
+    pub fn observe_twist(&mut self, t: f64, dt: f64, twist: Twist2) {
+        self.comfort.observe(t, dt, twist.v, twist.omega);
+    }
+
     /// Appends a time-series sample.
     pub fn sample(
         &mut self,
@@ -385,6 +400,7 @@ impl RunRecord {
             collisions_by_wheelchair,
             collisions_by_pedestrian: collisions - collisions_by_wheelchair,
             contacts: self.contacts.clone(),
+            comfort: self.comfort.comfort(),
         }
     }
 }
@@ -399,6 +415,7 @@ mod tests {
             epsilon: 0.25,
             personal_space_floor: 0.45,
             goal_tolerance: 0.2,
+            comfort_accel_limit: 0.3,
         }
     }
 

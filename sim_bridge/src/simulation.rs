@@ -115,6 +115,7 @@ impl Simulation {
             epsilon: params.epsilon,
             personal_space_floor: params.personal_space_floor,
             goal_tolerance: params.goal_tolerance,
+            comfort_accel_limit: params.comfort_accel_limit,
         };
         Ok(Self {
             scenario_name: scenario.name.clone(),
@@ -269,6 +270,7 @@ impl Simulation {
         let pose = self.wheelchair.pose();
         let peds = self.crowd.obstacles();
         self.record.observe(t, dt, &pose, &self.world, &peds);
+        self.record.observe_twist(t, dt, self.wheelchair.twist());
     }
 
     fn check_end(&mut self, out: &mut Vec<SimEvent>) -> bool {

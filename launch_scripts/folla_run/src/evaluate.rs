@@ -6,6 +6,7 @@ use crate::log::RunLog;
 use crate::node_params::RunParams;
 use anyhow::Context as _;
 use folla_controller::constraints::walls::{wall_constraints, WallBand, WallMap, WallSelection};
+use folla_sim::comfort::Comfort;
 use folla_sim::record::Contact;
 use folla_sim::scenario::{parse_random_spec, random_scenarios, Scenario};
 use folla_sim::RunReport;
@@ -80,6 +81,28 @@ pub struct VariantSummary {
     pub collision_rate_by_wheelchair: f64,
     /// Extra: every incident of the variant's runs, counted per cause.
     pub incident_causes: BTreeMap<IncidentCause, usize>,
+    /// Extra: each run's report.json `comfort`, across the variant's runs: p50 and p95
+    /// (nearest rank) of every figure.
+    pub comfort_p50: Comfort,
+    pub comfort_p95: Comfort,
+}
+
+/// The `q`-quantile across runs of each figure of their `comfort`.
+fn comfort_quantile(rs: &[&RunReport], q: f64) -> Comfort {
+    let of = |f: &dyn Fn(&Comfort) -> f64| {
+        let v: Vec<f64> = rs.iter().map(|r| f(&r.comfort)).collect();
+        folla_types::stats::percentile(&v, q).unwrap_or(0.0)
+    };
+    Comfort {
+        accel_p95: of(&|c| c.accel_p95),
+        accel_max: of(&|c| c.accel_max),
+        angular_accel_p95: of(&|c| c.angular_accel_p95),
+        angular_accel_max: of(&|c| c.angular_accel_max),
+        jerk_p95: of(&|c| c.jerk_p95),
+        omega_reversals: of(&|c| f64::from(c.omega_reversals)) as u32,
+        reverse_s: of(&|c| c.reverse_s),
+        emergency_stops: of(&|c| f64::from(c.emergency_stops)) as u32,
+    }
 }
 
 /// One run in summary.json.
@@ -335,6 +358,8 @@ fn summarize(variant: Variant, runs: &[RunEntry]) -> VariantSummary {
                 .collect::<Vec<_>>(),
         )
         .unwrap_or(0.0),
+        comfort_p50: comfort_quantile(&rs, 0.5),
+        comfort_p95: comfort_quantile(&rs, 0.95),
     }
 }
 
@@ -365,6 +390,32 @@ pub fn table(summary: &Summary) -> String {
             md,
             v.mean_personal_space_intrusion_s,
             v.mean_replans,
+        );
+    }
+    s += "\nComfort of the chair (report.json `comfort`; each cell: p50 / p95 across runs):\n\n\
+          | variant | accel p95 | accel max | ang. accel p95 | ang. accel max | jerk p95 | ω reversals | reversing | emergency stops |\n\
+          |---|---|---|---|---|---|---|---|---|\n";
+    for v in &summary.variants {
+        let (a, b) = (&v.comfort_p50, &v.comfort_p95);
+        s += &format!(
+            "| {} | {:.2} / {:.2} m/s² | {:.2} / {:.2} m/s² | {:.2} / {:.2} rad/s² | {:.2} / {:.2} rad/s² | {:.2} / {:.2} m/s³ | {} / {} | {:.1} / {:.1} s | {} / {} |\n",
+            v.variant.name(),
+            a.accel_p95,
+            b.accel_p95,
+            a.accel_max,
+            b.accel_max,
+            a.angular_accel_p95,
+            b.angular_accel_p95,
+            a.angular_accel_max,
+            b.angular_accel_max,
+            a.jerk_p95,
+            b.jerk_p95,
+            a.omega_reversals,
+            b.omega_reversals,
+            a.reverse_s,
+            b.reverse_s,
+            a.emergency_stops,
+            b.emergency_stops,
         );
     }
     s += &format!(
@@ -412,6 +463,7 @@ mod tests {
             epsilon: 0.25,
             personal_space_floor: 0.45,
             goal_tolerance: 0.15,
+            comfort_accel_limit: 0.3,
         };
         let mut rec = RunRecord::new("room", 1, scenario.goal, rules);
         for k in 0..=600 {
