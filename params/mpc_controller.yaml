@@ -3,13 +3,38 @@
 # edit values freely — a test checks the names and types against the struct.
 mpc_controller:
   ros__parameters:
-    # Maximum acceleration of P per axis ā_max, m/s²; Δv_max = ā_max τ (eq. 5.51 as reconstructed
-    # in docs/thesis.md). Also the braking deceleration of the fallback. Range (0, 5]. Must
-    # satisfy N τ > v_max / a_max (eq. 6.10).
+    # Beyond the thesis: emergency deceleration a_brake, m/s², ≥ a_max, with `acceleration_limits:
+    # chair`. When the QP within a_max cannot keep r_c or a wall (it is infeasible, or needs a
+    # virtual-box or wall slack), it is solved again with the chair allowed to *brake* (never to
+    # speed up or turn) at up to a_brake, and that solution is taken if it needs less slack; an
+    # MPC step that fails brakes at a_brake. Such a step is an emergency stop: its diagnostics say
+    # so (`emergency_brake`) and the run's comfort figures count it. The default is the thesis's
+    # a_max + ā_sl,max, the braking its own QP allowed. a_brake = a_max turns emergencies off.
+    # Range [a_max, 5].
+    a_brake: 0.6
+    # Maximum acceleration ā_max, m/s²: of the chair's forward speed with `acceleration_limits:
+    # chair`, of P per axis with `point_p` (Δv_max = ā_max τ, eq. 5.51 as reconstructed in
+    # docs/thesis.md). Also the braking deceleration of the fallback. Range (0, 5]. Must satisfy N
+    # τ > v_max / a_max (eq. 6.10).
     a_max: 0.3
-    # Extra acceleration ā_sl,max the slacks may add, m/s²; Δv_sl,max = ā_sl,max τ (eq.
-    # 5.74–5.75). Range [0, 5].
+    # Extra acceleration ā_sl,max the slacks may add to P's, m/s², with `acceleration_limits:
+    # point_p`; Δv_sl,max = ā_sl,max τ (eq. 5.74–5.75). The thesis's value is 0.3; the chair's
+    # limits have no such slack (a slack that doubles the limit whenever the tracking cost pays
+    # for it is the jerk a passenger feels) but an emergency braking, `a_brake`. 0 makes P's rows
+    # hard. Range [0, 5].
     a_sl_max: 0.3
+    # Beyond the thesis: what the acceleration limits bound. `chair` (default): the chair's own
+    # forward and angular accelerations, |v̇| ≤ ā_max and |ω̇| ≤ α_max, what a passenger feels.
+    # `point_p`: the thesis's per-axis box on P (eq. 5.51), which lets the chair reach ā_max·√2
+    # and swing its heading at several rad/s². One of `chair`, `point_p`.
+    acceleration_limits: "chair"
+    # Beyond the thesis: maximum angular acceleration of the chair α_max, rad/s², with
+    # `acceleration_limits: chair`; also how fast the fallback brake stops a turn. The default is
+    # ā_max / ε = 1.2 rad/s²: P's acceleration across the chair from steering, ε ω̇, then stays
+    # within the thesis's own bound on P, and turning in place asks each drive wheel's rim for α d
+    # / 2 = 0.34 m/s², about ā_max. (1.0 made thesis Sim 3 take 12 replans and 50 s: the chair
+    # could not turn onto its reference fast enough.) Range (0, 20].
+    alpha_max: 1.2
     # Feedback-linearisation offset ε of point P ahead of the axle, m (eq. 4.3). Range (0.01, 2].
     epsilon: 0.25
     # Tracking error ε_max above which a replan is requested, m (ch. 2, 6.3). Range (0, 100].
@@ -77,6 +102,14 @@ mpc_controller:
     # step reports `Relaxed`, instead of braking blindly. 1 mm of σ costs as much as a whole
     # personal-space slack (s_p · 1²). 0 = the thesis's hard constraint. Range [0, 1e15].
     s_c: 1000000000000.0
+    # Beyond the thesis: weight of the steering cost `s_ω Σ (ω(k+i) − ω(k+i−1))²` (ω in rad/s, the
+    # first change from the measured ω), with `acceleration_limits: chair`: it makes the QP pay
+    # for every change of the turn rate, so that a constraint appearing or moving from one step to
+    # the next does not flip the steering. 0 turns it off. The default, 10 (a change of 0.2 rad/s
+    # costs as much as 0.63 m of tracking error at one step), halved the steering reversals of 200
+    # random crowds (p50 36 → 20) without costing success; 100 cut them to 5 but made 18 of 200
+    # runs time out. Range [0, 1e6].
+    s_omega: 10.0
     # Weight s_p of each pedestrian's personal-space slack u_sl_p (eq. 5.69, 6.13). Range (0,
     # 1e12].
     s_p: 1000000000.0

@@ -4,10 +4,15 @@
 //!
 //! Definitions (the README's "Comfort" and docs/interfaces.md's report table repeat them):
 //! - every derivative is a difference over the window W = [`COMFORT_WINDOW_S`] (0.2 s, the
-//!   controller's period): `a(t) = (v(t) − v(t − W)) / W`, `α(t) = (ω(t) − ω(t − W)) / W`,
+//!   controller's period) of the twist's means over the last W, `v̄(t)` and `ω̄(t)`:
+//!   `a(t) = (v̄(t) − v̄(t − W)) / W`, `α(t) = (ω̄(t) − ω̄(t − W)) / W`,
 //!   `j(t) = (a(t) − a(t − W)) / W`, evaluated at every integration step from t = W (2W for
-//!   j). A chair driven by 5 Hz commands changes speed in steps; over W a step of Δv reads
-//!   Δv / W, the acceleration the command asked for, not an impulse of the integration step;
+//!   j). A chair driven by 5 Hz commands changes speed in steps; a step of Δv reads Δv / W at
+//!   its peak, the acceleration the command asked for, not an impulse of the integration
+//!   step, and a staircase of such steps reads its slope. The means make the reading depend
+//!   on the steps' average rate only: with plain differences, two steps of a_max τ that land
+//!   a little less than W apart (a command late by one odometry period, or DDS jitter) read
+//!   as 2 a_max;
 //! - `accel_p95`, `accel_max`: nearest-rank p95 and maximum of |a|, m/s²;
 //!   `angular_accel_p95`, `angular_accel_max`: the same of |α|, rad/s²; `jerk_p95`: of |j|,
 //!   m/s³;
@@ -44,21 +49,66 @@ pub struct Comfort {
     pub emergency_stops: u32,
 }
 
-/// One integration step's twist and the accelerations derived at it.
+/// One integration step's window means and the acceleration derived at it.
 #[derive(Debug, Clone, Copy)]
 struct Entry {
     t: f64,
+    /// v̄ and ω̄ over the window ending here.
     v: f64,
     omega: f64,
     /// a at this step, once a window of history exists.
     a: Option<f64>,
 }
 
+/// One integration step's twist, held for `dt` before `t`.
+#[derive(Debug, Clone, Copy)]
+struct Sample {
+    t: f64,
+    dt: f64,
+    v: f64,
+    omega: f64,
+}
+
+/// The time-weighted means of v and ω over the last W.
+#[derive(Debug, Clone, Default)]
+struct WindowMean {
+    samples: VecDeque<Sample>,
+    sum_dt: f64,
+    sum_v: f64,
+    sum_omega: f64,
+}
+
+impl WindowMean {
+    fn push(&mut self, s: Sample) -> (f64, f64) {
+        while self
+            .samples
+            .front()
+            .is_some_and(|f| f.t <= s.t - COMFORT_WINDOW_S + TIME_EPS)
+        {
+            if let Some(f) = self.samples.pop_front() {
+                self.sum_dt -= f.dt;
+                self.sum_v -= f.v * f.dt;
+                self.sum_omega -= f.omega * f.dt;
+            }
+        }
+        self.samples.push_back(s);
+        self.sum_dt += s.dt;
+        self.sum_v += s.v * s.dt;
+        self.sum_omega += s.omega * s.dt;
+        if self.sum_dt > TIME_EPS {
+            (self.sum_v / self.sum_dt, self.sum_omega / self.sum_dt)
+        } else {
+            (s.v, s.omega)
+        }
+    }
+}
+
 /// Accumulates [`Comfort`] from the twist at every integration step.
 #[derive(Debug, Clone)]
 pub struct ComfortMeter {
     a_limit: f64,
-    /// The last window and a step of twists (oldest first).
+    means: WindowMean,
+    /// The last window and a step of window means (oldest first).
     history: VecDeque<Entry>,
     accel: Vec<f64>,
     angular: Vec<f64>,
@@ -79,6 +129,7 @@ impl ComfortMeter {
     pub fn new(a_limit: f64) -> Self {
         Self {
             a_limit,
+            means: WindowMean::default(),
             history: VecDeque::new(),
             accel: Vec::new(),
             angular: Vec::new(),
@@ -100,6 +151,8 @@ impl ComfortMeter {
             self.omega_grid.push(omega);
             self.next_grid += 1;
         }
+        let v_raw = v;
+        let (v, omega) = self.means.push(Sample { t, dt, v, omega });
         // Drop what is older than one window, keeping the entry at t − W.
         while self
             .history
@@ -121,7 +174,7 @@ impl ComfortMeter {
             if let Some(a0) = e.a {
                 self.jerk.push(((a - a0) / COMFORT_WINDOW_S).abs());
             }
-            self.track_emergency(a, v);
+            self.track_emergency(a, v_raw);
         }
         self.history.push_back(Entry { t, v, omega, a });
     }
@@ -203,8 +256,23 @@ mod tests {
         let c = run(0.3, 5.0, |t| (if t < 3.0 { 0.6 } else { 0.0 }, 0.0));
         assert!((c.accel_max - 3.0).abs() < 1e-9, "{c:?}");
         assert_eq!(c.emergency_stops, 1, "{c:?}");
-        // Jerk: a goes 0 → −3 → 0 m/s² over two windows, 15 m/s³ during 0.4 s of 5 s (> 5 %).
-        assert!((c.jerk_p95 - 15.0).abs() < 1e-6, "{c:?}");
+        // Jerk: a goes 0 → −3 → 0 m/s² in a triangle two windows wide, so j runs 0 → −15 → 15
+        // → 0 m/s³ linearly over three windows (0.6 s); |j| exceeds x for 0.6 (1 − x/15) s, and
+        // the p95 of the 4.6 s with a jerk reading is where that is 0.23 s: 9.25 m/s³.
+        assert!((c.jerk_p95 - 9.25).abs() < 1e-6, "{c:?}");
+    }
+
+    #[test]
+    fn a_command_late_by_one_odometry_period_is_not_a_jolt() {
+        // 0.3 m/s² in steps of 0.06 m/s every 0.2 s, except one step 20 ms late (the next on
+        // time): the steps around it are 0.22 and 0.18 s apart. Plain differences over W read
+        // two steps (0.6 m/s²) there; the means read the average rate, 0.06 / 0.18 s.
+        let at = |s: f64| if (1.0..1.02).contains(&s) { s - 0.2 } else { s };
+        let c = run(0.3, 3.0, |t| {
+            (0.06 * ((at(t) / 0.2 + 1e-9).floor()).min(10.0), 0.0)
+        });
+        assert!(c.accel_max < 0.06 / 0.18 + 1e-9, "{c:?}");
+        assert_eq!(c.emergency_stops, 0, "{c:?}");
     }
 
     #[test]

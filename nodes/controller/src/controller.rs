@@ -8,7 +8,7 @@ use crate::constraints::PositionConstraint;
 use crate::error::ControllerError;
 use crate::feedback_linearization::{point_c, point_p, unicycle_command, velocity_of_p};
 use crate::mpc::{assemble, predict, shift_solution, MpcInputs, Prediction};
-use crate::params::ControllerParams;
+use crate::params::{AccelerationLimits, ControllerParams};
 use crate::personal_space::PersonalSpace;
 use crate::qp::active_set::ActiveSetStatus;
 use crate::qp::{
@@ -131,6 +131,9 @@ pub struct Diagnostics {
     /// The largest wall-row slack σ, m: how far a wall plane had to give (soft walls,
     /// [`ControllerParams::s_w`]); 0 without wall rows or with hard ones.
     pub slack_wall: f64,
+    /// True when this tick's command is the emergency QP's (braking beyond a_max, up to
+    /// [`ControllerParams::a_brake`]).
+    pub emergency_brake: bool,
     /// Clarabel's status of this tick's solve.
     pub solver_status: Option<SolverStatus>,
     pub solver_iterations: u32,
@@ -174,14 +177,20 @@ pub struct StepOutput {
     pub log: Vec<LogEvent>,
 }
 
-/// Braking within a_max along the current heading: `v ← sign(v) max(|v| − a_max τ, 0)`,
-/// `ω ← 0`. Non-finite input brakes to zero.
-pub fn brake_command(twist: &Twist2, a_max: f64, tau: f64) -> Twist2 {
-    if !twist.v.is_finite() {
+/// Braking within a_max and α_max: `v ← sign(v) max(|v| − a_max τ, 0)` and the same for ω
+/// with α_max. Deviation from the thesis, which stops the turn at once (`ω ← 0`): a turn
+/// stopped within one step is an angular jolt of |ω|/τ (2.5 rad/s² from 0.5 rad/s) that a
+/// passenger feels and a real chair's drive cannot give; within α_max the heading drifts by
+/// at most ω²/(2 α_max) (0.125 rad from 0.5 rad/s). Non-finite input brakes to zero.
+pub fn brake_command(twist: &Twist2, a_max: f64, alpha_max: f64, tau: f64) -> Twist2 {
+    if !twist.is_finite() {
         return Twist2::new(0.0, 0.0);
     }
-    let v = twist.v.signum() * (twist.v.abs() - a_max * tau).max(0.0);
-    Twist2::new(v, 0.0)
+    let toward_zero = |x: f64, step: f64| x.signum() * (x.abs() - step).max(0.0);
+    Twist2::new(
+        toward_zero(twist.v, a_max * tau),
+        toward_zero(twist.omega, alpha_max * tau),
+    )
 }
 
 /// Scales (v, ω) down uniformly when a wheel would exceed ω̄_M = v_max / R (eq. 5.34–5.35).
@@ -382,8 +391,17 @@ impl Controller {
             }
             _ => *twist,
         };
+        // A failed MPC step is an emergency: brake at a_brake (with the chair's limits; the
+        // thesis's mode brakes within a_max). Every other brake is a plain stop within a_max.
+        let p = &self.params;
+        let emergency = matches!(status, StepStatus::Mpc(_))
+            && p.acceleration_limits == AccelerationLimits::Chair
+            && p.a_brake > p.a_max;
+        let decel = if emergency { p.a_brake } else { p.a_max };
+        let mut diagnostics = diagnostics;
+        diagnostics.emergency_brake |= emergency;
         StepOutput {
-            cmd: brake_command(&from, self.params.a_max, self.params.tau),
+            cmd: brake_command(&from, decel, p.alpha_max, p.tau),
             status,
             replan_request: None,
             goal_reached: status == StepStatus::GoalReached,
@@ -400,7 +418,12 @@ impl Controller {
             .last_cmd
             .filter(Twist2::is_finite)
             .unwrap_or(Twist2::new(0.0, 0.0));
-        let cmd = brake_command(&from, self.params.a_max, self.params.tau);
+        let cmd = brake_command(
+            &from,
+            self.params.a_max,
+            self.params.alpha_max,
+            self.params.tau,
+        );
         self.last_cmd = Some(cmd);
         cmd
     }
@@ -446,22 +469,26 @@ impl Controller {
         }
         let replan_request = self.replan_trigger(t, tracking.error);
         let peds = self.select_pedestrians(t, &pose, obstacles, &mut diag);
-        let problem = self.build_qp(&pose, &twist, &tracking, &peds);
-        describe_constraints(&problem, self.params.wall_constraints_per_step, &mut diag);
-        let sol = match self.solver.solve(&problem.qp) {
-            Ok(s) => s,
-            Err(e) => {
-                self.warn("solver_error", t, format!("QP solver error: {e}: braking"));
-                diag.predicted_p = problem.prediction.p.clone();
-                return self.finish_brake(MpcOutcome::Failed, &twist, diag, replan_request);
+        let mut problem = self.build_qp(&pose, &twist, &tracking, &peds, false);
+        let mut solved = self.solve(t, &problem);
+        if self.needs_emergency(&problem, solved.as_ref()) {
+            let emergency = self.build_qp(&pose, &twist, &tracking, &peds, true);
+            let retry = self.solve(t, &emergency);
+            if better_emergency(&problem, solved.as_ref(), &emergency, retry.as_ref()) {
+                (problem, solved) = (emergency, retry);
+                diag.emergency_brake = true;
             }
+        }
+        describe_constraints(&problem, self.params.wall_constraints_per_step, &mut diag);
+        let Some((sol, outcome)) = solved else {
+            diag.predicted_p = problem.prediction.p.clone();
+            return self.finish_brake(MpcOutcome::Failed, &twist, diag, replan_request);
         };
         diag.solver_status = Some(sol.status);
         diag.solver_iterations = sol.iterations;
         diag.solver_rebuilt = sol.rebuilt;
         diag.qp_solver = Some(sol.solver);
         diag.solver_fallback = sol.fallback;
-        let outcome = self.classify(t, &problem.qp, &sol);
         if self.record_qp {
             diag.qp = Some(Box::new(QpRecord {
                 qp: problem.qp.clone(),
@@ -487,6 +514,39 @@ impl Controller {
             diag,
             replan_request,
         )
+    }
+
+    /// Solves `problem` and classifies the solution; `None` when the solver errs (warned).
+    fn solve(&mut self, t: f64, problem: &Problem) -> Option<(QpSolution, MpcOutcome)> {
+        match self.solver.solve(&problem.qp) {
+            Ok(sol) => {
+                let outcome = self.classify(t, &problem.qp, &sol);
+                Some((sol, outcome))
+            }
+            Err(e) => {
+                self.warn("solver_error", t, format!("QP solver error: {e}: braking"));
+                None
+            }
+        }
+    }
+
+    /// Whether the QP within the chair's limits keeps r_c and the walls; otherwise the
+    /// emergency QP (braking at up to a_brake) is tried.
+    fn needs_emergency(
+        &self,
+        problem: &Problem,
+        solved: Option<&(QpSolution, MpcOutcome)>,
+    ) -> bool {
+        let p = &self.params;
+        if p.acceleration_limits != AccelerationLimits::Chair || p.a_brake <= p.a_max {
+            return false;
+        }
+        match solved {
+            Some((sol, MpcOutcome::Solved)) => {
+                problem.qp.soft_row_slack_total(&sol.y) > p.slack_active_threshold
+            }
+            _ => true,
+        }
     }
 
     /// Non-finite or stale state brakes (with the status saying why).
@@ -625,6 +685,7 @@ impl Controller {
         twist: &Twist2,
         tracking: &Tracking,
         peds: &[&Obstacle],
+        emergency: bool,
     ) -> Problem {
         let params = &self.params;
         let (n, eps) = (params.horizon, params.epsilon);
@@ -658,6 +719,8 @@ impl Controller {
         let inputs = MpcInputs {
             xi: tracking.xi,
             v0,
+            twist0: *twist,
+            emergency,
             xi_ref: tracking.xi_ref.clone(),
             u_ref: tracking.u_ref.clone(),
             prediction: &prediction,
@@ -772,6 +835,27 @@ impl Controller {
         let mut out = self.brake(StepStatus::Mpc(outcome), twist, diag);
         out.replan_request = replan_request;
         out
+    }
+}
+
+/// Whether the emergency solution replaces the first: it must be solved, and either the first
+/// was not, or it needs less of the virtual-box and wall slacks (by more than 1 mm: harder
+/// braking that buys nothing is not taken).
+fn better_emergency(
+    first: &Problem,
+    first_sol: Option<&(QpSolution, MpcOutcome)>,
+    emergency: &Problem,
+    emergency_sol: Option<&(QpSolution, MpcOutcome)>,
+) -> bool {
+    let Some((esol, MpcOutcome::Solved)) = emergency_sol else {
+        return false;
+    };
+    match first_sol {
+        Some((sol, MpcOutcome::Solved)) => {
+            emergency.qp.soft_row_slack_total(&esol.y)
+                < first.qp.soft_row_slack_total(&sol.y) - 1e-3
+        }
+        _ => true,
     }
 }
 

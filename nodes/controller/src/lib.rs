@@ -58,4 +58,4 @@ pub use controller::{
 };
 pub use error::ControllerError;
 pub use node::{CmdVel, ControllerInput, ControllerNode, ControllerOutput};
-pub use params::ControllerParams;
+pub use params::{AccelerationLimits, ControllerParams};

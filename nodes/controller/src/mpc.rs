@@ -7,12 +7,14 @@
 //! form, against which the tests check the positions form (same objective, same inputs).
 
 use crate::constraints::PositionConstraint;
-use crate::constraints::{pedestrian::PedestrianConstraints, velocity_variation, wheel_speed};
+use crate::constraints::{
+    chair_acceleration, pedestrian::PedestrianConstraints, velocity_variation, wheel_speed,
+};
 use crate::feedback_linearization::{point_c, unicycle_command};
-use crate::params::ControllerParams;
+use crate::params::{AccelerationLimits, ControllerParams};
 use crate::qp::{QpData, QpLayout, RowBuilder, RowKind, SlackScales};
 use clarabel::algebra::CscMatrix;
-use folla_types::{Pose2, Vec2};
+use folla_types::{Pose2, Twist2, Vec2};
 use nalgebra::{DMatrix, DVector};
 
 /// 𝒜 (2N × 2) and ℬ (2N × 2N) of eq. 5.20 for A = I, B = τ I (eq. 5.15).
@@ -88,6 +90,59 @@ pub fn position_hessian(layout: &QpLayout, params: &ControllerParams) -> CscMatr
         colptr.push(rowval.len());
     }
     CscMatrix::new(nv, nv, colptr, rowval, nzval)
+}
+
+/// Beyond the thesis: the steering cost `s_ω Σ_{i=0}^{N−1} (ω(k+i) − ω(k+i−1))²`, ω of each
+/// input at its predicted heading and ω(k−1) the measured one (as in
+/// [`chair_acceleration`]), added to P (upper triangle) and q. Each term is `(aᵀX − c)²`
+/// with `a` the coefficients of `ω_i − ω_{i−1}`: `2 s_ω a aᵀ` on P, `−2 s_ω c a` on q. It
+/// couples x and y of three consecutive steps, so P's band widens from 2 to 5.
+fn add_steering_cost(
+    p: CscMatrix<f64>,
+    q: &mut [f64],
+    layout: &QpLayout,
+    params: &ControllerParams,
+    inputs: &MpcInputs<'_>,
+) -> CscMatrix<f64> {
+    let scale = 1.0 / (params.epsilon * params.tau);
+    let mut upper: std::collections::BTreeMap<(usize, usize), f64> =
+        std::collections::BTreeMap::new();
+    for c in 0..p.n {
+        for k in p.colptr[c]..p.colptr[c + 1] {
+            upper.insert((c, p.rowval[k]), p.nzval[k]);
+        }
+    }
+    let mut coefs = Vec::with_capacity(6);
+    let theta = &inputs.prediction.theta;
+    for i in 0..layout.horizon.min(theta.len()) {
+        chair_acceleration::omega_change(layout, theta, i, &mut coefs);
+        let c = if i == 0 { inputs.twist0.omega } else { 0.0 };
+        for &(ca, va) in &coefs {
+            q[ca] -= 2.0 * params.s_omega * c * va * scale;
+            for &(cb, vb) in &coefs {
+                if cb <= ca {
+                    // (column, row) with row ≤ column: the upper triangle.
+                    *upper.entry((ca, cb)).or_insert(0.0) +=
+                        2.0 * params.s_omega * va * vb * scale * scale;
+                }
+            }
+        }
+    }
+    let n = p.n;
+    let mut colptr = vec![0usize; n + 1];
+    let (mut rowval, mut nzval) = (
+        Vec::with_capacity(upper.len()),
+        Vec::with_capacity(upper.len()),
+    );
+    for (&(c, r), &v) in &upper {
+        colptr[c + 1] += 1;
+        rowval.push(r);
+        nzval.push(v);
+    }
+    for c in 0..n {
+        colptr[c + 1] += colptr[c];
+    }
+    CscMatrix::new(n, n, colptr, rowval, nzval)
 }
 
 /// Clarabel's q: the gradient of J at y = 0. From `w_i‖X_i − e_i‖²` with `e_i = ξ_ref,i −
@@ -193,6 +248,11 @@ pub struct MpcInputs<'a> {
     pub xi: Vec2,
     /// v₀ = u(k−1), measured velocity of P.
     pub v0: Vec2,
+    /// The chair's measured twist (the chair's acceleration rows start from it).
+    pub twist0: Twist2,
+    /// The emergency QP: the chair may brake at up to `a_brake`
+    /// ([`crate::ControllerParams::a_brake`]).
+    pub emergency: bool,
     /// Reference Ξ_ref: P positions at k+1..k+N, stacked (2N).
     pub xi_ref: DVector<f64>,
     /// Reference inputs u_ref(k..k+N−1) (trajectory velocity), stacked (2N); zero for the
@@ -261,8 +321,35 @@ pub fn assemble(
     let scales = SlackScales::of(params);
     rows.clear();
     wheel_speed::push_rows(rows, &layout, params, &inputs.prediction.theta);
-    velocity_variation::push_rows(rows, &layout, &scales, params, inputs.v0);
-    velocity_variation::push_slack_bounds(rows, &layout, &scales, params);
+    let accel_slack_max: Vec<(usize, f64)> = match params.acceleration_limits {
+        AccelerationLimits::Chair => {
+            chair_acceleration::push_rows(
+                rows,
+                &layout,
+                &scales,
+                params,
+                &inputs.prediction.theta,
+                inputs.twist0,
+                inputs.emergency,
+            );
+            let max = chair_acceleration::emergency_slack_max(params);
+            if inputs.emergency {
+                vec![(0, max)]
+            } else {
+                Vec::new()
+            }
+        }
+        AccelerationLimits::PointP => {
+            velocity_variation::push_rows(rows, &layout, &scales, params, inputs.v0);
+            let max = params.delta_v_sl_max();
+            if max > 0.0 {
+                vec![(0, max), (1, max)]
+            } else {
+                Vec::new()
+            }
+        }
+    };
+    velocity_variation::push_slack_bounds(rows, &layout, &scales, &accel_slack_max);
     let mut coefs = Vec::with_capacity(4);
     let mut vb = 0; // σ of the next pedestrian row
     for (slot, ped) in inputs.pedestrians.iter().enumerate().take(layout.ped_slots) {
@@ -304,8 +391,11 @@ pub fn assemble(
             rows.push(RowKind::Wall { step: k + 1 }, &coefs, b);
         }
     }
-    let p = position_hessian(&layout, params);
-    let q = position_gradient(&layout, params, inputs.xi, &inputs.xi_ref, &inputs.u_ref);
+    let mut p = position_hessian(&layout, params);
+    let mut q = position_gradient(&layout, params, inputs.xi, &inputs.xi_ref, &inputs.u_ref);
+    if params.s_omega > 0.0 && params.acceleration_limits == AccelerationLimits::Chair {
+        p = add_steering_cost(p, &mut q, &layout, params, inputs);
+    }
     let mut qp = rows.finish(layout, scales, params.tau, p, q);
     qp.pedestrian_ids = inputs
         .pedestrians
@@ -424,5 +514,83 @@ mod tests {
                 Vec2::new(3.0, 0.0)
             ]
         );
+    }
+
+    #[test]
+    fn steering_cost_is_the_sum_of_squared_turn_rate_changes() {
+        // ½ yᵀPy + qᵀy gains s_ω Σ (ω_i − ω_{i−1})² (ω at the predicted headings, ω_{−1} the
+        // measured one) minus the constant s_ω ω_{−1}².
+        let params = ControllerParams {
+            s_omega: 5.0,
+            ..ControllerParams::default()
+        };
+        let (n, eps, tau) = (params.horizon, params.epsilon, params.tau);
+        let layout = QpLayout {
+            horizon: n,
+            ped_slots: 0,
+            virtual_box_slacks: 0,
+            wall_slacks: 0,
+        };
+        let pose = Pose2::new(0.5, -0.2, 0.7);
+        let u_pred: Vec<Vec2> = (0..n)
+            .map(|i| Vec2::new(0.4, 0.1 * (i as f64 * 0.3).sin()))
+            .collect();
+        let prediction = predict(&pose, &u_pred, &params);
+        let xi_ref = DVector::zeros(2 * n);
+        let u_ref = DVector::zeros(2 * n);
+        let twist0 = Twist2::new(0.3, -0.25);
+        let inputs = MpcInputs {
+            xi: prediction.p[0],
+            v0: u_pred[0],
+            twist0,
+            emergency: false,
+            xi_ref: xi_ref.clone(),
+            u_ref: u_ref.clone(),
+            prediction: &prediction,
+            pedestrians: &[],
+            walls: &[],
+        };
+        let plain =
+            |p, q| RowBuilder::default().finish(layout, SlackScales::of(&params), tau, p, q);
+        let base = plain(
+            position_hessian(&layout, &params),
+            position_gradient(&layout, &params, inputs.xi, &xi_ref, &u_ref),
+        );
+        let mut q = base.q.clone();
+        let p = add_steering_cost(base.p.clone(), &mut q, &layout, &params, &inputs);
+        let steered = plain(p, q);
+        for trial in 0..4 {
+            let y: Vec<f64> = (0..layout.n_vars())
+                .map(|i| {
+                    if i < 2 * n {
+                        ((i + 5 * trial) as f64 * 0.61).sin() * 0.3 + 0.02 * i as f64
+                    } else {
+                        0.0
+                    }
+                })
+                .collect();
+            let x = |i: usize| {
+                if i == 0 {
+                    Vec2::zeros()
+                } else {
+                    Vec2::new(y[layout.x(i, 0)], y[layout.x(i, 1)])
+                }
+            };
+            let mut direct = 0.0;
+            let mut prev = twist0.omega;
+            for i in 0..n {
+                let th = prediction.theta[i];
+                let u = (x(i + 1) - x(i)) / tau;
+                let omega = (-th.sin() * u.x + th.cos() * u.y) / eps;
+                direct += params.s_omega * (omega - prev).powi(2);
+                prev = omega;
+            }
+            let gained = steered.objective(&y) - base.objective(&y);
+            let constant = params.s_omega * twist0.omega.powi(2);
+            assert!(
+                (gained - (direct - constant)).abs() < 1e-9 * (1.0 + direct),
+                "{gained} vs {direct} − {constant}"
+            );
+        }
     }
 }

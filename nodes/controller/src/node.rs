@@ -30,6 +30,11 @@ use folla_types::{Obstacle, Pose2, Twist2};
 
 /// Period of the throttle on bad-input warnings, s of node time.
 const WARN_PERIOD: f64 = 5.0;
+/// A step falls due this much before its time: the schedule adds τ in floating point, and
+/// 0.6000000000000001 s must not make the step at 0.6 s wait for the next clock reading (one
+/// odometry period headless, a poll over DDS), which jolts the chair with two commands less
+/// than τ apart.
+const STEP_SLACK_S: f64 = 1e-6;
 /// The `input` names of the records (the names in docs/interfaces.md, whatever the remapping).
 pub mod inputs {
     pub const ODOM: &str = "/odom";
@@ -152,7 +157,7 @@ impl ControllerNode {
     /// that matter (each tick handed over is an input record).
     pub fn tick_due(&self, now: Time) -> bool {
         let t = now.as_seconds();
-        self.next_step.is_none_or(|n| t >= n) || t < self.last_t
+        self.next_step.is_none_or(|n| t + STEP_SLACK_S >= n) || t < self.last_t
     }
 
     /// Hands one input to the core at node time `now` (`None` before the node clock has a
@@ -319,7 +324,7 @@ impl ControllerNode {
             self.next_step = None;
         }
         self.last_t = t;
-        if !self.next_step.is_none_or(|n| t >= n) {
+        if !self.next_step.is_none_or(|n| t + STEP_SLACK_S >= n) {
             return false;
         }
         let tau = self.params().tau;

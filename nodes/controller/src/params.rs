@@ -4,6 +4,18 @@ use crate::qp::QpSolverKind;
 use folla_types::{check_positive, check_range, NodeParameters, ParamError};
 use serde::{Deserialize, Serialize};
 
+/// What the controller's acceleration limits bound ([`ControllerParams::acceleration_limits`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum AccelerationLimits {
+    /// The chair's |v̇| ≤ ā_max and |ω̇| ≤ α_max
+    /// ([`crate::constraints::chair_acceleration`]).
+    #[default]
+    Chair,
+    /// The thesis's per-axis bound on P's acceleration (eq. 5.51).
+    PointP,
+}
+
 /// Parameters of the MPC controller (`/mpc_controller`). Flat snake_case names, as in
 /// `params/mpc_controller.yaml`. Defaults are the figures of docs/thesis.md (ch. 5, 6.2).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -19,10 +31,41 @@ pub struct ControllerParams {
     /// Maximum longitudinal speed v_max, m/s; wheel limits ω̄_M = v_max/R, ω̄_m = −ω̄_M (eq.
     /// 5.35). Range (0, 5].
     pub v_max: f64,
-    /// Maximum acceleration of P per axis ā_max, m/s²; Δv_max = ā_max τ (eq. 5.51 as
-    /// reconstructed in docs/thesis.md). Also the braking deceleration of the fallback. Range
-    /// (0, 5]. Must satisfy N τ > v_max / a_max (eq. 6.10).
+    /// Maximum acceleration ā_max, m/s²: of the chair's forward speed with
+    /// `acceleration_limits: chair`, of P per axis with `point_p` (Δv_max = ā_max τ, eq. 5.51
+    /// as reconstructed in docs/thesis.md). Also the braking deceleration of the fallback.
+    /// Range (0, 5]. Must satisfy N τ > v_max / a_max (eq. 6.10).
     pub a_max: f64,
+    /// Beyond the thesis: maximum angular acceleration of the chair α_max, rad/s², with
+    /// `acceleration_limits: chair`; also how fast the fallback brake stops a turn. The
+    /// default is ā_max / ε = 1.2 rad/s²: P's acceleration across the chair from steering,
+    /// ε ω̇, then stays within the thesis's own bound on P, and turning in place asks each
+    /// drive wheel's rim for α d / 2 = 0.34 m/s², about ā_max. (1.0 made thesis Sim 3 take 12
+    /// replans and 50 s: the chair could not turn onto its reference fast enough.) Range
+    /// (0, 20].
+    pub alpha_max: f64,
+    /// Beyond the thesis: weight of the steering cost `s_ω Σ (ω(k+i) − ω(k+i−1))²` (ω in
+    /// rad/s, the first change from the measured ω), with `acceleration_limits: chair`: it
+    /// makes the QP pay for every change of the turn rate, so that a constraint appearing or
+    /// moving from one step to the next does not flip the steering. 0 turns it off. The
+    /// default, 10 (a change of 0.2 rad/s costs as much as 0.63 m of tracking error at one
+    /// step), halved the steering reversals of 200 random crowds (p50 36 → 20) without
+    /// costing success; 100 cut them to 5 but made 18 of 200 runs time out. Range [0, 1e6].
+    pub s_omega: f64,
+    /// Beyond the thesis: emergency deceleration a_brake, m/s², ≥ a_max, with
+    /// `acceleration_limits: chair`. When the QP within a_max cannot keep r_c or a wall (it is
+    /// infeasible, or needs a virtual-box or wall slack), it is solved again with the chair
+    /// allowed to *brake* (never to speed up or turn) at up to a_brake, and that solution is
+    /// taken if it needs less slack; an MPC step that fails brakes at a_brake. Such a step is
+    /// an emergency stop: its diagnostics say so (`emergency_brake`) and the run's comfort
+    /// figures count it. The default is the thesis's a_max + ā_sl,max, the braking its own
+    /// QP allowed. a_brake = a_max turns emergencies off. Range [a_max, 5].
+    pub a_brake: f64,
+    /// Beyond the thesis: what the acceleration limits bound. `chair` (default): the chair's
+    /// own forward and angular accelerations, |v̇| ≤ ā_max and |ω̇| ≤ α_max, what a passenger
+    /// feels. `point_p`: the thesis's per-axis box on P (eq. 5.51), which lets the chair
+    /// reach ā_max·√2 and swing its heading at several rad/s². One of `chair`, `point_p`.
+    pub acceleration_limits: AccelerationLimits,
     /// State weight q, Q = q I (eq. 5.16, 6.2). Range (0, 1e6].
     pub q: f64,
     /// Input weight r, R = r I (eq. 5.16, 6.2). Range (0, 1e6].
@@ -64,8 +107,11 @@ pub struct ControllerParams {
     pub s_w: f64,
     /// Weight s_a of the two acceleration slacks Δv_sl (eq. 5.69, 6.13). Range (0, 1e12].
     pub s_a: f64,
-    /// Extra acceleration ā_sl,max the slacks may add, m/s²; Δv_sl,max = ā_sl,max τ (eq.
-    /// 5.74–5.75). Range [0, 5].
+    /// Extra acceleration ā_sl,max the slacks may add to P's, m/s², with
+    /// `acceleration_limits: point_p`; Δv_sl,max = ā_sl,max τ (eq. 5.74–5.75). The thesis's
+    /// value is 0.3; the chair's limits have no such slack (a slack that doubles the limit
+    /// whenever the tracking cost pays for it is the jerk a passenger feels) but an emergency
+    /// braking, `a_brake`. 0 makes P's rows hard. Range [0, 5].
     pub a_sl_max: f64,
     /// Tracking error ε_max above which a replan is requested, m (ch. 2, 6.3). Range (0, 100].
     pub epsilon_max: f64,
@@ -154,6 +200,10 @@ impl Default for ControllerParams {
             epsilon: 0.25,
             v_max: 0.6,
             a_max: 0.3,
+            alpha_max: 1.2,
+            a_brake: 0.6,
+            s_omega: 10.0,
+            acceleration_limits: AccelerationLimits::Chair,
             q: 1.0,
             r: 1.0,
             s: 9.67,
@@ -230,6 +280,9 @@ impl NodeParameters for ControllerParams {
         check_range("epsilon", self.epsilon, 0.01, 2.0)?;
         check_range("v_max", self.v_max, 1e-6, 5.0)?;
         check_range("a_max", self.a_max, 1e-6, 5.0)?;
+        check_range("alpha_max", self.alpha_max, 1e-6, 20.0)?;
+        check_range("a_brake", self.a_brake, self.a_max, 5.0)?;
+        check_range("s_omega", self.s_omega, 0.0, 1e6)?;
         check_range("q", self.q, 1e-9, 1e6)?;
         check_range("r", self.r, 1e-9, 1e6)?;
         check_range("s", self.s, 1e-9, 1e6)?;

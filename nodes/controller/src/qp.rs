@@ -55,6 +55,9 @@ pub enum RowKind {
     WheelSpeed { step: usize },
     /// Velocity variation at step i on one axis (eq. 5.51, 5.73).
     VelocityVariation { step: usize, axis: usize },
+    /// The chair's linear (`angular: false`) or angular acceleration at step i (beyond the
+    /// thesis, [`crate::constraints::chair_acceleration`]).
+    ChairAcceleration { step: usize, angular: bool },
     /// Bounds of a slack variable (eq. 5.91–5.92).
     SlackBound,
     /// Position constraint of pedestrian slot j at step i (eq. 5.79).
@@ -237,6 +240,18 @@ impl QpData {
         (0..self.layout.wall_slacks)
             .map(|k| y[self.layout.slack_w(k)] / self.scales.w)
             .fold(0.0, f64::max)
+    }
+
+    /// The sum of every σ (virtual-box and wall rows), m: how far the hard rows had to give.
+    pub fn soft_row_slack_total(&self, y: &[f64]) -> f64 {
+        let l = &self.layout;
+        let vb: f64 = (0..l.virtual_box_slacks)
+            .map(|k| y[l.slack_c(k)] / self.scales.c)
+            .sum();
+        let w: f64 = (0..l.wall_slacks)
+            .map(|k| y[l.slack_w(k)] / self.scales.w)
+            .sum();
+        vb + w
     }
 
     /// Δv_sl on `axis`, m/s.
@@ -446,6 +461,8 @@ impl QpSolver {
         let reuse = self.built.as_ref().is_some_and(|(_, pat)| pat.matches(qp));
         if reuse {
             if let Some((solver, _)) = self.built.as_mut() {
+                // P depends on the predicted headings with a steering cost (`s_omega`).
+                solver.update_P(&qp.p.nzval).map_err(|e| e.to_string())?;
                 solver.update_q(&qp.q).map_err(|e| e.to_string())?;
                 solver.update_A(&qp.a.nzval).map_err(|e| e.to_string())?;
                 solver.update_b(&qp.b).map_err(|e| e.to_string())?;

@@ -34,6 +34,7 @@ pub mod diag_keys {
     pub const SLACK_VIRTUAL_BOX: &str = "slack_virtual_box";
     pub const SLACK_WALL: &str = "slack_wall";
     pub const SLACK_ACCELERATION: &str = "slack_acceleration";
+    pub const EMERGENCY_BRAKE: &str = "emergency_brake";
     pub const SOLVE_TIME_MS: &str = "solve_time_ms";
     pub const SOLVER_STATUS: &str = "solver_status";
     pub const SOLVER_ITERATIONS: &str = "solver_iterations";
@@ -120,6 +121,8 @@ pub fn diagnostics(stamp: Time, out: &StepOutput, node: &NodeFigures) -> Diagnos
                 d.slack_acceleration[0], d.slack_acceleration[1]
             ),
         ),
+        // Braking beyond a_max this tick (the emergency QP or a failed step's brake).
+        KeyValue::new(diag_keys::EMERGENCY_BRAKE, d.emergency_brake.to_string()),
         KeyValue::new(
             diag_keys::SOLVE_TIME_MS,
             format!("{:.3}", node.solve_time_ms),

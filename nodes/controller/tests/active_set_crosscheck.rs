@@ -12,7 +12,9 @@ mod room_crowd;
 
 use clarabel::solver::SolverStatus;
 use common::*;
-use folla_controller::qp::active_set::{ActiveSetSettings, ActiveSetSolver, WarmStart};
+use folla_controller::qp::active_set::{
+    ActiveSetSettings, ActiveSetSolver, ActiveSetStatus, WarmStart,
+};
 use folla_controller::qp::{QpData, QpSolver, QpSolverKind, RowKind};
 use folla_controller::{Controller, ControllerParams, MpcOutcome, StepStatus};
 use folla_types::{Obstacle, Pose2, Trajectory, Vec2, World};
@@ -332,6 +334,8 @@ struct Tally {
     with_sigma: usize,
     /// Instances where Clarabel at 1e-12 is not `Solved` or violates a row by > 1e-6.
     precise_failed: usize,
+    /// Instances the warm-started solve solved and a cold start did not (iteration limit).
+    cold_failed: usize,
     worst_agreed: f64,
     worst_default_gap: f64,
     worst_certified: f64,
@@ -358,6 +362,15 @@ fn active_set_matches_clarabel_on_closed_loop_instances() {
         t.with_sigma += usize::from(sigma);
         // The warm-started answer (the controller's) is the one from scratch.
         let scratch = cold.solve(qp.into(), &WarmStart::default());
+        if scratch.status != Some(ActiveSetStatus::Solved) {
+            eprintln!(
+                "{} t = {}: the cold solve of an instance the warm one solved: {:?} after {} \
+                 iterations",
+                inst.scenario, inst.t, scratch.status, scratch.iterations
+            );
+            t.cold_failed += 1;
+            continue;
+        }
         let warm_cold = Comparison::of(qp, &inst.y, &scratch.y);
         let (worst, bound) = if sigma {
             (&mut t.worst_warm_cold_sigma, SIGMA_FLOOR)
@@ -446,9 +459,21 @@ fn active_set_matches_clarabel_on_closed_loop_instances() {
         t.precise_failed,
         unexplained.len()
     );
+    println!(
+        "cold starts (no warm start) that hit the iteration limit: {} of {}",
+        t.cold_failed,
+        instances.len()
+    );
     for u in &unexplained {
         println!("  {u}");
     }
+    // A cold start needs more iterations than the warm one; in the controller a failure hands
+    // the tick to Clarabel. Rare, or the warm start would matter more than this test assumes.
+    assert!(
+        t.cold_failed * 100 <= instances.len(),
+        "{} cold starts failed",
+        t.cold_failed
+    );
     assert!(
         instances.len() >= 1000,
         "only {} instances",

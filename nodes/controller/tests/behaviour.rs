@@ -58,7 +58,8 @@ fn stale_odometry_brakes_within_a_max() {
     );
     assert!(matches!(out.status, StepStatus::StaleOdometry { age } if (age - 0.6).abs() < 1e-9));
     assert!((out.cmd.v - (0.5 - p.a_max * p.tau)).abs() < 1e-12);
-    assert_eq!(out.cmd.omega, 0.0);
+    // The turn stops within α_max as well.
+    assert!((out.cmd.omega - (0.3 - p.alpha_max * p.tau)).abs() < 1e-12);
     // Fresh odometry: the MPC runs again.
     let out = c.step(
         5.0,
@@ -142,8 +143,8 @@ fn hard_r_c() -> ControllerParams {
 #[test]
 fn infeasible_problem_brakes_along_the_heading() {
     // Full speed towards a standing pedestrian 0.9 m ahead (r_c = 0.75): stopping before the
-    // hard half-plane needs more than a_max + a_sl_max. With the thesis's hard r_c the QP is
-    // infeasible and the step brakes.
+    // hard half-plane needs more than a_brake. With the thesis's hard r_c the QP is
+    // infeasible, the emergency QP too, and the step brakes at a_brake (0.6 − 0.6·0.2).
     let mut c = Controller::new(hard_r_c()).unwrap();
     c.set_trajectory(straight(Vec2::new(0.25, 0.0), 8.0, 0.5));
     c.set_record_qp(true);
@@ -162,7 +163,7 @@ fn infeasible_problem_brakes_along_the_heading() {
         out.diagnostics.solver_status
     );
     assert!(
-        (out.cmd.v - 0.54).abs() < 1e-12 && out.cmd.omega == 0.0,
+        (out.cmd.v - 0.48).abs() < 1e-12 && out.cmd.omega == 0.0 && out.diagnostics.emergency_brake,
         "{:?}",
         out.cmd
     );
@@ -187,9 +188,10 @@ fn infeasible_problem_brakes_along_the_heading() {
 
 #[test]
 fn soft_r_c_solves_what_was_infeasible_and_brakes_harder() {
-    // The infeasible case above with the default soft r_c: the QP solves, reports the
-    // virtual-box slack (the unavoidable intrusion) and decelerates by all that a_max +
-    // a_sl_max allow instead of the fallback's a_max.
+    // The infeasible case above with the default soft r_c: within a_max the QP needs a
+    // virtual-box slack (stopping takes 0.6 m), so the emergency QP runs: it reports the
+    // slack left (the unavoidable intrusion) and brakes at a_brake instead of the
+    // fallback's a_max.
     let mut c = controller();
     c.set_record_qp(true);
     let p = c.params().clone();
@@ -207,7 +209,8 @@ fn soft_r_c_solves_what_was_infeasible_and_brakes_harder() {
     // Stopping from 0.6 m/s at 0.12 m/s per step travels at least 0.24 m; the hard line is
     // at x = 0.15: about 0.09 m must give.
     assert!(sigma.1 > 0.05 && sigma.1 < 0.15, "σ = {}", sigma.1);
-    let dv = (p.a_max + p.a_sl_max) * p.tau;
+    assert!(out.diagnostics.emergency_brake);
+    let dv = p.a_brake * p.tau;
     assert!((out.cmd.v - (0.6 - dv)).abs() < 1e-3, "{:?}", out.cmd);
     let rec = out.diagnostics.qp.unwrap();
     assert!(check_solution(&rec.qp, &rec.z, 1e-6).is_empty());
@@ -456,14 +459,14 @@ fn towards_the_wall(params: ControllerParams, y: f64, v: f64) -> folla_controlle
 fn soft_walls_solve_what_hard_walls_made_infeasible() {
     // C 0.1 m outside the contact-free distance (0.45 + half a cell diagonal from the cell
     // centres at y = 0.025), rushing at the wall at 0.6 m/s: stopping takes about 0.24 m, the
-    // planes leave 0.05 m. Hard wall rows: infeasible, and the fallback coasts on along the
-    // heading at a_max.
+    // planes leave 0.05 m. Hard wall rows: infeasible (the emergency QP too), and the
+    // fallback brakes along the heading at a_brake.
     let p = ControllerParams::default();
     let y = 0.025 + p.wheelchair_radius + 0.05 * std::f64::consts::FRAC_1_SQRT_2 + 0.1;
     let hard = towards_the_wall(hard_walls(), y, 0.6);
     assert_eq!(hard.status, StepStatus::Mpc(MpcOutcome::Infeasible));
     assert!(hard.diagnostics.active_wall_rows > 0);
-    assert!((hard.cmd.v - (0.6 - p.a_max * p.tau)).abs() < 1e-12 && hard.cmd.omega == 0.0);
+    assert!((hard.cmd.v - (0.6 - p.a_brake * p.tau)).abs() < 1e-12 && hard.cmd.omega == 0.0);
     // Soft wall rows: the QP solves, reports how far the planes give, and the chair slows
     // down harder than the fallback (the acceleration slacks as well) or turns. s_w = 1e10:
     // at 1e11 and above Clarabel runs into its iteration limit on this instance (σ ≈ 0.2 m

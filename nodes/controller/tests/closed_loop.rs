@@ -11,6 +11,34 @@ use folla_types::{Obstacle, Pose2, Trajectory, Vec2, World};
 
 fn check_every_solution(log: &[Logged], params: &ControllerParams) {
     let w_max = params.wheel_speed_max();
+    // The chair's own accelerations, command to command: within a_max and α_max, except on a
+    // step that says it brakes in an emergency (and then only braking harder).
+    for w in log.windows(2) {
+        let (a, b) = (&w[0].out.cmd, &w[1].out.cmd);
+        let dv = b.v - a.v;
+        let dw = (b.omega - a.omega).abs();
+        let tol = 1e-6;
+        assert!(
+            dw <= params.alpha_max * params.tau + tol,
+            "t = {}: Δω = {dw} > α_max τ",
+            w[1].t
+        );
+        if w[1].out.diagnostics.emergency_brake && dv.abs() > params.a_max * params.tau + tol {
+            assert!(
+                dv.abs() <= params.a_brake * params.tau + tol && dv * a.v <= 0.0,
+                "t = {}: emergency Δv = {dv} from v = {} ({:?})",
+                w[1].t,
+                a.v,
+                w[1].out.status
+            );
+        } else {
+            assert!(
+                dv.abs() <= params.a_max * params.tau + tol,
+                "t = {}: Δv = {dv} > a_max τ",
+                w[1].t
+            );
+        }
+    }
     for l in log {
         let ws = wheel_speed(&l.out.cmd, params);
         assert!(
@@ -289,9 +317,10 @@ fn soft_r_c_changes_nothing_where_the_thesis_qp_is_feasible() {
         } else {
             // s_p = 1e9 with the personal-space slack in use: the objective (~1e8) is
             // determined to the solvers' relative gap and the positions only to ~mm; compare
-            // what is determined, objective and slacks.
+            // what is determined, objective and slacks (to 1e-6 relative; 1.9e-7 seen between
+            // the active-set solver and Clarabel's default tolerances).
             let (js, jh) = (rec.qp.objective(&rec.z), hard.objective(&sol.y));
-            assert!((js - jh).abs() <= 1e-7 * js.abs().max(1.0), "{js} vs {jh}");
+            assert!((js - jh).abs() <= 1e-6 * js.abs().max(1.0), "{js} vs {jh}");
             for j in 0..rec.qp.layout.ped_slots {
                 let a = rec.qp.slack_personal_space(&rec.z, j);
                 let b = hard.slack_personal_space(&sol.y, j);

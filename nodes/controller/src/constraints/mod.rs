@@ -1,7 +1,8 @@
 //! Constraint families of the QP, one file each: wheel speeds (5.2.3), velocity variation
-//! (5.2.4 as reconstructed, 5.3.2), pedestrians (5.2.5, 5.3.3, Algorithm 2) and walls (beyond
-//! the thesis).
+//! (5.2.4 as reconstructed, 5.3.2) or, beyond the thesis, the chair's own accelerations,
+//! pedestrians (5.2.5, 5.3.3, Algorithm 2) and walls (beyond the thesis).
 
+pub mod chair_acceleration;
 pub mod pedestrian;
 pub mod velocity_variation;
 pub mod walls;

@@ -255,7 +255,8 @@ mod tests {
         let scales = SlackScales::of(params);
         let mut rows = RowBuilder::default();
         wheel_speed::push_rows(&mut rows, &layout, params, &pred.theta);
-        velocity_variation::push_slack_bounds(&mut rows, &layout, &scales, params);
+        let sl = params.delta_v_sl_max();
+        velocity_variation::push_slack_bounds(&mut rows, &layout, &scales, &[(0, sl), (1, sl)]);
         let mut q = vec![0.0; n];
         q[layout.x(step, 0)] = -h.x;
         q[layout.x(step, 1)] = -h.y;
@@ -311,6 +312,12 @@ mod tests {
             let inputs = MpcInputs {
                 xi: pred.p[0],
                 v0: Vec2::new(0.5, 0.05),
+                twist0: crate::feedback_linearization::unicycle_command(
+                    pred.theta[0],
+                    params.epsilon,
+                    Vec2::new(0.5, 0.05),
+                ),
+                emergency: false,
                 xi_ref: DVector::from_fn(2 * n, |r, _| {
                     let t = (r / 2 + 1) as f64 * params.tau;
                     [pred.p[0].x + 0.5 * t, pred.p[0].y][r % 2]

@@ -29,6 +29,7 @@ pub enum ColumnSubject {
 pub enum RowSubject {
     WheelSpeed { step: usize },
     VelocityVariation { step: usize, axis: usize },
+    ChairAcceleration { step: usize, angular: bool },
     Pedestrian { id: u32, step: usize },
     Wall { step: usize },
     SlackBound { column: ColumnSubject, upper: bool },
@@ -89,6 +90,9 @@ pub fn row_keys(qp: &QpData, out: &mut Vec<RowKey>) {
             RowKind::VelocityVariation { step, axis } => {
                 RowSubject::VelocityVariation { step, axis }
             }
+            RowKind::ChairAcceleration { step, angular } => {
+                RowSubject::ChairAcceleration { step, angular }
+            }
             RowKind::Pedestrian { slot, step } => RowSubject::Pedestrian {
                 id: id_of(slot),
                 step,
@@ -121,6 +125,10 @@ fn one_tick_ago(key: RowKey, horizon: usize) -> RowKey {
         RowSubject::VelocityVariation { step, axis } => RowSubject::VelocityVariation {
             step: later(step, horizon - 1),
             axis,
+        },
+        RowSubject::ChairAcceleration { step, angular } => RowSubject::ChairAcceleration {
+            step: later(step, horizon - 1),
+            angular,
         },
         RowSubject::Pedestrian { id, step } => RowSubject::Pedestrian {
             id,
