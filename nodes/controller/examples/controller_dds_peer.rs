@@ -17,7 +17,7 @@
 //!   `odom`); `/odom` stops at 6 s while `/clock` and `/tf` go on; SIGINT at 9 s.
 //! - `replan`: the wheelchair is held still; `/replan` is served, each answer 1.5 s (wall)
 //!   late, with a trajectory from the current P towards +y; the wheelchair is released when
-//!   the answer goes out; SIGINT 5 s after the first answer, while moving.
+//!   the answer goes out; SIGINT 7 s after the first answer, while moving.
 //! - `planner_dies`: no `/replan` server; the wheelchair is held for the first 2 s of the
 //!   plan, then follows; SIGINT at 11 s.
 //! - `crossing`: a pedestrian (radius 0.3 m) walks across the line at 0.4 m/s, timed to meet
@@ -62,6 +62,10 @@ const PLAN_SPEED: f64 = 0.3;
 const PLAN_ACC: f64 = 0.3;
 /// One pose every this many seconds.
 const PLAN_DT: f64 = 0.2;
+/// Sim time from the first `/replan` answer to SIGINT in the `replan` scenario, s: the chair
+/// turns 90° in place within its angular acceleration limit (at least 2.3 s at 1.2 rad/s²)
+/// and then converges onto the new trajectory.
+const REPLAN_RUN_S: f64 = 7.0;
 /// Wall delay of each `/replan` answer in the `replan` scenario, s.
 const REPLAN_DELAY: f64 = 1.5;
 
@@ -629,7 +633,7 @@ fn main() -> std::process::ExitCode {
                             }
                             Scenario::Replan => {
                                 if let Some(&tr) = events.get("first_response") {
-                                    if t >= tr + 5.0 && !events.contains_key("sigint") {
+                                    if t >= tr + REPLAN_RUN_S && !events.contains_key("sigint") {
                                         events.insert("sigint", t);
                                         sigint_at.get_or_insert_with(Instant::now);
                                     }

@@ -531,21 +531,39 @@ fn replans_on_tracking_error_and_adopts_the_answer() {
     let s_end = at(sigint - 0.05).expect("state before SIGINT");
     let p_y = s_end.2 + EPSILON * s_end.3.sin();
     assert!(p_y > 0.8, "P only reached y = {p_y}");
-    let worst = states
+    // The new trajectory leaves at 90° to the chair's heading: turning in place within
+    // alpha_max (1.2 rad/s²) and the steering cost takes over 2 s, during which P falls behind
+    // (0.16 m measured), then the chair converges and follows (0.036 m from 6 s on, measured,
+    // while the reference slows down to its end).
+    let err_max = |from: f64| {
+        states
+            .iter()
+            .filter(|s| s.0 > from && s.0 < sigint)
+            .filter_map(|s| s.4)
+            .fold(0.0, f64::max)
+    };
+    let peak = err_max(t_resp);
+    assert!(peak < 0.3, "tracking error after the answer up to {peak} m");
+    let converged = states
         .iter()
-        .filter(|s| s.0 > t_resp + 2.0 && s.0 < sigint)
-        .filter_map(|s| s.4)
-        .fold(0.0, f64::max);
+        .filter(|s| s.0 > t_resp + 6.0 && s.0 < sigint && s.4.is_some())
+        .count();
+    assert!(
+        converged > 20,
+        "{converged} states from 6 s after the answer to SIGINT"
+    );
+    let worst = err_max(t_resp + 6.0);
     assert!(
         worst < 0.05,
-        "tracking error on the new trajectory up to {worst} m"
+        "tracking error on the new trajectory, 6 s after the answer, up to {worst} m"
     );
     // SIGINT came while moving.
     let v_before = cmds.iter().rfind(|c| c.0 < sigint).map_or(0.0, |c| c.1);
     assert!(v_before > 0.2, "not moving at SIGINT: {v_before}");
     println!(
         "replan: {} call(s), first at tracking error {err:.3} m, answered after {:.2} s; \
-         heading {:.2} rad 3 s later; tracking error on the new trajectory max {worst:.4} m; \
+         heading {:.2} rad 3 s later; tracking error after the answer max {peak:.4} m, from \
+         6 s on max {worst:.6} m ({converged} states); \
          v {v_before:.3} → 0 on SIGINT; node: {}",
         replans.len(),
         t_resp - first["t_request"].as_f64().unwrap_or(f64::NAN),
