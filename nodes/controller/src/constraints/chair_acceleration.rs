@@ -16,8 +16,9 @@
 //!
 //! The rows are hard. Only in an emergency ([`crate::ControllerParams::a_brake`]) does the
 //! first acceleration slack Δv_sl (eq. 5.73–5.74) loosen the linear rows on the braking side
-//! (those that slow the chair's current direction of travel), up to (a_brake − a_max) τ: the
-//! chair may then brake harder, never speed up or turn harder.
+//! (those that slow the chair's current direction of travel), up to (a_brake − a_max) τ, and
+//! the speed keeps its sign over the horizon: the chair may then brake harder, down to a
+//! stop, never speed up, reverse or turn harder.
 
 use crate::params::ControllerParams;
 use crate::qp::{QpLayout, RowBuilder, RowKind, SlackScales};
@@ -99,6 +100,20 @@ pub fn push_rows(
                     },
                     &coefs,
                     b,
+                );
+            }
+            if emergency && linear {
+                // Braking stops at zero: `braking_sign · τ v_i ≤ 0`, so that the harder
+                // deceleration the slack allows never turns into accelerating the other way.
+                coefs.clear();
+                add_form(&mut coefs, l, i, rate_form(headings[i], true), braking_sign);
+                rows.push(
+                    RowKind::ChairAcceleration {
+                        step: i,
+                        angular: false,
+                    },
+                    &coefs,
+                    0.0,
                 );
             }
         }
@@ -240,5 +255,41 @@ mod tests {
         );
         let excess = (0.5 - params.alpha_max * tau) * tau * eps;
         assert!((v[0].excess - excess).abs() < 1e-12);
+    }
+
+    #[test]
+    fn the_emergency_rows_brake_harder_down_to_a_stop_only() {
+        let params = ControllerParams::default();
+        let tau = params.tau;
+        let l = layout(3);
+        let theta: f64 = 0.3;
+        let e = Vec2::new(theta.cos(), theta.sin());
+        let headings = [theta; 3];
+        let twist0 = Twist2::new(0.15, 0.0);
+        let build = |emergency: bool| {
+            let mut rows = RowBuilder::default();
+            push_rows(
+                &mut rows,
+                &l,
+                &SlackScales::of(&params),
+                &params,
+                &headings,
+                twist0,
+                emergency,
+            );
+            qp_of(&mut rows, l, &params)
+        };
+        let (plain, emergency) = (build(false), build(true));
+        assert_eq!(emergency.b.len(), plain.b.len() + 3);
+        let slack = |y: &mut Vec<f64>, dv: f64| y[l.slack_a(0)] = dv * SlackScales::of(&params).a;
+        // 0.15 → 0.03 → 0 → 0 m/s: 0.6 m/s² at the first step, then a stop.
+        let mut y = positions(&[e * 0.03, Vec2::zeros(), Vec2::zeros()], tau, l.n_vars());
+        slack(&mut y, 0.06);
+        assert!(!check_solution(&plain, &y, 1e-9).is_empty());
+        assert!(check_solution(&emergency, &y, 1e-9).is_empty());
+        // 0.15 → 0.03 → −0.09: braking on into reversing at 0.6 m/s² is refused.
+        let mut y = positions(&[e * 0.03, e * -0.09, e * -0.09], tau, l.n_vars());
+        slack(&mut y, 0.06);
+        assert!(!check_solution(&emergency, &y, 1e-9).is_empty());
     }
 }
