@@ -8,7 +8,7 @@ use crate::constraints::PositionConstraint;
 use crate::error::ControllerError;
 use crate::feedback_linearization::{point_c, point_p, unicycle_command, velocity_of_p};
 use crate::mpc::{assemble, predict, shift_solution, MpcInputs, Prediction};
-use crate::params::{AccelerationLimits, ControllerParams};
+use crate::params::ControllerParams;
 use crate::personal_space::PersonalSpace;
 use crate::qp::active_set::ActiveSetStatus;
 use crate::qp::{
@@ -230,6 +230,15 @@ struct Tracking {
 }
 
 /// This step's constraints and QP.
+/// What [`Controller::assemble_qp`] builds a QP from: the prediction, the pedestrian and wall
+/// constraints along it, and the variables' layout.
+type ProblemParts<'a> = (
+    &'a Prediction,
+    &'a [PedestrianConstraints],
+    &'a [Vec<PositionConstraint>],
+    QpLayout,
+);
+
 struct Problem {
     prediction: Prediction,
     pedestrians: Vec<PedestrianConstraints>,
@@ -380,7 +389,7 @@ impl Controller {
         &mut self,
         status: StepStatus,
         twist: &Twist2,
-        diagnostics: Diagnostics,
+        mut diagnostics: Diagnostics,
     ) -> StepOutput {
         self.prev_u = None;
         // Stale or non-finite odometry is no news of the speed: brake from the last command,
@@ -394,11 +403,8 @@ impl Controller {
         // A failed MPC step is an emergency: brake at a_brake (with the chair's limits; the
         // thesis's mode brakes within a_max). Every other brake is a plain stop within a_max.
         let p = &self.params;
-        let emergency = matches!(status, StepStatus::Mpc(_))
-            && p.acceleration_limits == AccelerationLimits::Chair
-            && p.a_brake > p.a_max;
+        let emergency = matches!(status, StepStatus::Mpc(_)) && p.emergency_braking();
         let decel = if emergency { p.a_brake } else { p.a_max };
-        let mut diagnostics = diagnostics;
         diagnostics.emergency_brake |= emergency;
         StepOutput {
             cmd: brake_command(&from, decel, p.alpha_max, p.tau),
@@ -469,13 +475,20 @@ impl Controller {
         }
         let replan_request = self.replan_trigger(t, tracking.error);
         let peds = self.select_pedestrians(t, &pose, obstacles, &mut diag);
-        let mut problem = self.build_qp(&pose, &twist, &tracking, &peds, false);
-        let mut solved = self.solve(t, &problem);
-        if self.needs_emergency(&problem, solved.as_ref()) {
-            let emergency = self.build_qp(&pose, &twist, &tracking, &peds, true);
+        let mut problem = self.build_qp(&pose, &twist, &tracking, &peds);
+        let mut solved = self.solve(t, &problem.qp);
+        if self.needs_emergency(&problem.qp, solved.as_ref()) {
+            let v0 = velocity_of_p(pose.yaw, self.params.epsilon, &twist);
+            let parts = (
+                &problem.prediction,
+                &problem.pedestrians[..],
+                &problem.walls[..],
+                problem.layout,
+            );
+            let emergency = self.assemble_qp(&twist, &tracking, parts, v0, true);
             let retry = self.solve(t, &emergency);
-            if better_emergency(&problem, solved.as_ref(), &emergency, retry.as_ref()) {
-                (problem, solved) = (emergency, retry);
+            if better_emergency(&problem.qp, solved.as_ref(), &emergency, retry.as_ref()) {
+                (problem.qp, solved) = (emergency, retry);
                 diag.emergency_brake = true;
             }
         }
@@ -517,10 +530,10 @@ impl Controller {
     }
 
     /// Solves `problem` and classifies the solution; `None` when the solver errs (warned).
-    fn solve(&mut self, t: f64, problem: &Problem) -> Option<(QpSolution, MpcOutcome)> {
-        match self.solver.solve(&problem.qp) {
+    fn solve(&mut self, t: f64, qp: &QpData) -> Option<(QpSolution, MpcOutcome)> {
+        match self.solver.solve(qp) {
             Ok(sol) => {
-                let outcome = self.classify(t, &problem.qp, &sol);
+                let outcome = self.classify(t, qp, &sol);
                 Some((sol, outcome))
             }
             Err(e) => {
@@ -532,18 +545,14 @@ impl Controller {
 
     /// Whether the QP within the chair's limits keeps r_c and the walls; otherwise the
     /// emergency QP (braking at up to a_brake) is tried.
-    fn needs_emergency(
-        &self,
-        problem: &Problem,
-        solved: Option<&(QpSolution, MpcOutcome)>,
-    ) -> bool {
+    fn needs_emergency(&self, qp: &QpData, solved: Option<&(QpSolution, MpcOutcome)>) -> bool {
         let p = &self.params;
-        if p.acceleration_limits != AccelerationLimits::Chair || p.a_brake <= p.a_max {
+        if !p.emergency_braking() {
             return false;
         }
         match solved {
             Some((sol, MpcOutcome::Solved)) => {
-                problem.qp.soft_row_slack_total(&sol.y) > p.slack_active_threshold
+                qp.soft_row_slack_total(&sol.y) > p.slack_active_threshold
             }
             _ => true,
         }
@@ -685,7 +694,6 @@ impl Controller {
         twist: &Twist2,
         tracking: &Tracking,
         peds: &[&Obstacle],
-        emergency: bool,
     ) -> Problem {
         let params = &self.params;
         let (n, eps) = (params.horizon, params.epsilon);
@@ -716,18 +724,13 @@ impl Controller {
             None => Vec::new(),
         };
         let layout = qp_layout(params, &pedestrians, &walls);
-        let inputs = MpcInputs {
-            xi: tracking.xi,
+        let qp = self.assemble_qp(
+            twist,
+            tracking,
+            (&prediction, &pedestrians, &walls, layout),
             v0,
-            twist0: *twist,
-            emergency,
-            xi_ref: tracking.xi_ref.clone(),
-            u_ref: tracking.u_ref.clone(),
-            prediction: &prediction,
-            pedestrians: &pedestrians,
-            walls: &walls,
-        };
-        let qp = assemble(layout, params, &inputs, &mut self.rows);
+            false,
+        );
         Problem {
             prediction,
             pedestrians,
@@ -735,6 +738,31 @@ impl Controller {
             layout,
             qp,
         }
+    }
+
+    /// The QP of a prediction and its constraints; `emergency` gives the chair's braking rows
+    /// their slack. The emergency QP differs from the first in those rows only, so it reuses
+    /// the first's prediction and constraints.
+    fn assemble_qp(
+        &mut self,
+        twist: &Twist2,
+        tracking: &Tracking,
+        (prediction, pedestrians, walls, layout): ProblemParts<'_>,
+        v0: Vec2,
+        emergency: bool,
+    ) -> QpData {
+        let inputs = MpcInputs {
+            xi: tracking.xi,
+            v0,
+            twist0: *twist,
+            emergency,
+            xi_ref: tracking.xi_ref.clone(),
+            u_ref: tracking.u_ref.clone(),
+            prediction,
+            pedestrians,
+            walls,
+        };
+        assemble(layout, &self.params, &inputs, &mut self.rows)
     }
 
     /// The solver's status as an outcome: a solution is only `Solved` when it is finite and
@@ -842,9 +870,9 @@ impl Controller {
 /// was not, or it needs less of the virtual-box and wall slacks (by more than 1 mm: harder
 /// braking that buys nothing is not taken).
 fn better_emergency(
-    first: &Problem,
+    first: &QpData,
     first_sol: Option<&(QpSolution, MpcOutcome)>,
-    emergency: &Problem,
+    emergency: &QpData,
     emergency_sol: Option<&(QpSolution, MpcOutcome)>,
 ) -> bool {
     let Some((esol, MpcOutcome::Solved)) = emergency_sol else {
@@ -852,8 +880,7 @@ fn better_emergency(
     };
     match first_sol {
         Some((sol, MpcOutcome::Solved)) => {
-            emergency.qp.soft_row_slack_total(&esol.y)
-                < first.qp.soft_row_slack_total(&sol.y) - 1e-3
+            emergency.soft_row_slack_total(&esol.y) < first.soft_row_slack_total(&sol.y) - 1e-3
         }
         _ => true,
     }

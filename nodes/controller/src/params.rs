@@ -256,6 +256,12 @@ impl ControllerParams {
         self.a_sl_max * self.tau
     }
 
+    /// Whether the emergency QP and the harder brake of a failed step exist: with the chair's
+    /// limits and a_brake above a_max ([`ControllerParams::a_brake`]).
+    pub fn emergency_braking(&self) -> bool {
+        self.acceleration_limits == AccelerationLimits::Chair && self.a_brake > self.a_max
+    }
+
     /// Wheel speed limit ω̄_M = v_max / R, rad/s (eq. 5.35).
     pub fn wheel_speed_max(&self) -> f64 {
         self.v_max / self.wheel_radius

@@ -74,17 +74,7 @@ pub fn push_rows(
                 (params.alpha_max * tau * tau * eps, tau * eps * twist0.omega)
             };
             for sign in [1.0, -1.0] {
-                coefs.clear();
-                add_form(&mut coefs, l, i, rate_form(headings[i], linear), sign);
-                if i >= 1 {
-                    add_form(
-                        &mut coefs,
-                        l,
-                        i - 1,
-                        rate_form(headings[i - 1], linear),
-                        -sign,
-                    );
-                }
+                rate_change(&mut coefs, l, headings, i, linear, sign);
                 if emergency && linear && sign == braking_sign {
                     coefs.push((l.slack_a(q), -tau / scales.a));
                 }
@@ -120,14 +110,27 @@ pub fn push_rows(
     }
 }
 
+/// Sets `coefs` to `sign · τ (v_i − v_{i−1})` (`linear`) or `sign · τ ε (ω_i − ω_{i−1})` in X,
+/// without the measured twist of i = 0 (it goes to the bound).
+fn rate_change(
+    coefs: &mut Vec<(usize, f64)>,
+    l: &QpLayout,
+    headings: &[f64],
+    i: usize,
+    linear: bool,
+    sign: f64,
+) {
+    coefs.clear();
+    add_form(coefs, l, i, rate_form(headings[i], linear), sign);
+    if i >= 1 {
+        add_form(coefs, l, i - 1, rate_form(headings[i - 1], linear), -sign);
+    }
+}
+
 /// The coefficients of `τ ε (ω(k+i) − ω(k+i−1))` in X, without the measured ω(k−1) of
 /// i = 0 (the angular row of [`push_rows`] with sign +1).
 pub fn omega_change(l: &QpLayout, headings: &[f64], i: usize, coefs: &mut Vec<(usize, f64)>) {
-    coefs.clear();
-    add_form(coefs, l, i, rate_form(headings[i], false), 1.0);
-    if i >= 1 {
-        add_form(coefs, l, i - 1, rate_form(headings[i - 1], false), -1.0);
-    }
+    rate_change(coefs, l, headings, i, false, 1.0);
 }
 
 /// The largest emergency slack Δv_sl (m/s): (a_brake − a_max) τ.
@@ -138,7 +141,7 @@ pub fn emergency_slack_max(params: &ControllerParams) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::feedback_linearization::unicycle_command;
+    use crate::feedback_linearization::{unicycle_command, velocity_of_p};
     use crate::qp::{check_solution, QpLayout};
     use clarabel::algebra::CscMatrix;
     use folla_types::Vec2;
@@ -164,10 +167,20 @@ mod tests {
         y
     }
 
-    fn qp_of(rows: &mut RowBuilder, l: QpLayout, params: &ControllerParams) -> crate::qp::QpData {
+    /// The rows of [`push_rows`] alone as a QP (zero cost).
+    fn rows_qp(
+        l: QpLayout,
+        params: &ControllerParams,
+        headings: &[f64],
+        twist0: Twist2,
+        emergency: bool,
+    ) -> crate::qp::QpData {
+        let mut rows = RowBuilder::default();
+        let scales = SlackScales::of(params);
+        push_rows(&mut rows, &l, &scales, params, headings, twist0, emergency);
         let n = l.n_vars();
         let p = CscMatrix::new(n, n, vec![0; n + 1], vec![], vec![]);
-        rows.finish(l, SlackScales::of(params), params.tau, p, vec![0.0; n])
+        rows.finish(l, scales, params.tau, p, vec![0.0; n])
     }
 
     #[test]
@@ -191,22 +204,10 @@ mod tests {
         let mut u = Vec::new();
         for tw in &twists {
             headings.push(theta);
-            let e = Vec2::new(theta.cos(), theta.sin());
-            let n = Vec2::new(-theta.sin(), theta.cos());
-            u.push(e * tw.v + n * (eps * tw.omega)); // eq. 4.3
+            u.push(velocity_of_p(theta, eps, tw)); // eq. 4.3
             theta += tw.omega * tau;
         }
-        let mut rows = RowBuilder::default();
-        push_rows(
-            &mut rows,
-            &l,
-            &SlackScales::of(&params),
-            &params,
-            &headings,
-            twist0,
-            false,
-        );
-        let qp = qp_of(&mut rows, l, &params);
+        let qp = rows_qp(l, &params, &headings, twist0, false);
         assert_eq!(qp.b.len(), 12);
         let y = positions(&u, tau, l.n_vars());
         assert!(check_solution(&qp, &y, 1e-12).is_empty());
@@ -223,26 +224,12 @@ mod tests {
         let (tau, eps) = (params.tau, params.epsilon);
         let l = layout(2);
         let theta: f64 = -1.0;
-        let e = Vec2::new(theta.cos(), theta.sin());
-        let n = Vec2::new(-theta.sin(), theta.cos());
         // From (0.3, 0) to (0.3, 0.5): Δω/τ = 2.5 rad/s² > α_max; v unchanged.
-        let u0 = e * 0.3 + n * (eps * 0.5);
+        let turning = Twist2::new(0.3, 0.5);
         let headings = [theta, theta + 0.5 * tau];
-        let e1 = Vec2::new(headings[1].cos(), headings[1].sin());
-        let n1 = Vec2::new(-headings[1].sin(), headings[1].cos());
-        let u1 = e1 * 0.3 + n1 * (eps * 0.5);
-        let mut rows = RowBuilder::default();
-        let twist0 = Twist2::new(0.3, 0.0);
-        push_rows(
-            &mut rows,
-            &l,
-            &SlackScales::of(&params),
-            &params,
-            &headings,
-            twist0,
-            false,
-        );
-        let qp = qp_of(&mut rows, l, &params);
+        let u0 = velocity_of_p(headings[0], eps, &turning);
+        let u1 = velocity_of_p(headings[1], eps, &turning);
+        let qp = rows_qp(l, &params, &headings, Twist2::new(0.3, 0.0), false);
         let y = positions(&[u0, u1], tau, l.n_vars());
         let v = check_solution(&qp, &y, 1e-12);
         assert_eq!(v.len(), 1, "{v:?}");
@@ -266,20 +253,8 @@ mod tests {
         let e = Vec2::new(theta.cos(), theta.sin());
         let headings = [theta; 3];
         let twist0 = Twist2::new(0.15, 0.0);
-        let build = |emergency: bool| {
-            let mut rows = RowBuilder::default();
-            push_rows(
-                &mut rows,
-                &l,
-                &SlackScales::of(&params),
-                &params,
-                &headings,
-                twist0,
-                emergency,
-            );
-            qp_of(&mut rows, l, &params)
-        };
-        let (plain, emergency) = (build(false), build(true));
+        let plain = rows_qp(l, &params, &headings, twist0, false);
+        let emergency = rows_qp(l, &params, &headings, twist0, true);
         assert_eq!(emergency.b.len(), plain.b.len() + 3);
         let slack = |y: &mut Vec<f64>, dv: f64| y[l.slack_a(0)] = dv * SlackScales::of(&params).a;
         // 0.15 → 0.03 → 0 → 0 m/s: 0.6 m/s² at the first step, then a stop.
