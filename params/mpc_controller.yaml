@@ -35,15 +35,16 @@ mpc_controller:
     # / 2 = 0.34 m/s², about ā_max. (1.0 made thesis Sim 3 take 12 replans and 50 s: the chair
     # could not turn onto its reference fast enough.) Range (0, 20].
     alpha_max: 1.2
+    # Distance from the goal over which P's reference is shifted ε ahead along the direction of
+    # arrival, so that C, not P, ends at the goal, m; 0 tracks the trajectory as it is (P at the
+    # goal, the thesis). Range [0, 10].
+    arrival_blend: 1.0
     # Feedback-linearisation offset ε of point P ahead of the axle, m (eq. 4.3). Range (0.01, 2].
     epsilon: 0.25
     # Tracking error ε_max above which a replan is requested, m (ch. 2, 6.3). Range (0, 100].
     epsilon_max: 1.0
     # Frame of planning and control.
     global_frame: "map"
-    # Distance of P from the trajectory's last point at which the goal counts as reached, m. Range
-    # (0, 10].
-    goal_tolerance: 0.15
     # Prediction horizon N, steps (eq. 5.20, 6.9); N·τ = T_ph (eq. 6.8). Range [2, 60].
     horizon: 20
     # Occupancy value (0..=100) from which a map cell counts as occupied. Range [1, 100].
@@ -166,3 +167,6 @@ mpc_controller:
     # Radius of the circle enclosing the wheelchair, m; enlarges each virtual box (4.2.2). Range
     # (0, 5].
     wheelchair_radius: 0.45
+    # Distance of the chair's centre C from the trajectory's last point at which the goal counts
+    # as reached (and the chair stops), m; Nav2's goal checker's name and default. Range (0, 10].
+    xy_goal_tolerance: 0.25

@@ -11,8 +11,6 @@ wheelchair_sim:
     comfort_accel_limit: 0.3
     # Feedback-linearisation offset ε of point P ahead of C, m (section 4.1.2, 0.25).
     epsilon: 0.25
-    # Goal reached when point P is this close to the goal, m.
-    goal_tolerance: 0.2
     # Rate of `/sim/pedestrians` and of the run record's time series, Hz.
     ground_truth_rate_hz: 10.0
     # σ of the heading noise w_θ ~ N(0, σ²) added to θ̇ at every integration step, rad/s (section
@@ -97,3 +95,6 @@ wheelchair_sim:
     wheel_radius: 0.17
     # Wheel separation d, m (eq. 4.1, 0.56).
     wheel_separation: 0.56
+    # Goal reached when the chair's centre C is this close to the goal, m (Nav2's goal checker's
+    # name and default).
+    xy_goal_tolerance: 0.25

@@ -54,8 +54,9 @@ pub struct SimParams {
     pub laser_rear_yaw: f64,
     /// `/map` resolution, m/cell (0.05).
     pub map_resolution: f64,
-    /// Goal reached when point P is this close to the goal, m.
-    pub goal_tolerance: f64,
+    /// Goal reached when the chair's centre C is this close to the goal, m (Nav2's goal
+    /// checker's name and default).
+    pub xy_goal_tolerance: f64,
     /// Personal-space floor added to r_c = robot_radius + pedestrian radius, m: the run record
     /// counts "intrusion" time while a centre distance is below r_c + this floor
     /// (Hall's intimate distance 0.45 m).
@@ -130,7 +131,7 @@ impl Default for SimParams {
             laser_rear_y: -0.30,
             laser_rear_yaw: (-135f64).to_radians(),
             map_resolution: 0.05,
-            goal_tolerance: 0.2,
+            xy_goal_tolerance: 0.25,
             personal_space_floor: 0.45,
             comfort_accel_limit: 0.3,
             sf_relaxation_time: 0.5,
@@ -250,7 +251,7 @@ impl NodeParameters for SimParams {
             check_range(name, v, -10.0, 10.0)?;
         }
         check_range("map_resolution", self.map_resolution, 0.005, 1.0)?;
-        check_positive("goal_tolerance", self.goal_tolerance)?;
+        check_positive("xy_goal_tolerance", self.xy_goal_tolerance)?;
         check_range("personal_space_floor", self.personal_space_floor, 0.0, 10.0)?;
         check_positive("comfort_accel_limit", self.comfort_accel_limit)?;
         check_range("comfort_accel_limit", self.comfort_accel_limit, 0.0, 10.0)?;

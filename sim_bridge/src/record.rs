@@ -16,8 +16,9 @@
 //!   "Personal space": the personal space of eq. 4.16–4.18 vanishes for a standing person;
 //!   its floor, Hall's intimate distance 0.45 m by default, is what every pedestrian is owed
 //!   at least).
-//! - `path_length_m`: length of C's path; `time_to_goal_s`: first time point P is within
-//!   `goal_tolerance` of the goal.
+//! - `path_length_m`: length of C's path; `time_to_goal_s`: first time the chair's centre C is
+//!   within `xy_goal_tolerance` of the goal. The run goes on for the scenario's `hold_s` after
+//!   that, and every figure above includes that time.
 //!
 //! Extra fields (folla's own, beside the standard ones of docs/interfaces.md; `collisions`
 //! keeps its definition):
@@ -96,6 +97,10 @@ pub struct RunReport {
     /// Extra: every collision and wall-collision episode, in time order.
     #[serde(default)]
     pub contacts: Vec<Contact>,
+    /// Extra: the contacts (collisions and wall collisions) that began after the goal was
+    /// reached, while the chair waited.
+    #[serde(default)]
+    pub collisions_after_arrival: u32,
     /// Extra: what the passenger felt (see [`crate::comfort`] for the definitions).
     #[serde(default)]
     pub comfort: Comfort,
@@ -159,7 +164,7 @@ pub struct RecordRules {
     pub robot_radius: f64,
     pub epsilon: f64,
     pub personal_space_floor: f64,
-    pub goal_tolerance: f64,
+    pub xy_goal_tolerance: f64,
     /// Comfort limit of the chair's linear acceleration, m/s²: braking harder than 1.05 × it
     /// counts as an emergency stop.
     pub comfort_accel_limit: f64,
@@ -310,7 +315,7 @@ impl RunRecord {
             self.intrusion_s += dt;
         }
         let reached = self.time_to_goal.is_none()
-            && (self.point_p(pose) - self.goal).norm() <= self.rules.goal_tolerance;
+            && (pose.position() - self.goal).norm() <= self.rules.xy_goal_tolerance;
         if reached {
             self.time_to_goal = Some(t);
         }
@@ -374,6 +379,13 @@ impl RunRecord {
         self.time_to_goal
     }
 
+    /// Contacts that began after the goal was reached.
+    fn contacts_after_arrival(&self) -> u32 {
+        self.time_to_goal.map_or(0, |tg| {
+            self.contacts.iter().filter(|k| k.t > tg).count() as u32
+        })
+    }
+
     /// report.json as far as the simulator knows it.
     pub fn report(&self) -> RunReport {
         let count =
@@ -400,6 +412,7 @@ impl RunRecord {
             collisions_by_wheelchair,
             collisions_by_pedestrian: collisions - collisions_by_wheelchair,
             contacts: self.contacts.clone(),
+            collisions_after_arrival: self.contacts_after_arrival(),
             comfort: self.comfort.comfort(),
         }
     }
@@ -414,7 +427,7 @@ mod tests {
             robot_radius: 0.45,
             epsilon: 0.25,
             personal_space_floor: 0.45,
-            goal_tolerance: 0.2,
+            xy_goal_tolerance: 0.25,
             comfort_accel_limit: 0.3,
         }
     }
@@ -459,8 +472,10 @@ mod tests {
         assert!((rep.min_distance_m.unwrap() - 0.1).abs() < 1e-9);
         assert_eq!(rep.wall_collisions, 0);
         assert!((rep.path_length_m - 4.0).abs() < 1e-9);
-        // Goal (5.2, 2.5) reached by P = C + 0.25 within 0.2 m from t = 3.8 (P.x = 5.05).
-        assert!((reached_at.unwrap() - 3.8).abs() < 1e-9);
+        // Goal (5.2, 2.5) reached by C within 0.25 m from t = 4.0 (C.x = 5.0); P, 0.25 m
+        // ahead, was within that tolerance from t = 3.7 already.
+        assert!((reached_at.unwrap() - 4.0).abs() < 1e-9);
+        assert_eq!(rep.collisions_after_arrival, 0);
         assert!(rep.reached_goal);
         // Intrusion: |x_C − 3| < 1.2 except while the pedestrian is away; steps of 0.1 s.
         let expected: f64 = (0..=40)

@@ -76,6 +76,8 @@ pub struct Simulation {
     params: SimParams,
     scenario_name: String,
     duration: f64,
+    /// Time the run goes on after the goal is reached, s.
+    hold_s: f64,
     world: World,
     scene: StaticScene,
     map: GridMap,
@@ -114,12 +116,13 @@ impl Simulation {
             robot_radius: params.robot_radius,
             epsilon: params.epsilon,
             personal_space_floor: params.personal_space_floor,
-            goal_tolerance: params.goal_tolerance,
+            xy_goal_tolerance: params.xy_goal_tolerance,
             comfort_accel_limit: params.comfort_accel_limit,
         };
         Ok(Self {
             scenario_name: scenario.name.clone(),
             duration: scenario.duration,
+            hold_s: scenario.hold_s,
             world: scenario.world.clone(),
             scene: StaticScene::new(&scenario.world),
             map,
@@ -275,8 +278,8 @@ impl Simulation {
 
     fn check_end(&mut self, out: &mut Vec<SimEvent>) -> bool {
         let t = self.time();
-        let reason = if self.record.time_to_goal().is_some() {
-            Some(EndReason::GoalReached)
+        let reason = if let Some(reached) = self.record.time_to_goal() {
+            (t >= reached + self.hold_s - 1e-9).then_some(EndReason::GoalReached)
         } else if t >= self.duration - 1e-9 {
             Some(EndReason::DurationElapsed)
         } else {
@@ -343,7 +346,8 @@ impl Simulation {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::scenario::Scenario;
+    use crate::scenario::{Scenario, DEFAULT_HOLD_S};
+    use folla_types::Vec2;
 
     const HALL: &str = "\
 name: hall
@@ -396,13 +400,16 @@ seed: 4
     }
 
     #[test]
-    fn drives_to_the_goal_and_ends_there() {
+    fn drives_to_the_goal_holds_there_and_ends() {
         let s = Scenario::from_yaml_str(HALL, "hall.yaml").unwrap();
+        assert_eq!(s.hold_s, DEFAULT_HOLD_S);
         let mut sim = Simulation::new(&s, SimParams::default()).unwrap();
         let mut ended = None;
         let mut t = 0.0;
         while ended.is_none() && t < 40.0 {
-            sim.set_command(t, Twist2::new(0.5, 0.0));
+            // Drive on until the goal counts as reached, then wait there.
+            let v = if sim.report().reached_goal { 0.0 } else { 0.5 };
+            sim.set_command(t, Twist2::new(v, 0.0));
             t += 0.1;
             for o in sim.advance_to(t) {
                 if let SimEvent::Ended { stamp, reason } = o {
@@ -410,15 +417,52 @@ seed: 4
                 }
             }
         }
-        let (stamp, reason) = ended.unwrap();
-        assert_eq!(reason, EndReason::GoalReached);
-        // P = C + 0.25 reaches 8.0 − 0.2 when C is at 7.55: (7.55 − 1.0) / 0.5 = 13.1 s.
-        assert!((stamp - 13.1).abs() < 0.01, "{stamp}");
         let rep = sim.report();
         assert!(rep.reached_goal);
-        assert!((rep.path_length_m - 6.55).abs() < 0.01);
+        // C within 0.25 m of x = 8.0 at 7.75: (7.75 − 1.0) / 0.5 = 13.5 s (P, 0.25 m ahead, was
+        // at the goal 0.5 s earlier).
+        let reached = rep.time_to_goal_s.unwrap();
+        assert!((reached - 13.5).abs() < 0.01, "{reached}");
+        // The run goes on for hold_s after arrival, then ends.
+        let (stamp, reason) = ended.unwrap();
+        assert_eq!(reason, EndReason::GoalReached);
+        assert!((stamp - (reached + DEFAULT_HOLD_S)).abs() < 0.01, "{stamp}");
+        assert!(
+            (rep.path_length_m - 6.75).abs() < 0.06,
+            "{}",
+            rep.path_length_m
+        );
         assert_eq!(rep.collisions, 0);
+        assert_eq!(rep.collisions_after_arrival, 0);
         assert!(sim.advance_to(50.0).is_empty());
+    }
+
+    #[test]
+    fn a_pedestrian_walking_into_the_waiting_chair_counts() {
+        // The chair stands on its goal from the start; a person walks into it 3 s later.
+        let text = HALL.replace("goal: [8.0, 2.5]", "goal: [1.2, 2.5]");
+        let s = Scenario::from_yaml_str(&text, "hall.yaml").unwrap();
+        let s = Scenario {
+            pedestrians: vec![crate::scenario::PedestrianSpec {
+                position: Vec2::new(4.0, 2.5),
+                velocity: Vec2::new(-1.0, 0.0),
+                radius: 0.3,
+                goal: None,
+            }],
+            pedestrian_model: crate::scenario::PedestrianModel::ConstantVelocity,
+            ..s
+        };
+        let mut sim = Simulation::new(&s, SimParams::default()).unwrap();
+        let mut t = 0.0;
+        while sim.ended().is_none() && t < 40.0 {
+            sim.set_command(t, Twist2::new(0.0, 0.0));
+            t += 0.1;
+            sim.advance_to(t);
+        }
+        let rep = sim.report();
+        assert!(rep.reached_goal && rep.time_to_goal_s.unwrap() < 0.1);
+        assert_eq!(rep.collisions, 1);
+        assert_eq!(rep.collisions_after_arrival, 1);
     }
 
     #[test]

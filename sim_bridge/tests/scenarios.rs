@@ -152,6 +152,15 @@ fn negative_radius() {
 }
 
 #[test]
+fn negative_hold() {
+    let e = invalid("negative_hold.yaml");
+    assert_eq!(e.kind, ScenarioErrorKind::Invalid);
+    assert_eq!(e.field, "hold_s");
+    assert_eq!(e.line, Some(9));
+    assert!(e.reason.contains("-5"), "{e}");
+}
+
+#[test]
 fn clockwise_polygon() {
     let e = invalid("clockwise_polygon.yaml");
     assert_eq!(e.field, "world.obstacles[0]");

@@ -62,7 +62,8 @@ pub struct Common {
 #[derive(Debug, Clone, Args)]
 #[command(after_help = "NAME: full | mpc_straight_line | rrtx_no_pedestrian_constraints")]
 pub struct ScenarioArgs {
-    /// The scenario file.
+    /// The scenario file, or one scenario of a random set as `evaluate` names it
+    /// (`random:N:SEED#I`, its `origin` in summary.json).
     #[arg(value_name = "FILE")]
     pub file: String,
     #[command(flatten)]

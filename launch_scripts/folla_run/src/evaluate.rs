@@ -462,7 +462,7 @@ mod tests {
             robot_radius: 0.45,
             epsilon: 0.25,
             personal_space_floor: 0.45,
-            goal_tolerance: 0.15,
+            xy_goal_tolerance: 0.25,
             comfort_accel_limit: 0.3,
         };
         let mut rec = RunRecord::new("room", 1, scenario.goal, rules);

@@ -19,14 +19,20 @@ use folla_run::evaluate;
 use folla_run::headless::{self, Variant};
 use folla_run::node_params::RunParams;
 use folla_run::report;
-use folla_sim::scenario::Scenario;
+use folla_sim::scenario::{parse_random_origin, random_scenario, Scenario};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
 fn scenario_cmd(o: ScenarioArgs) -> anyhow::Result<()> {
     let file = &o.file;
     let out = o.common.out.clone();
-    let mut scenario = Scenario::load(file.as_ref())?;
+    let mut scenario = match parse_random_origin(file) {
+        Some((seed, index)) => random_scenario(seed, index),
+        None if file.starts_with("random:") => {
+            bail!("`{file}` is not random:N:SEED#I with I < N (one scenario of a random set)")
+        }
+        None => Scenario::load(file.as_ref())?,
+    };
     apply_sets(&mut scenario, &o.common.sets);
     let params = RunParams::load(&o.common.params_dir, &scenario, file)?;
     if !o.headless {

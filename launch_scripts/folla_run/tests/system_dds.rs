@@ -332,12 +332,15 @@ fn planner_dies_controller_keeps_last_trajectory_and_stops_at_its_end() {
         run.report["time_to_goal_s"].as_f64().unwrap() > killed,
         "the goal was reached after the planner died\n{why}"
     );
-    // The run ends when P reaches the goal (the simulator's record stops there); that the
-    // controller then brings the chair to rest is nodes/controller/tests/dds.rs's
-    // `without_a_planner_keeps_its_trajectory_to_the_end`.
+    // The run goes on for the scenario's hold_s after arrival: the chair's centre ends at the
+    // goal, at rest.
     let m = motion(&run);
-    let (_, x_end, _) = *m.last().unwrap();
-    assert!((x_end - 8.0).abs() < 0.6, "ended at x = {x_end}\n{why}");
+    let (_, x_end, v_end) = *m.last().unwrap();
+    assert!((x_end - 8.0).abs() < 0.25, "ended at x = {x_end}\n{why}");
+    assert!(
+        v_end.abs() < 1e-9,
+        "still commanded {v_end} m/s at the end\n{why}"
+    );
     // Not a single replan answered after the kill.
     let log: Value =
         serde_json::from_str(&std::fs::read_to_string(run.dir.join("log.json")).unwrap()).unwrap();

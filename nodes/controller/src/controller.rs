@@ -1,6 +1,7 @@
 //! The controller core: one call of [`Controller::step`] every τ, used alike by the ROS node
 //! and the headless runner. Pure: time, pose and obstacles come in as arguments.
 
+use crate::arrival::ArrivalShift;
 use crate::collision_cone::HalfPlane;
 use crate::constraints::pedestrian::{pedestrian_constraints, PedestrianConstraints};
 use crate::constraints::walls::{wall_constraints, WallBand, WallMap, WallSelection};
@@ -215,10 +216,14 @@ const WARN_PERIOD: f64 = 5.0;
 struct Tracking {
     /// ξ(k): P now.
     xi: Vec2,
+    /// C now.
+    c: Vec2,
     /// ε_tr = |P − P_ref(t)|, m.
     error: f64,
-    /// P_ref(t).
+    /// P_ref(t), shifted near the goal ([`ArrivalShift`]).
     reference: Vec2,
+    /// The trajectory's own point at t (unshifted).
+    planned: Vec2,
     /// The trajectory's last point (the goal).
     goal: Vec2,
     /// Its end time, s.
@@ -256,6 +261,8 @@ pub struct Controller {
     warnings: LogThrottle,
     log: Vec<LogEvent>,
     trajectory: Option<Trajectory>,
+    /// The trajectory's shift near the goal, so that C arrives there.
+    arrival: Option<ArrivalShift>,
     walls: Option<WallMap>,
     prev_u: Option<Vec<Vec2>>,
     replan_pending: bool,
@@ -283,6 +290,7 @@ impl Controller {
             log: Vec::new(),
             params,
             trajectory: None,
+            arrival: None,
             walls: None,
             prev_u: None,
             replan_pending: false,
@@ -318,6 +326,8 @@ impl Controller {
 
     /// Adopts a trajectory (from `/plan`); clears the goal latch.
     pub fn set_trajectory(&mut self, trajectory: Trajectory) {
+        let (epsilon, blend) = (self.params.epsilon, self.params.arrival_blend);
+        self.arrival = ArrivalShift::for_trajectory(&trajectory, epsilon, blend);
         self.trajectory = Some(trajectory);
         self.goal_latched = false;
     }
@@ -392,14 +402,11 @@ impl Controller {
         mut diagnostics: Diagnostics,
     ) -> StepOutput {
         self.prev_u = None;
-        // Stale or non-finite odometry is no news of the speed: brake from the last command,
-        // or repeated stale steps would hold v − a_max τ for ever.
-        let from = match status {
-            StepStatus::StaleOdometry { .. } | StepStatus::BadState => {
-                self.last_cmd.filter(Twist2::is_finite).unwrap_or(*twist)
-            }
-            _ => *twist,
-        };
+        // Every brake ramps down from the last command, so that the commands keep within the
+        // chair's limits from one to the next (odometry's twist lags the command a little);
+        // stale or non-finite odometry is no news of the speed anyway. Without a command yet,
+        // from the measured twist.
+        let from = self.last_cmd.filter(Twist2::is_finite).unwrap_or(*twist);
         // A failed MPC step is an emergency: brake at a_brake (with the chair's limits; the
         // thesis's mode brakes within a_max). Every other brake is a plain stop within a_max.
         let p = &self.params;
@@ -463,6 +470,9 @@ impl Controller {
         let mut diag = Diagnostics::default();
         if let Err(status) = self.check_state(t, &pose, &twist, odom_stamp) {
             return self.brake(status, &twist, diag);
+        }
+        if let Some(arrival) = self.arrival.as_mut() {
+            arrival.observe_centre(pose.position());
         }
         let Some(tracking) = self.track(t, &pose) else {
             return self.brake(StepStatus::NoTrajectory, &twist, diag);
@@ -587,25 +597,37 @@ impl Controller {
         Ok(())
     }
 
-    /// The reference at `t` and over the horizon; `None` without a trajectory.
+    /// The reference at `t` and over the horizon, P's shifted near the goal so that C arrives
+    /// there ([`ArrivalShift`]); `None` without a trajectory.
     fn track(&self, t: f64, pose: &Pose2) -> Option<Tracking> {
         let traj = self.trajectory.as_ref()?;
         let (n, tau) = (self.params.horizon, self.params.tau);
         let xi = point_p(pose, self.params.epsilon);
-        let reference = traj.sample(t);
+        let shift = |p: Vec2| self.arrival.map_or(p, |a| a.shift(p));
+        let planned = traj.sample(t).position;
         // The reference at t + iτ, i = 0..=N, sampled once for both ξ_ref and u_ref.
         let ahead: Vec<TrajectoryPoint> =
             (0..=n).map(|i| traj.sample(t + i as f64 * tau)).collect();
+        let shifted: Vec<Vec2> = ahead.iter().map(|p| shift(p.position)).collect();
         let u_ref = if self.params.track_reference_velocity {
-            DVector::from_fn(2 * n, |r, _| ahead[r / 2].velocity[r % 2])
+            // The time law's velocity plus the shift's rate over the step.
+            DVector::from_fn(2 * n, |r, _| {
+                let (i, axis) = (r / 2, r % 2);
+                let extra =
+                    (shifted[i + 1] - ahead[i + 1].position) - (shifted[i] - ahead[i].position);
+                ahead[i].velocity[axis] + extra[axis] / tau
+            })
         } else {
             DVector::zeros(2 * n)
         };
-        let xi_ref = DVector::from_fn(2 * n, |r, _| ahead[r / 2 + 1].position[r % 2]);
+        let xi_ref = DVector::from_fn(2 * n, |r, _| shifted[r / 2 + 1][r % 2]);
+        let reference = shifted[0];
         Some(Tracking {
             xi,
-            error: (xi - reference.position).norm(), // ε_tr
-            reference: reference.position,
+            c: pose.position(),
+            error: (xi - reference).norm(), // ε_tr
+            reference,
+            planned,
             goal: traj.last().position,
             end_time: traj.end_time(),
             xi_ref,
@@ -613,13 +635,14 @@ impl Controller {
         })
     }
 
-    /// Goal: P within the tolerance, and the time law there too (the reference at its end,
-    /// or itself within the tolerance of the goal), so that passing near the goal ahead of
-    /// the schedule does not stop the chair early. Latched until a new trajectory.
+    /// Goal: the chair's centre C within `xy_goal_tolerance`, and the time law there too (at
+    /// its end, or the planned reference itself within the tolerance of the goal), so that
+    /// passing near the goal ahead of the schedule does not stop the chair early. Latched
+    /// until a new trajectory.
     fn goal_reached(&mut self, t: f64, tr: &Tracking) -> bool {
-        let tol = self.params.goal_tolerance;
-        let at_goal = (tr.xi - tr.goal).norm() <= tol;
-        let schedule_done = t >= tr.end_time || (tr.reference - tr.goal).norm() <= tol;
+        let tol = self.params.xy_goal_tolerance;
+        let at_goal = (tr.c - tr.goal).norm() <= tol;
+        let schedule_done = t >= tr.end_time || (tr.planned - tr.goal).norm() <= tol;
         if self.goal_latched || (at_goal && schedule_done) {
             if !self.goal_latched {
                 self.info(format!("goal reached at t = {t:.2} s"));

@@ -20,7 +20,7 @@
 //! (`qp_solver`) — in the positions of P with only this tick's rows ([`qp`]: the same
 //! optimum as the thesis's condensed form in 𝒰, a banded KKT system), the solver updated in
 //! place while the sparsity pattern stays. The [`Controller`] wraps it with tracking-error
-//! replanning, goal detection (P at the goal and the time law at its end) and a braking
+//! replanning, goal detection (C at the goal, [`arrival`], and the time law at its end) and a braking
 //! fallback; it never returns a non-finite command.
 //!
 //! ```
@@ -40,6 +40,7 @@
 //! assert!(out.cmd.v > 0.0);
 //! ```
 
+pub mod arrival;
 pub mod collision_cone;
 pub mod constraints;
 mod controller;

@@ -120,9 +120,14 @@ pub struct ControllerParams {
     /// A `/replan` call unanswered after this long counts as failed (the last trajectory is
     /// kept), s (node only). Range (0, 600].
     pub replan_timeout: f64,
-    /// Distance of P from the trajectory's last point at which the goal counts as reached, m.
+    /// Distance of the chair's centre C from the trajectory's last point at which the goal
+    /// counts as reached (and the chair stops), m; Nav2's goal checker's name and default.
     /// Range (0, 10].
-    pub goal_tolerance: f64,
+    pub xy_goal_tolerance: f64,
+    /// Distance from the goal over which P's reference is shifted ε ahead along the direction
+    /// of arrival, so that C, not P, ends at the goal, m; 0 tracks the trajectory as it is
+    /// (P at the goal, the thesis). Range [0, 10].
+    pub arrival_blend: f64,
     /// Odometry older than this (step time − odometry stamp) makes the step brake, s. Range
     /// (0, 10].
     pub odom_timeout: f64,
@@ -216,7 +221,8 @@ impl Default for ControllerParams {
             epsilon_max: 1.0,
             replan_cooldown: 2.0,
             replan_timeout: 5.0,
-            goal_tolerance: 0.15,
+            xy_goal_tolerance: 0.25,
+            arrival_blend: 1.0,
             odom_timeout: 0.5,
             personal_space_gain: 3.0,
             personal_space_front_ratio: 1.5,
@@ -300,7 +306,8 @@ impl NodeParameters for ControllerParams {
         check_range("epsilon_max", self.epsilon_max, 1e-6, 100.0)?;
         check_range("replan_cooldown", self.replan_cooldown, 0.0, 600.0)?;
         check_range("replan_timeout", self.replan_timeout, 1e-6, 600.0)?;
-        check_range("goal_tolerance", self.goal_tolerance, 1e-6, 10.0)?;
+        check_range("xy_goal_tolerance", self.xy_goal_tolerance, 1e-6, 10.0)?;
+        check_range("arrival_blend", self.arrival_blend, 0.0, 10.0)?;
         check_range("odom_timeout", self.odom_timeout, 1e-6, 10.0)?;
         check_range("personal_space_gain", self.personal_space_gain, 0.0, 20.0)?;
         check_range(

@@ -293,8 +293,8 @@ fn replan_once_until_answered_then_cooldown() {
 fn goal_reached_stops_and_latches() {
     let mut c = controller();
     let goal = c.trajectory().unwrap().last().position;
-    // P at the goal: pose 0.25 m behind it.
-    let pose = Pose2::new(goal.x - 0.25, goal.y + 0.05, 0.0);
+    // C within xy_goal_tolerance of the goal (0.2 m off).
+    let pose = Pose2::new(goal.x - 0.2, goal.y + 0.05, 0.0);
     let out = c.step(40.0, pose, Twist2::new(0.1, 0.0), 40.0, &[]);
     assert!(out.goal_reached);
     assert_eq!(out.status, StepStatus::GoalReached);
@@ -304,20 +304,41 @@ fn goal_reached_stops_and_latches() {
 }
 
 #[test]
+fn p_at_the_goal_is_not_arrival_the_chairs_centre_is() {
+    // P at the goal with C ε = 0.25 m behind it, beyond xy_goal_tolerance (0.2 m here): not
+    // reached at the end of the time law; C at the goal is.
+    let mut c = Controller::new(ControllerParams {
+        xy_goal_tolerance: 0.2,
+        ..ControllerParams::default()
+    })
+    .unwrap();
+    c.set_trajectory(straight(Vec2::new(0.25, 0.0), 5.0, 0.5));
+    let goal = c.trajectory().unwrap().last().position;
+    let p_at_goal = Pose2::new(goal.x - 0.25, goal.y, 0.0);
+    let out = c.step(40.0, p_at_goal, Twist2::new(0.0, 0.0), 40.0, &[]);
+    assert!(!out.goal_reached, "{:?}", out.status);
+    let c_at_goal = Pose2::new(goal.x - 0.05, goal.y, 0.0);
+    assert!(
+        c.step(40.2, c_at_goal, Twist2::new(0.0, 0.0), 40.2, &[])
+            .goal_reached
+    );
+}
+
+#[test]
 fn goal_waits_for_the_time_law() {
-    // P already at the goal while the reference is still far behind it (t = 5 s of a 20 s
+    // C already at the goal while the reference is still far behind it (t = 5 s of a 20 s
     // trajectory): no latch, the MPC runs. At the end of the time law it latches.
     let mut c = controller();
     let traj = c.trajectory().unwrap().clone();
     let goal = traj.last().position;
-    let pose = Pose2::new(goal.x - 0.25, goal.y, 0.0);
+    let pose = Pose2::new(goal.x, goal.y, 0.0);
     let early = c.step(5.0, pose, Twist2::new(0.0, 0.0), 5.0, &[]);
     assert!(!early.goal_reached, "{:?}", early.status);
     assert!(matches!(early.status, StepStatus::Mpc(_)));
     // The reference within the tolerance of the goal (shortly before the end): latched.
     let t_near = (0..2000)
         .map(|k| k as f64 * 0.01)
-        .find(|&t| (traj.sample(t).position - goal).norm() <= c.params().goal_tolerance)
+        .find(|&t| (traj.sample(t).position - goal).norm() <= c.params().xy_goal_tolerance)
         .unwrap();
     assert!(t_near < traj.end_time());
     let out = c.step(t_near, pose, Twist2::new(0.0, 0.0), t_near, &[]);

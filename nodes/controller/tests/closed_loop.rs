@@ -5,21 +5,40 @@ mod common;
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::SolverStatus;
 use common::*;
-use folla_controller::qp::{check_solution, QpData, QpLayout, QpSolver, RowBuilder};
+use folla_controller::qp::{check_solution, QpData, QpLayout, QpSolver, QpSolverKind, RowBuilder};
 use folla_controller::{Controller, ControllerParams, MpcOutcome, StepStatus};
 use folla_types::{Obstacle, Pose2, Trajectory, Vec2, World};
+
+/// How far a step's QP solution may miss a row (row units, metres): the active-set solver's
+/// checked solutions 1e-6; Clarabel's Solved 1e-4, since its feasibility tolerance is relative
+/// to the data's scale, which the exact penalties (1e12) make large; a reduced-accuracy
+/// AlmostSolved within the controller's 1e-3 gate.
+fn row_tolerance(l: &Logged) -> f64 {
+    let d = &l.out.diagnostics;
+    match (d.qp.as_ref().map(|r| r.status), d.qp_solver) {
+        (Some(SolverStatus::Solved), Some(QpSolverKind::ActiveSet)) | (None, _) => 1e-6,
+        (Some(SolverStatus::Solved), _) => 1e-4,
+        (Some(_), _) => 1e-3,
+    }
+}
 
 fn check_every_solution(log: &[Logged], params: &ControllerParams) {
     let w_max = params.wheel_speed_max();
     // The chair's own accelerations, command to command: within a_max and α_max, except on a
-    // step that says it brakes in an emergency (and then only braking harder).
+    // step that says it brakes in an emergency (and then only braking harder). The rows are
+    // in units of τ·v and τ·ε·ω, so the solve's row tolerance (1e-6 for Solved, 1e-3 for a
+    // reduced-accuracy AlmostSolved, as below) is that over τ and τ·ε in v and ω.
     for w in log.windows(2) {
         let (a, b) = (&w[0].out.cmd, &w[1].out.cmd);
         let dv = b.v - a.v;
         let dw = (b.omega - a.omega).abs();
-        let tol = 1e-6;
+        let row_tol = row_tolerance(&w[1]);
+        let (tol, tol_w) = (
+            row_tol / params.tau,
+            row_tol / (params.tau * params.epsilon),
+        );
         assert!(
-            dw <= params.alpha_max * params.tau + tol,
+            dw <= params.alpha_max * params.tau + tol_w,
             "t = {}: Δω = {dw} > α_max τ",
             w[1].t
         );
@@ -48,18 +67,15 @@ fn check_every_solution(log: &[Logged], params: &ControllerParams) {
         );
         if let StepStatus::Mpc(MpcOutcome::Solved | MpcOutcome::Relaxed) = l.out.status {
             let rec = l.out.diagnostics.qp.as_ref().expect("recording is on");
-            // Full accuracy 1e-6; a reduced-accuracy AlmostSolved within its 1e-3 gate.
-            let tol = if rec.status == SolverStatus::Solved {
-                1e-6
-            } else {
-                1e-3
-            };
-            let bad = check_solution(&rec.qp, &rec.z, tol);
+            let bad = check_solution(&rec.qp, &rec.z, row_tolerance(l));
             assert!(bad.is_empty(), "t = {}: violated rows {bad:?}", l.t);
         }
     }
 }
 
+/// Largest |P − P_ref| over [from, to]: the reference as the controller tracks it, which near
+/// the goal is the trajectory shifted so that C arrives (folla_controller::arrival); before
+/// that shift begins it is the trajectory's own point, checked too.
 fn steady_error(
     log: &[Logged],
     traj: &Trajectory,
@@ -69,7 +85,14 @@ fn steady_error(
 ) -> f64 {
     log.iter()
         .filter(|l| l.t >= from && l.t <= to)
-        .map(|l| (p_of(&l.pose_at_step, params) - traj.sample(l.t).position).norm())
+        .map(|l| {
+            let reference = l.out.diagnostics.reference.expect("a tracked step");
+            let planned = traj.sample(l.t).position;
+            if (planned - traj.last().position).norm() > params.arrival_blend {
+                assert_eq!(reference, planned, "t = {}: shifted before the blend", l.t);
+            }
+            (p_of(&l.pose_at_step, params) - reference).norm()
+        })
         .fold(0.0, f64::max)
 }
 

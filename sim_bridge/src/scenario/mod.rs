@@ -15,7 +15,8 @@ mod random;
 pub use error::{ScenarioError, ScenarioErrorKind};
 pub use locate::locate;
 pub use random::{
-    parse_random_spec, random_scenario, random_scenarios, RandomSpec, GOAL_CLEARANCE,
+    parse_random_origin, parse_random_spec, random_scenario, random_scenarios, RandomSpec,
+    GOAL_CLEARANCE,
 };
 
 use folla_types::{Polygon, Pose2, Vec2, WheelchairGeometry, World, WorldError};
@@ -62,7 +63,7 @@ pub struct Scenario {
     pub world: World,
     /// Initial wheelchair pose (point C, base_link), `map`.
     pub start: Pose2,
-    /// Goal position, `map` (reached by point P within `goal_tolerance`).
+    /// Goal position, `map` (reached by the chair's centre C within `xy_goal_tolerance`).
     pub goal: Vec2,
     pub pedestrian_model: PedestrianModel,
     pub pedestrians: Vec<PedestrianSpec>,
@@ -70,6 +71,9 @@ pub struct Scenario {
     pub parameters: ParameterOverrides,
     /// Simulated time before the run gives up, s.
     pub duration: f64,
+    /// Simulated time the run goes on after the goal is reached, s: what happens to the
+    /// people around a waiting chair counts too.
+    pub hold_s: f64,
     /// Seed of every random stream of the run.
     pub seed: u64,
 }
@@ -87,7 +91,16 @@ struct RawScenario {
     #[serde(default)]
     parameters: ParameterOverrides,
     duration: f64,
+    #[serde(default = "default_hold_s")]
+    hold_s: f64,
     seed: u64,
+}
+
+/// The scenarios' default `hold_s`, s.
+pub const DEFAULT_HOLD_S: f64 = 10.0;
+
+fn default_hold_s() -> f64 {
+    DEFAULT_HOLD_S
 }
 
 #[derive(Debug, Deserialize)]
@@ -169,6 +182,15 @@ impl Scenario {
                 format!(
                     "must be a finite number of seconds > 0 (got {})",
                     raw.duration
+                ),
+            );
+        }
+        if !(raw.hold_s.is_finite() && raw.hold_s >= 0.0) {
+            return bad(
+                "hold_s",
+                format!(
+                    "must be a finite number of seconds >= 0 (got {})",
+                    raw.hold_s
                 ),
             );
         }
@@ -272,6 +294,7 @@ impl Scenario {
             pedestrians,
             parameters: raw.parameters,
             duration: raw.duration,
+            hold_s: raw.hold_s,
             seed: raw.seed,
         })
     }

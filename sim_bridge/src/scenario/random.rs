@@ -19,7 +19,7 @@ use rand_chacha::ChaCha8Rng;
 
 /// Least distance from the wheelchair's goal of a pedestrian's start, and of a `social_force`
 /// pedestrian's goal, m: r_c = 0.45 + 0.3 plus 0.5 m, so that point P can reach the goal
-/// (within `goal_tolerance`) without touching anyone standing outside this disc.
+/// (C within `xy_goal_tolerance`) without touching anyone standing outside this disc.
 pub const GOAL_CLEARANCE: f64 = 1.25;
 
 /// A parsed `random:N:SEED` specification.
@@ -37,6 +37,15 @@ pub fn parse_random_spec(spec: &str) -> Option<RandomSpec> {
         count: n.parse().ok()?,
         seed: seed.parse().ok()?,
     })
+}
+
+/// Parses `random:N:SEED#I`, one scenario of a random set as `evaluate` names it (its
+/// `origin`), into (SEED, I); None when `spec` is not of that form or I is not below N.
+pub fn parse_random_origin(spec: &str) -> Option<(u64, u32)> {
+    let (set, index) = spec.split_once('#')?;
+    let set = parse_random_spec(set)?;
+    let index: u32 = index.parse().ok()?;
+    (index < set.count).then_some((set.seed, index))
 }
 
 /// The scenarios of `random:N:SEED`, named `random_<SEED>_<i>`.
@@ -164,6 +173,7 @@ pub fn random_scenario(seed: u64, index: u32) -> Scenario {
         pedestrians: peds,
         parameters: Default::default(),
         duration: 90.0,
+        hold_s: super::DEFAULT_HOLD_S,
         seed: scenario_seed,
     }
 }
