@@ -170,3 +170,8 @@ mpc_controller:
     # Distance of the chair's centre C from the trajectory's last point at which the goal counts
     # as reached (and the chair stops), m; Nav2's goal checker's name and default. Range (0, 10].
     xy_goal_tolerance: 0.25
+    # At the goal, give way to a pedestrian walking into the waiting chair (within r_c +
+    # `personal_space_floor` over the horizon, at their velocity): the MPC runs again with a
+    # stationary reference where P stood, moving the chair aside or back and then back; false
+    # stands still, whatever comes.
+    yield_at_goal: true

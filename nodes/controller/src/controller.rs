@@ -15,6 +15,7 @@ use crate::qp::active_set::ActiveSetStatus;
 use crate::qp::{
     check_solution, MpcQpSolver, QpData, QpLayout, QpSolution, QpSolverKind, RowBuilder,
 };
+use crate::yielding::{self, Yield};
 use clarabel::solver::SolverStatus;
 use folla_ros::core::{LogEvent, LogThrottle};
 use folla_types::{
@@ -135,6 +136,9 @@ pub struct Diagnostics {
     /// True when this tick's command is the emergency QP's (braking beyond a_max, up to
     /// [`ControllerParams::a_brake`]).
     pub emergency_brake: bool,
+    /// At the goal, whom the waiting chair gives way to, or that it returns
+    /// ([`crate::yielding`]); None otherwise (standing, or not at the goal).
+    pub yielding: Option<Yield>,
     /// Clarabel's status of this tick's solve.
     pub solver_status: Option<SolverStatus>,
     pub solver_iterations: u32,
@@ -212,6 +216,10 @@ pub fn limit_wheel_speeds(cmd: Twist2, params: &ControllerParams) -> Twist2 {
 /// Least sim time between two logged warnings of one kind, s.
 const WARN_PERIOD: f64 = 5.0;
 
+/// At the goal, a waiting chair pushed this much farther from the goal than it arrived drives
+/// back, m.
+const HOLD_RETURN_TOLERANCE: f64 = 0.05;
+
 /// The reference at this step: what P must track now and over the horizon.
 struct Tracking {
     /// ξ(k): P now.
@@ -268,6 +276,9 @@ pub struct Controller {
     replan_pending: bool,
     last_replan_t: Option<f64>,
     goal_latched: bool,
+    /// How far C stood from the goal when it was reached: a waiting chair pushed farther
+    /// than that (and [`HOLD_RETURN_TOLERANCE`]) drives back.
+    hold_distance: Option<f64>,
     record_qp: bool,
     scratch: Vec<Vec2>,
     /// The last command returned: stale or bad odometry brakes from it, not from the
@@ -296,6 +307,7 @@ impl Controller {
             replan_pending: false,
             last_replan_t: None,
             goal_latched: false,
+            hold_distance: None,
             record_qp: false,
             scratch: Vec::new(),
             last_cmd: None,
@@ -330,6 +342,7 @@ impl Controller {
         self.arrival = ArrivalShift::for_trajectory(&trajectory, epsilon, blend);
         self.trajectory = Some(trajectory);
         self.goal_latched = false;
+        self.hold_distance = None;
     }
 
     /// Validates raw points and adopts them; a bad sequence (e.g. non-increasing stamps) is
@@ -452,6 +465,7 @@ impl Controller {
         obstacles: &[Obstacle],
     ) -> StepOutput {
         let mut out = self.step_stages(t, pose, twist, odom_stamp, obstacles);
+        out.goal_reached |= self.goal_latched;
         self.last_cmd = Some(out.cmd);
         out.log = self.take_log();
         out
@@ -474,16 +488,27 @@ impl Controller {
         if let Some(arrival) = self.arrival.as_mut() {
             arrival.observe_centre(pose.position());
         }
-        let Some(tracking) = self.track(t, &pose) else {
+        let Some(mut tracking) = self.track(t, &pose) else {
             return self.brake(StepStatus::NoTrajectory, &twist, diag);
         };
+        let mut replan_request = None;
+        if self.goal_reached(t, &tracking) {
+            match self.yield_at_goal(&pose, obstacles, tracking) {
+                Ok((what, yielding)) => {
+                    diag.yielding = Some(what);
+                    tracking = yielding;
+                }
+                Err(standing) => {
+                    diag.p = Some(standing.xi);
+                    return self.brake(StepStatus::GoalReached, &twist, diag);
+                }
+            }
+        } else {
+            replan_request = self.replan_trigger(t, tracking.error);
+        }
         diag.tracking_error = Some(tracking.error);
         diag.reference = Some(tracking.reference);
         diag.p = Some(tracking.xi);
-        if self.goal_reached(t, &tracking) {
-            return self.brake(StepStatus::GoalReached, &twist, diag);
-        }
-        let replan_request = self.replan_trigger(t, tracking.error);
         let peds = self.select_pedestrians(t, &pose, obstacles, &mut diag);
         let mut problem = self.build_qp(&pose, &twist, &tracking, &peds);
         let mut solved = self.solve(t, &problem.qp);
@@ -650,6 +675,50 @@ impl Controller {
             self.goal_latched = true;
         }
         self.goal_latched
+    }
+
+    /// At the goal: whom the waiting chair gives way to (or that it returns) and the
+    /// reference the MPC then tracks; None to stand still. While someone walks into it the
+    /// reference is where P is, so that only the pedestrian rows move the chair (a reference
+    /// at the goal would pull it back into their way); then it is the time law's end, standing
+    /// at the goal (shifted for C, [`ArrivalShift`]).
+    fn yield_at_goal(
+        &mut self,
+        pose: &Pose2,
+        obstacles: &[Obstacle],
+        tracking: Tracking,
+    ) -> Result<(Yield, Tracking), Tracking> {
+        let p = &self.params;
+        let from_goal = (tracking.c - tracking.goal).norm();
+        let arrived_at = *self.hold_distance.get_or_insert(from_goal);
+        if !p.yield_at_goal {
+            return Err(tracking);
+        }
+        let horizon = p.horizon as f64 * p.tau;
+        let margin = p.personal_space_floor;
+        let threat = yielding::walking_into(
+            pose.position(),
+            obstacles,
+            p.wheelchair_radius,
+            margin,
+            horizon,
+        );
+        if let Some((id, _)) = threat {
+            let n = p.horizon;
+            let here = tracking.xi;
+            let standing = Tracking {
+                error: 0.0,
+                reference: here,
+                xi_ref: DVector::from_fn(2 * n, |r, _| here[r % 2]),
+                u_ref: DVector::zeros(2 * n),
+                ..tracking
+            };
+            return Ok((Yield::To(id), standing));
+        }
+        if from_goal > arrived_at + HOLD_RETURN_TOLERANCE {
+            return Ok((Yield::Returning, tracking));
+        }
+        Err(tracking)
     }
 
     /// Replanning trigger (eq. 3.8): ε_tr > ε_max, no request pending, and the cooldown over.

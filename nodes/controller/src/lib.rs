@@ -52,6 +52,7 @@ pub mod params;
 pub mod personal_space;
 pub mod qp;
 pub mod ros_convert;
+pub mod yielding;
 
 pub use controller::{
     brake_command, limit_wheel_speeds, ConstraintLine, Controller, Diagnostics, LineSource,

@@ -128,6 +128,11 @@ pub struct ControllerParams {
     /// of arrival, so that C, not P, ends at the goal, m; 0 tracks the trajectory as it is
     /// (P at the goal, the thesis). Range [0, 10].
     pub arrival_blend: f64,
+    /// At the goal, give way to a pedestrian walking into the waiting chair (within r_c +
+    /// `personal_space_floor` over the horizon, at their velocity): the MPC runs again with a
+    /// stationary reference where P stood, moving the chair aside or back and then back; false
+    /// stands still, whatever comes.
+    pub yield_at_goal: bool,
     /// Odometry older than this (step time − odometry stamp) makes the step brake, s. Range
     /// (0, 10].
     pub odom_timeout: f64,
@@ -223,6 +228,7 @@ impl Default for ControllerParams {
             replan_timeout: 5.0,
             xy_goal_tolerance: 0.25,
             arrival_blend: 1.0,
+            yield_at_goal: true,
             odom_timeout: 0.5,
             personal_space_gain: 3.0,
             personal_space_front_ratio: 1.5,

@@ -35,6 +35,7 @@ pub mod diag_keys {
     pub const SLACK_WALL: &str = "slack_wall";
     pub const SLACK_ACCELERATION: &str = "slack_acceleration";
     pub const EMERGENCY_BRAKE: &str = "emergency_brake";
+    pub const YIELDING: &str = "yielding";
     pub const SOLVE_TIME_MS: &str = "solve_time_ms";
     pub const SOLVER_STATUS: &str = "solver_status";
     pub const SOLVER_ITERATIONS: &str = "solver_iterations";
@@ -123,6 +124,13 @@ pub fn diagnostics(stamp: Time, out: &StepOutput, node: &NodeFigures) -> Diagnos
         ),
         // Braking beyond a_max this tick (the emergency QP or a failed step's brake).
         KeyValue::new(diag_keys::EMERGENCY_BRAKE, d.emergency_brake.to_string()),
+        // At the goal: the id of the pedestrian the waiting chair gives way to, "returning",
+        // or "none".
+        KeyValue::new(
+            diag_keys::YIELDING,
+            d.yielding
+                .map_or_else(|| "none".to_string(), |y| y.to_string()),
+        ),
         KeyValue::new(
             diag_keys::SOLVE_TIME_MS,
             format!("{:.3}", node.solve_time_ms),

@@ -367,3 +367,66 @@ fn soft_r_c_changes_nothing_where_the_thesis_qp_is_feasible() {
     );
     assert!(worst < 1e-5, "positions differ by {worst} m");
 }
+
+/// The chair drives 6 m to its goal and waits there; a person then walks at `speed` straight
+/// through the goal, coming from the direction of `from` (relative to the goal). Returns the
+/// least centre distance after arrival and how far C ends from the goal.
+fn walked_into_at_the_goal(params: &ControllerParams, from: Vec2, speed: f64) -> (f64, f64) {
+    let mut c = Controller::new(params.clone()).unwrap();
+    c.set_record_qp(true);
+    let traj = straight(Vec2::new(0.25, 0.0), 6.0, 0.5);
+    // The trajectory's last point: where C, not P, arrives.
+    let goal = traj.last().position;
+    // The person reaches the goal at t = 30 s, long after the chair (about 15 s).
+    let v = -from.normalize() * speed;
+    let ped = Obstacle::new(9, goal - v * 30.0, v, 0.3);
+    c.set_trajectory(traj);
+    let log = run_through(&mut c, Pose2::new(0.0, 0.0, 0.0), &[ped], 60.0, 0.01);
+    check_every_solution(&log, params);
+    let arrived = log
+        .iter()
+        .find(|l| l.out.goal_reached)
+        .map(|l| l.t)
+        .expect("the goal is reached before the person comes");
+    assert!(arrived < 25.0, "arrived at {arrived}");
+    let min_d = log
+        .iter()
+        .filter(|l| l.t >= arrived)
+        .map(|l| l.min_ped_distance)
+        .fold(f64::INFINITY, f64::min);
+    let end = log.last().unwrap();
+    assert!(end.out.goal_reached, "still at the goal at the end");
+    (min_d, (end.pose.position() - goal).norm())
+}
+
+#[test]
+fn a_waiting_chair_gives_way_to_someone_walking_into_it() {
+    let params = ControllerParams::default();
+    let r_c = params.wheelchair_radius + 0.3;
+    // Head-on, from behind and across, at a stroll and at a walk.
+    for (from, speed) in [
+        (Vec2::new(6.0, 0.0), 0.5),
+        (Vec2::new(-6.0, 0.0), 0.5),
+        (Vec2::new(0.0, 6.0), 0.8),
+        (Vec2::new(4.0, 4.0), 0.8),
+    ] {
+        let (min_d, back) = walked_into_at_the_goal(&params, from, speed);
+        println!("from {from:?} at {speed} m/s: least distance {min_d:.3} m, {back:.3} m from the goal at the end");
+        assert!(
+            min_d >= r_c,
+            "from {from:?}: least distance {min_d} < r_c {r_c}"
+        );
+        // Once the person has passed, it is back where it waited.
+        assert!(
+            back <= params.xy_goal_tolerance,
+            "from {from:?}: {back} m off at the end"
+        );
+    }
+    // Without yielding the same people walk into it.
+    let standing = ControllerParams {
+        yield_at_goal: false,
+        ..params.clone()
+    };
+    let (min_d, _) = walked_into_at_the_goal(&standing, Vec2::new(6.0, 0.0), 0.5);
+    assert!(min_d < r_c, "standing still, least distance {min_d}");
+}

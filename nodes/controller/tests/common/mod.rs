@@ -106,6 +106,28 @@ pub fn run(
     duration: f64,
     dt_sim: f64,
 ) -> Vec<Logged> {
+    run_loop(ctrl, start, peds0, duration, dt_sim, true)
+}
+
+/// [`run`] for the whole `duration`, on past the goal (what the waiting chair does).
+pub fn run_through(
+    ctrl: &mut Controller,
+    start: Pose2,
+    peds0: &[Obstacle],
+    duration: f64,
+    dt_sim: f64,
+) -> Vec<Logged> {
+    run_loop(ctrl, start, peds0, duration, dt_sim, false)
+}
+
+fn run_loop(
+    ctrl: &mut Controller,
+    start: Pose2,
+    peds0: &[Obstacle],
+    duration: f64,
+    dt_sim: f64,
+    stop_at_goal: bool,
+) -> Vec<Logged> {
     let tau = ctrl.params().tau;
     let sub = (tau / dt_sim).round() as usize;
     let mut pose = start;
@@ -144,7 +166,7 @@ pub fn run(
             peds,
             min_ped_distance: min_d,
         });
-        if log.last().is_some_and(|l| l.out.goal_reached) {
+        if stop_at_goal && log.last().is_some_and(|l| l.out.goal_reached) {
             break;
         }
     }
