@@ -493,13 +493,15 @@ impl Controller {
         };
         let mut replan_request = None;
         if self.goal_reached(t, &tracking) {
-            match self.yield_at_goal(&pose, obstacles, tracking) {
-                Ok((what, yielding)) => {
+            match self.yield_at_goal(&pose, obstacles, &tracking) {
+                Some(what) => {
+                    if let Yield::To(_) = what {
+                        tracking = self.standing_reference(&tracking);
+                    }
                     diag.yielding = Some(what);
-                    tracking = yielding;
                 }
-                Err(standing) => {
-                    diag.p = Some(standing.xi);
+                None => {
+                    diag.p = Some(tracking.xi);
                     return self.brake(StepStatus::GoalReached, &twist, diag);
                 }
             }
@@ -677,22 +679,19 @@ impl Controller {
         self.goal_latched
     }
 
-    /// At the goal: whom the waiting chair gives way to (or that it returns) and the
-    /// reference the MPC then tracks; None to stand still. While someone walks into it the
-    /// reference is where P is, so that only the pedestrian rows move the chair (a reference
-    /// at the goal would pull it back into their way); then it is the time law's end, standing
-    /// at the goal (shifted for C, [`ArrivalShift`]).
+    /// At the goal: whom the waiting chair gives way to, or that it returns to the goal (the
+    /// time law's end, shifted for C, [`ArrivalShift`]); None to stand still.
     fn yield_at_goal(
         &mut self,
         pose: &Pose2,
         obstacles: &[Obstacle],
-        tracking: Tracking,
-    ) -> Result<(Yield, Tracking), Tracking> {
+        tracking: &Tracking,
+    ) -> Option<Yield> {
         let p = &self.params;
         let from_goal = (tracking.c - tracking.goal).norm();
         let arrived_at = *self.hold_distance.get_or_insert(from_goal);
         if !p.yield_at_goal {
-            return Err(tracking);
+            return None;
         }
         let horizon = p.horizon as f64 * p.tau;
         let margin = p.personal_space_floor;
@@ -704,21 +703,23 @@ impl Controller {
             horizon,
         );
         if let Some((id, _)) = threat {
-            let n = p.horizon;
-            let here = tracking.xi;
-            let standing = Tracking {
-                error: 0.0,
-                reference: here,
-                xi_ref: DVector::from_fn(2 * n, |r, _| here[r % 2]),
-                u_ref: DVector::zeros(2 * n),
-                ..tracking
-            };
-            return Ok((Yield::To(id), standing));
+            return Some(Yield::To(id));
         }
-        if from_goal > arrived_at + HOLD_RETURN_TOLERANCE {
-            return Ok((Yield::Returning, tracking));
+        (from_goal > arrived_at + HOLD_RETURN_TOLERANCE).then_some(Yield::Returning)
+    }
+
+    /// While giving way, the reference is where P is, so that only the pedestrian rows move
+    /// the chair (a reference at the goal would pull it back into their way).
+    fn standing_reference(&self, tracking: &Tracking) -> Tracking {
+        let n = self.params.horizon;
+        let here = tracking.xi;
+        Tracking {
+            error: 0.0,
+            reference: here,
+            xi_ref: DVector::from_fn(2 * n, |r, _| here[r % 2]),
+            u_ref: DVector::zeros(2 * n),
+            ..*tracking
         }
-        Err(tracking)
     }
 
     /// Replanning trigger (eq. 3.8): ε_tr > ε_max, no request pending, and the cooldown over.
