@@ -83,9 +83,22 @@ mpc_controller:
     qp_solver: "active_set"
     # Input weight r, R = r I (eq. 5.16, 6.2). Range (0, 1e6].
     r: 1.0
+    # Beyond the thesis: added to r_c = r_wc + pedestrian radius in the pedestrian rows, m, for
+    # what they do not see (they are linearised at predicted headings; on a real chair,
+    # perception's error). 0 (the thesis): in the random crowds 0.02 m gave more contacts, not
+    # fewer (the chair then needs the slacks more often). Range [0, 0.5].
+    r_c_margin: 0.0
     # Publish every input on `~/inputs` (`folla_msgs/InputRecord`) so that the run can be replayed
     # through the same core (`launch_scripts/replay`).
     record_inputs: false
+    # Each re-linearisation's step from the inputs the last QP was linearised at towards its
+    # solution (1: the solution itself, where consecutive solves alternate between two). Range (0,
+    # 1].
+    relinearization_step: 0.5
+    # Beyond the thesis: solves the QP again this many times, its rows and steering cost
+    # linearised at headings nearer the last solution's (rather than the previous tick's solution,
+    # shifted), so that they hold at the headings the chair will have. Range [0, 3].
+    relinearizations: 1
     # Least time between two replan requests, s. Range [0, 600].
     replan_cooldown: 2.0
     # A `/replan` call unanswered after this long counts as failed (the last trajectory is kept),

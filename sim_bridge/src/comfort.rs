@@ -142,8 +142,9 @@ impl ComfortMeter {
         }
     }
 
-    /// The twist (v, ω) of C at time `t`, `dt` after the previous call.
-    pub fn observe(&mut self, t: f64, dt: f64, v: f64, omega: f64) {
+    /// The twist (v, ω) of C at time `t`, `dt` after the previous call; returns the signed
+    /// accelerations (a, α) read at `t`, once a window has passed (plots).
+    pub fn observe(&mut self, t: f64, dt: f64, v: f64, omega: f64) -> Option<(f64, f64)> {
         if v < -REVERSE_SPEED {
             self.reverse_s += dt;
         }
@@ -167,16 +168,19 @@ impl ComfortMeter {
             .filter(|e| e.t <= t - COMFORT_WINDOW_S + TIME_EPS)
             .copied();
         let a = back.map(|e| (v - e.v) / COMFORT_WINDOW_S);
+        let mut read = None;
         if let (Some(e), Some(a)) = (back, a) {
+            let alpha = (omega - e.omega) / COMFORT_WINDOW_S;
             self.accel.push(a.abs());
-            self.angular
-                .push(((omega - e.omega) / COMFORT_WINDOW_S).abs());
+            self.angular.push(alpha.abs());
             if let Some(a0) = e.a {
                 self.jerk.push(((a - a0) / COMFORT_WINDOW_S).abs());
             }
             self.track_emergency(a, v_raw);
+            read = Some((a, alpha));
         }
         self.history.push_back(Entry { t, v, omega, a });
+        read
     }
 
     fn track_emergency(&mut self, a: f64, v: f64) {

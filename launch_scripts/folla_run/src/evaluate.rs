@@ -456,6 +456,9 @@ mod tests {
             v_max: 0.6,
             wheel_speed_max: 3.5,
             robot_radius: 0.45,
+            a_max: 0.3,
+            alpha_max: 1.2,
+            a_brake: 0.6,
         };
         let mut log = RunLog::new(&scenario, Variant::Full, limits);
         let rules = RecordRules {

@@ -44,6 +44,11 @@ pub struct Limits {
     pub wheel_speed_max: f64,
     /// Wheelchair radius, m.
     pub robot_radius: f64,
+    /// The chair's acceleration limits a_max (m/s²) and α_max (rad/s²), and the emergency
+    /// deceleration a_brake (m/s²) (controller).
+    pub a_max: f64,
+    pub alpha_max: f64,
+    pub a_brake: f64,
 }
 
 impl Limits {
@@ -55,6 +60,9 @@ impl Limits {
             v_max: c.v_max,
             wheel_speed_max: c.v_max / c.wheel_radius,
             robot_radius: c.wheelchair_radius,
+            a_max: c.a_max,
+            alpha_max: c.alpha_max,
+            a_brake: c.a_brake,
         }
     }
 }

@@ -2,7 +2,8 @@
 //! - `map.png`: walls, pedestrians' paths and virtual boxes at a few instants, every reference
 //!   trajectory (first plan and each replan), the wheelchair's path (C and P);
 //! - `distances.png`: centre distance to each pedestrian over time, with the r_c line;
-//! - `velocity.png`: v and ω, and the wheel speeds with their limits;
+//! - `velocity.png`: v and ω, the chair's accelerations a and α, and the wheel speeds, each
+//!   with its limits;
 //! - `tracking_error.png`: ε_tr with ε_max and the replan instants.
 
 use crate::log::RunLog;
@@ -272,7 +273,9 @@ fn draw_distances(log: &RunLog, root: &DrawingArea<BitMapBackend, Shift>) -> any
 }
 
 fn draw_velocity(log: &RunLog, root: &DrawingArea<BitMapBackend, Shift>) -> anyhow::Result<()> {
-    let (top, bottom) = root.split_vertically(SIZE.1 / 2);
+    let (top, rest) = root.split_vertically(SIZE.1 / 3);
+    let (middle, bottom) = rest.split_vertically(SIZE.1 / 3);
+    draw_acceleration(log, &middle)?;
     let t_end = log.samples.last().map_or(1.0, |s| s.t).max(1.0);
     let v: Vec<(f64, f64)> = log.samples.iter().map(|s| (s.t, s.cmd[0])).collect();
     let w: Vec<(f64, f64)> = log.samples.iter().map(|s| (s.t, s.cmd[1])).collect();
@@ -357,6 +360,96 @@ fn draw_velocity(log: &RunLog, root: &DrawingArea<BitMapBackend, Shift>) -> anyh
             ))
             .map_err(e)?;
     }
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .label_font(("sans-serif", 13))
+        .draw()
+        .map_err(e)?;
+    Ok(())
+}
+
+/// The chair's accelerations a and α as the report's comfort figures read them (window
+/// differences of the twist's window means, `folla_sim::comfort`), here from the recorded
+/// samples, with ±a_max, ±α_max and −a_brake.
+fn draw_acceleration(log: &RunLog, area: &DrawingArea<BitMapBackend, Shift>) -> anyhow::Result<()> {
+    let lim = &log.limits;
+    let t_end = log.samples.last().map_or(1.0, |s| s.t).max(1.0);
+    let mut meter = folla_sim::comfort::ComfortMeter::new(lim.a_max);
+    let (mut a, mut alpha) = (Vec::new(), Vec::new());
+    let mut last_t = None;
+    for s in &log.samples {
+        let dt = last_t.map_or(0.0, |t0| s.t - t0);
+        last_t = Some(s.t);
+        if let Some((ai, alpha_i)) = meter.observe(s.t, dt, s.cmd[0], s.cmd[1]) {
+            a.push((s.t, ai));
+            alpha.push((s.t, alpha_i));
+        }
+    }
+    let top = a
+        .iter()
+        .chain(&alpha)
+        .map(|p| p.1.abs())
+        .fold(lim.alpha_max.max(lim.a_brake), f64::max)
+        * 1.15;
+    let mut chart = ChartBuilder::on(area)
+        .caption("the chair's accelerations", ("sans-serif", 20))
+        .margin(8)
+        .x_label_area_size(30)
+        .y_label_area_size(50)
+        .build_cartesian_2d(0.0..t_end, -top..top)
+        .map_err(e)?;
+    chart
+        .configure_mesh()
+        .y_desc("a [m/s²], α [rad/s²]")
+        .draw()
+        .map_err(e)?;
+    chart
+        .draw_series(LineSeries::new(a, BLUE.stroke_width(2)))
+        .map_err(e)?
+        .label("a")
+        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLUE));
+    chart
+        .draw_series(LineSeries::new(alpha, GREEN.stroke_width(2)))
+        .map_err(e)?
+        .label("α")
+        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], GREEN));
+    let dashed = [
+        (lim.a_max, RED, format!("±a_max = {:.2} m/s²", lim.a_max)),
+        (
+            lim.alpha_max,
+            MAGENTA,
+            format!("±α_max = {:.2} rad/s²", lim.alpha_max),
+        ),
+    ];
+    for (y, color, label) in dashed {
+        for (k, y) in [y, -y].into_iter().enumerate() {
+            let series = chart
+                .draw_series(DashedLineSeries::new(
+                    vec![(0.0, y), (t_end, y)],
+                    8,
+                    5,
+                    color.stroke_width(1),
+                ))
+                .map_err(e)?;
+            if k == 0 {
+                series
+                    .label(label.clone())
+                    .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color));
+            }
+        }
+    }
+    chart
+        .draw_series(DashedLineSeries::new(
+            vec![(0.0, -lim.a_brake), (t_end, -lim.a_brake)],
+            3,
+            4,
+            BLACK.stroke_width(1),
+        ))
+        .map_err(e)?
+        .label(format!("a_brake = {:.2} m/s² (emergency)", lim.a_brake))
+        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK));
     chart
         .configure_series_labels()
         .background_style(WHITE.mix(0.85))

@@ -512,8 +512,35 @@ impl Controller {
         diag.reference = Some(tracking.reference);
         diag.p = Some(tracking.xi);
         let peds = self.select_pedestrians(t, &pose, obstacles, &mut diag);
-        let mut problem = self.build_qp(&pose, &twist, &tracking, &peds);
+        let mut problem = self.build_qp(&pose, &twist, &tracking, &peds, None);
         let mut solved = self.solve(t, &problem.qp);
+        // Whether any of the tick's solves built a new Clarabel solver.
+        let mut rebuilt = solved.as_ref().is_some_and(|s| s.0.rebuilt);
+        // Re-linearisation: the rows and the steering cost are built at headings predicted
+        // from the previous tick's solution; solved again at the headings of a step towards
+        // this one's, they hold at the headings the chair will have. A full step makes the
+        // solutions alternate between two (a zigzag of the steering), so it is damped.
+        let w = self.params.relinearization_step;
+        for _ in 0..self.params.relinearizations {
+            let Some((sol, MpcOutcome::Solved | MpcOutcome::Relaxed)) = &solved else {
+                break;
+            };
+            let u: Vec<Vec2> = problem
+                .qp
+                .inputs(&sol.y)
+                .iter()
+                .zip(&problem.prediction.u)
+                .map(|(u, old)| Vec2::new(u[0], u[1]) * w + old * (1.0 - w))
+                .collect();
+            let again = self.build_qp(&pose, &twist, &tracking, &peds, Some(&u));
+            let retry = self.solve(t, &again.qp);
+            rebuilt |= retry.as_ref().is_some_and(|s| s.0.rebuilt);
+            if let Some((_, MpcOutcome::Solved | MpcOutcome::Relaxed)) = &retry {
+                (problem, solved) = (again, retry);
+            } else {
+                break;
+            }
+        }
         if self.needs_emergency(&problem.qp, solved.as_ref()) {
             let v0 = velocity_of_p(pose.yaw, self.params.epsilon, &twist);
             let parts = (
@@ -524,6 +551,7 @@ impl Controller {
             );
             let emergency = self.assemble_qp(&twist, &tracking, parts, v0, true);
             let retry = self.solve(t, &emergency);
+            rebuilt |= retry.as_ref().is_some_and(|s| s.0.rebuilt);
             if better_emergency(&problem.qp, solved.as_ref(), &emergency, retry.as_ref()) {
                 (problem.qp, solved) = (emergency, retry);
                 diag.emergency_brake = true;
@@ -536,7 +564,7 @@ impl Controller {
         };
         diag.solver_status = Some(sol.status);
         diag.solver_iterations = sol.iterations;
-        diag.solver_rebuilt = sol.rebuilt;
+        diag.solver_rebuilt = rebuilt;
         diag.qp_solver = Some(sol.solver);
         diag.solver_fallback = sol.fallback;
         if self.record_qp {
@@ -787,13 +815,15 @@ impl Controller {
         twist: &Twist2,
         tracking: &Tracking,
         peds: &[&Obstacle],
+        linearize_at: Option<&[Vec2]>,
     ) -> Problem {
         let params = &self.params;
         let (n, eps) = (params.horizon, params.epsilon);
         let c_now = point_c(tracking.xi, pose.yaw, eps);
         let v0 = velocity_of_p(pose.yaw, eps, twist);
-        let u_pred = match &self.prev_u {
-            Some(prev) if prev.len() == n => shift_solution(prev),
+        let u_pred = match (linearize_at, &self.prev_u) {
+            (Some(u), _) if u.len() == n => u.to_vec(),
+            (_, Some(prev)) if prev.len() == n => shift_solution(prev),
             _ => vec![v0; n],
         };
         let prediction = predict(pose, &u_pred, params);

@@ -133,6 +133,15 @@ pub struct ControllerParams {
     /// stationary reference where P stood, moving the chair aside or back and then back; false
     /// stands still, whatever comes.
     pub yield_at_goal: bool,
+    /// Beyond the thesis: solves the QP again this many times, its rows and steering cost
+    /// linearised at headings nearer the last solution's (rather than the previous tick's
+    /// solution, shifted), so that they hold at the headings the chair will have. Range
+    /// [0, 3].
+    pub relinearizations: u32,
+    /// Each re-linearisation's step from the inputs the last QP was linearised at towards its
+    /// solution (1: the solution itself, where consecutive solves alternate between two).
+    /// Range (0, 1].
+    pub relinearization_step: f64,
     /// Odometry older than this (step time − odometry stamp) makes the step brake, s. Range
     /// (0, 10].
     pub odom_timeout: f64,
@@ -148,6 +157,11 @@ pub struct ControllerParams {
     /// r_c + this margin gets a separating half-plane even when the relative velocity lies
     /// outside the collision cone, m. 0 disables it (thesis behaviour). Range [0, 5].
     pub proximity_margin: f64,
+    /// Beyond the thesis: added to r_c = r_wc + pedestrian radius in the pedestrian rows, m,
+    /// for what they do not see (they are linearised at predicted headings; on a real chair,
+    /// perception's error). 0 (the thesis): in the random crowds 0.02 m gave more contacts,
+    /// not fewer (the chair then needs the slacks more often). Range [0, 0.5].
+    pub r_c_margin: f64,
     /// Most pedestrians given constraints (the nearest ones); fixes the QP's largest shape.
     /// Range [0, 64].
     pub max_pedestrians: usize,
@@ -229,11 +243,14 @@ impl Default for ControllerParams {
             xy_goal_tolerance: 0.25,
             arrival_blend: 1.0,
             yield_at_goal: true,
+            relinearizations: 1,
+            relinearization_step: 0.5,
             odom_timeout: 0.5,
             personal_space_gain: 3.0,
             personal_space_front_ratio: 1.5,
             personal_space_floor: 0.45,
             proximity_margin: 0.3,
+            r_c_margin: 0.0,
             max_pedestrians: 20,
             wall_radius: 1.2,
             wall_constraints_per_step: 3,
@@ -314,6 +331,14 @@ impl NodeParameters for ControllerParams {
         check_range("replan_timeout", self.replan_timeout, 1e-6, 600.0)?;
         check_range("xy_goal_tolerance", self.xy_goal_tolerance, 1e-6, 10.0)?;
         check_range("arrival_blend", self.arrival_blend, 0.0, 10.0)?;
+        check_range("r_c_margin", self.r_c_margin, 0.0, 0.5)?;
+        check_range(
+            "relinearizations",
+            f64::from(self.relinearizations),
+            0.0,
+            3.0,
+        )?;
+        check_range("relinearization_step", self.relinearization_step, 1e-3, 1.0)?;
         check_range("odom_timeout", self.odom_timeout, 1e-6, 10.0)?;
         check_range("personal_space_gain", self.personal_space_gain, 0.0, 20.0)?;
         check_range(

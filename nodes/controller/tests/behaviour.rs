@@ -411,8 +411,11 @@ fn clarabel_structure_is_reused_from_tick_to_tick() {
     // Nobody around: the pattern (wheel, acceleration and slack rows) is the same every tick,
     // so one Clarabel solver is built and then only updated (the active-set solver builds
     // nothing: `solver_rebuilt` is a Clarabel figure).
+    // One solve a tick (no re-linearisation), so that consecutive solves are consecutive
+    // ticks.
     let mut c = Controller::new(ControllerParams {
         qp_solver: QpSolverKind::Clarabel,
+        relinearizations: 0,
         ..Default::default()
     })
     .unwrap();
@@ -492,8 +495,10 @@ fn soft_walls_solve_what_hard_walls_made_infeasible() {
     // down harder than the fallback (the acceleration slacks as well) or turns. s_w = 1e10:
     // at 1e11 and above Clarabel runs into its iteration limit on this instance (σ ≈ 0.2 m
     // on many rows) and the step brakes as before (ControllerParams::s_w).
+    // The tick's first QP alone (no re-linearisation): what the soft rows make of it.
     let soft_w = ControllerParams {
         s_w: 1e10,
+        relinearizations: 0,
         ..p.clone()
     };
     let soft = towards_the_wall(soft_w, y, 0.6);

@@ -122,7 +122,9 @@ fn algorithm_2(
     params: &ControllerParams,
 ) -> PedestrianConstraints {
     let n = params.horizon;
-    let r_c = ped.radius + params.wheelchair_radius;
+    // r_c of eq. 5.3 and a margin for what the rows, linearised at predicted headings, do
+    // not see of the centre's motion.
+    let r_c = ped.radius + params.wheelchair_radius + params.r_c_margin;
     let mut steps = Vec::with_capacity(n);
     let mut sources = Vec::with_capacity(n);
     let mut personal_space = None;
