@@ -11,12 +11,47 @@ const NOISE: u32 = u32::MAX - 1;
 /// Largest number of grid cells along an axis.
 const MAX_AXIS_CELLS: usize = 1024;
 
+/// DBSCAN's clusters as one flat list: cluster `k` is `members()[starts[k]..starts[k + 1]]`
+/// (reused between cycles, so a cycle allocates nothing once the buffers have grown).
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
+pub struct Clusters {
+    members: Vec<usize>,
+    starts: Vec<usize>,
+}
+
+impl Clusters {
+    /// Number of clusters.
+    pub fn len(&self) -> usize {
+        self.starts.len().saturating_sub(1)
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// The point indices of cluster `k`, ascending.
+    pub fn get(&self, k: usize) -> &[usize] {
+        &self.members[self.starts[k]..self.starts[k + 1]]
+    }
+
+    /// Every cluster in order, each as its ascending point indices.
+    pub fn iter(&self) -> impl Iterator<Item = &[usize]> + '_ {
+        self.starts.windows(2).map(|w| &self.members[w[0]..w[1]])
+    }
+
+    fn clear(&mut self) {
+        self.members.clear();
+        self.starts.clear();
+    }
+}
+
 /// DBSCAN with reusable scratch space (keep one per node to avoid allocating every cycle).
 #[derive(Debug, Clone, Default)]
 pub struct Clusterer {
     /// Point indices sorted by cell (counting sort), and where each cell starts.
     order: Vec<u32>,
     cell_start: Vec<u32>,
+    /// Each point's cell (padded grid index), computed once per cycle.
     cell_of: Vec<u32>,
     /// Per cell, points not yet in a cluster (unvisited or noise).
     cell_open: Vec<u32>,
@@ -26,22 +61,26 @@ pub struct Clusterer {
     grid: Grid,
 }
 
-/// A dense grid over the points' bounding box.
+/// A dense grid over the points' bounding box with one empty cell of padding on every side,
+/// so the 3 × 3 cells around any point's cell exist: no bounds checks in the neighbour
+/// search, and each row of three cells is one contiguous run of `order`.
 #[derive(Debug, Clone, Copy, Default)]
 struct Grid {
     origin_x: f64,
     origin_y: f64,
     inv: f64,
+    /// Cells along x and y, padding included.
     cols: usize,
     rows: usize,
 }
 
 impl Grid {
-    fn cell(&self, p: &Vec2) -> (usize, usize) {
+    /// The padded index of `p`'s cell.
+    fn cell(&self, p: &Vec2) -> usize {
         // In range by construction; clamp against rounding.
         let c = ((p.x - self.origin_x) * self.inv) as usize;
         let r = ((p.y - self.origin_y) * self.inv) as usize;
-        (c.min(self.cols - 1), r.min(self.rows - 1))
+        (r.min(self.rows - 3) + 1) * self.cols + c.min(self.cols - 3) + 1
     }
 }
 
@@ -55,16 +94,29 @@ impl Clusterer {
     /// through ε-neighbourhoods plus the border points they reach. Noise is left out.
     /// Returns each cluster as point indices.
     pub fn cluster(&mut self, points: &[Vec2], eps: f64, min_points: usize) -> Vec<Vec<usize>> {
+        let mut out = Clusters::default();
+        self.cluster_into(points, eps, min_points, &mut out);
+        out.iter().map(<[usize]>::to_vec).collect()
+    }
+
+    /// [`Clusterer::cluster`] into reused buffers.
+    pub fn cluster_into(
+        &mut self,
+        points: &[Vec2],
+        eps: f64,
+        min_points: usize,
+        out: &mut Clusters,
+    ) {
+        out.clear();
         let n = points.len();
-        let mut clusters: Vec<Vec<usize>> = Vec::new();
         if n == 0 || eps.is_nan() || eps <= 0.0 {
-            return clusters;
+            return;
         }
         self.build_grid(points, eps);
         self.labels.clear();
         self.labels.resize(n, UNVISITED);
         let eps2 = eps * eps;
-
+        let mut clusters = 0u32;
         for start in 0..n {
             if self.labels[start] != UNVISITED {
                 continue;
@@ -74,31 +126,54 @@ impl Clusterer {
                 self.labels[start] = NOISE;
                 continue;
             }
-            let id = clusters.len() as u32;
-            let mut members = vec![start];
+            let id = clusters;
+            clusters += 1;
             self.labels[start] = id;
             self.cell_open[self.cell_of[start] as usize] -= 1;
             self.queue.clear();
-            self.absorb(id, &mut members);
+            self.absorb(id);
             while let Some(q) = self.queue.pop() {
                 // Nothing left to absorb around q: its core status no longer matters.
-                if self.all_taken_around(&points[q as usize]) {
+                if self.all_taken_around(q as usize) {
                     continue;
                 }
                 self.region(points, q as usize, eps2);
                 if self.neighbours.len() >= min_points {
-                    self.absorb(id, &mut members);
+                    self.absorb(id);
                 }
             }
-            members.sort_unstable();
-            clusters.push(members);
         }
-        clusters
+        self.collect_members(clusters as usize, out);
+    }
+
+    /// Each cluster's members from the labels, by a counting sort on the label: ascending
+    /// indices within a cluster without sorting, clusters in the order they were found.
+    fn collect_members(&mut self, clusters: usize, out: &mut Clusters) {
+        out.starts.resize(clusters + 1, 0);
+        for &l in &self.labels {
+            if (l as usize) < clusters {
+                out.starts[l as usize + 1] += 1;
+            }
+        }
+        for k in 0..clusters {
+            out.starts[k + 1] += out.starts[k];
+        }
+        out.members.resize(out.starts[clusters], 0);
+        // The next free slot of each cluster (the queue's buffer, idle now).
+        let next = &mut self.queue;
+        next.clear();
+        next.extend(out.starts[..clusters].iter().map(|&s| s as u32));
+        for (i, &l) in self.labels.iter().enumerate() {
+            if (l as usize) < clusters {
+                out.members[next[l as usize] as usize] = i;
+                next[l as usize] += 1;
+            }
+        }
     }
 
     /// Labels the current neighbours with `id`: unvisited ones are queued for expansion, noise
     /// ones join as border points. Each point is queued at most once.
-    fn absorb(&mut self, id: u32, members: &mut Vec<usize>) {
+    fn absorb(&mut self, id: u32) {
         for &r in &self.neighbours {
             let l = &mut self.labels[r as usize];
             if *l == UNVISITED || *l == NOISE {
@@ -106,20 +181,18 @@ impl Clusterer {
                     self.queue.push(r);
                 }
                 *l = id;
-                members.push(r as usize);
                 self.cell_open[self.cell_of[r as usize] as usize] -= 1;
             }
         }
     }
 
-    /// Every point in the 3 × 3 cells around `p` already belongs to a cluster.
-    fn all_taken_around(&self, p: &Vec2) -> bool {
-        let g = self.grid;
-        let (c, r) = g.cell(p);
-        (r.saturating_sub(1)..=(r + 1).min(g.rows - 1)).all(|rr| {
-            (c.saturating_sub(1)..=(c + 1).min(g.cols - 1))
-                .all(|cc| self.cell_open[rr * g.cols + cc] == 0)
-        })
+    /// Every point in the 3 × 3 cells around point `i`'s cell already belongs to a cluster.
+    fn all_taken_around(&self, i: usize) -> bool {
+        let (k, cols) = (self.cell_of[i] as usize, self.grid.cols);
+        let open = &self.cell_open;
+        [k - cols, k, k + cols]
+            .iter()
+            .all(|&m| (open[m - 1] | open[m] | open[m + 1]) == 0)
     }
 
     fn build_grid(&mut self, points: &[Vec2], eps: f64) {
@@ -136,7 +209,7 @@ impl Clusterer {
             size = f64::MAX;
         }
         let inv = 1.0 / size;
-        let axis = |d: f64| ((d * inv).min((MAX_AXIS_CELLS - 1) as f64).max(0.0) as usize) + 1;
+        let axis = |d: f64| ((d * inv).min((MAX_AXIS_CELLS - 1) as f64).max(0.0) as usize) + 3;
         let (cols, rows) = (axis(hi.x - lo.x), axis(hi.y - lo.y));
         self.grid = Grid {
             origin_x: lo.x,
@@ -150,13 +223,12 @@ impl Clusterer {
         self.cell_start.resize(cells + 1, 0);
         self.cell_of.clear();
         for p in points {
-            let (c, r) = self.grid.cell(p);
-            let k = r * cols + c;
+            let k = self.grid.cell(p);
             self.cell_of.push(k as u32);
             self.cell_start[k + 1] += 1;
         }
         self.cell_open.clear();
-        self.cell_open.extend(self.cell_start[1..].iter().copied());
+        self.cell_open.extend_from_slice(&self.cell_start[1..]);
         for k in 0..cells {
             self.cell_start[k + 1] += self.cell_start[k];
         }
@@ -177,16 +249,16 @@ impl Clusterer {
     fn region(&mut self, points: &[Vec2], i: usize, eps2: f64) {
         self.neighbours.clear();
         let p = points[i];
-        let g = self.grid;
-        let (c, r) = g.cell(&p);
-        for rr in r.saturating_sub(1)..=(r + 1).min(g.rows - 1) {
-            for cc in c.saturating_sub(1)..=(c + 1).min(g.cols - 1) {
-                let k = rr * g.cols + cc;
-                let (a, b) = (self.cell_start[k] as usize, self.cell_start[k + 1] as usize);
-                for &j in &self.order[a..b] {
-                    if (points[j as usize] - p).norm_squared() <= eps2 {
-                        self.neighbours.push(j);
-                    }
+        let (k, cols) = (self.cell_of[i] as usize, self.grid.cols);
+        for row in [k - cols, k, k + cols] {
+            // Three neighbouring cells of a row are contiguous in `order`.
+            let (a, b) = (
+                self.cell_start[row - 1] as usize,
+                self.cell_start[row + 2] as usize,
+            );
+            for &j in &self.order[a..b] {
+                if (points[j as usize] - p).norm_squared() <= eps2 {
+                    self.neighbours.push(j);
                 }
             }
         }

@@ -1,7 +1,7 @@
 //! The perception core shared by the ROS node and the headless runner: sweeps in, tracked
 //! virtual boxes out.
 
-use crate::clustering::Clusterer;
+use crate::clustering::{Clusterer, Clusters};
 use crate::error::PerceptionError;
 use crate::params::PerceptionParams;
 use crate::scan::Sweep;
@@ -47,6 +47,7 @@ pub struct Perception {
     segment_filter: SegmentFilter,
     tracker: Tracker,
     clusterer: Clusterer,
+    clusters: Clusters,
     boxes: Vec<VirtualBox>,
     stats: CycleStats,
     // Scratch, reused every cycle.
@@ -61,6 +62,11 @@ pub struct Perception {
     points: Vec<Vec2>,
     point_sweep: Vec<usize>,
     part: Vec<Vec2>,
+    predicted: Vec<Vec2>,
+    inside: Vec<Vec2>,
+    owner: Vec<usize>,
+    sub: Vec<usize>,
+    detections: Vec<Detection>,
 }
 
 impl Perception {
@@ -91,6 +97,7 @@ impl Perception {
             segment_filter,
             tracker,
             clusterer: Clusterer::new(),
+            clusters: Clusters::default(),
             boxes: Vec::new(),
             stats: CycleStats::default(),
             sweep_kept: Vec::new(),
@@ -104,6 +111,11 @@ impl Perception {
             points: Vec::new(),
             point_sweep: Vec::new(),
             part: Vec::new(),
+            predicted: Vec::new(),
+            inside: Vec::new(),
+            owner: Vec::new(),
+            sub: Vec::new(),
+            detections: Vec::new(),
         })
     }
 
@@ -250,76 +262,16 @@ impl Perception {
         stats.candidate_points = self.points.len();
 
         // 2. Clustering.
-        let clusters = self.clusterer.cluster(
+        self.clusterer.cluster_into(
             &self.points,
             self.params.cluster_distance,
             self.params.cluster_min_points,
+            &mut self.clusters,
         );
-        stats.clusters = clusters.len();
+        stats.clusters = self.clusters.len();
 
         // 3. Virtual boxes; a cluster holding two confirmed tracks is split between them.
-        self.boxes.clear();
-        let body = self.params.body_radius;
-        let box_tol = self.params.box_point_tolerance;
-        let predicted: Vec<Vec2> = self
-            .tracker
-            .tracks()
-            .iter()
-            .filter(|t| t.is_confirmed())
-            .map(Track::position)
-            .collect();
-        for members in &clusters {
-            self.part.clear();
-            self.part.extend(members.iter().map(|&i| self.points[i]));
-            let Some(mec) = min_enclosing_circle_reordering(&mut self.part) else {
-                continue;
-            };
-            let inside: Vec<Vec2> = if mec.circle.radius > self.params.merged_cluster_factor * body
-            {
-                predicted
-                    .iter()
-                    .copied()
-                    .filter(|c| (c - mec.circle.center).norm() <= mec.circle.radius + body)
-                    .collect()
-            } else {
-                Vec::new()
-            };
-            if inside.len() >= 2 {
-                stats.split_clusters += 1;
-                let nearest = |q: &Vec2| -> usize {
-                    let mut best = 0;
-                    for (m, c) in inside.iter().enumerate() {
-                        if (q - c).norm_squared() < (q - inside[best]).norm_squared() {
-                            best = m;
-                        }
-                    }
-                    best
-                };
-                let owner: Vec<usize> = members.iter().map(|&i| nearest(&self.points[i])).collect();
-                for k in 0..inside.len() {
-                    let sub: Vec<usize> = members
-                        .iter()
-                        .zip(&owner)
-                        .filter(|(_, &o)| o == k)
-                        .map(|(&i, _)| i)
-                        .collect();
-                    if sub.len() < self.params.cluster_min_points {
-                        continue;
-                    }
-                    self.part.clear();
-                    self.part.extend(sub.iter().map(|&i| self.points[i]));
-                    if let Some(m) = min_enclosing_circle_reordering(&mut self.part) {
-                        let view = self.viewpoint(&sub, sweeps);
-                        self.boxes
-                            .push(enlarge_to_body(&m, &self.part, view, body, box_tol));
-                    }
-                }
-            } else {
-                let view = self.viewpoint(members, sweeps);
-                self.boxes
-                    .push(enlarge_to_body(&mec, &self.part, view, body, box_tol));
-            }
-        }
+        self.boxes_of_clusters(sweeps, &mut stats);
         let max_r = self.params.max_obstacle_radius;
         let before = self.boxes.len();
         self.boxes.retain(|b| b.circle.radius <= max_r);
@@ -327,25 +279,105 @@ impl Perception {
         stats.detections = self.boxes.len();
 
         // 4. Tracking.
-        let detections: Vec<Detection> = self
-            .boxes
-            .iter()
-            .map(|b| Detection {
-                center: b.circle.center,
-                radius: b.circle.radius,
-            })
-            .collect();
-        self.tracker.correct(&detections);
+        self.detections.clear();
+        self.detections.extend(self.boxes.iter().map(|b| Detection {
+            center: b.circle.center,
+            radius: b.circle.radius,
+        }));
+        self.tracker.correct(&self.detections);
         self.stats = stats;
         Ok(self.tracker.obstacles())
     }
 
-    /// Mean position of the sensors that saw the points `members`.
-    fn viewpoint(&self, members: &[usize], sweeps: &[Sweep]) -> Vec2 {
-        let mut sum = Vec2::zeros();
-        for &i in members {
-            sum += sweeps[self.point_sweep[i]].origin;
+    /// Step 3 of [`Perception::update`]: one virtual box per cluster into `self.boxes`, or
+    /// one per confirmed track inside a cluster that holds two or more (people walking close
+    /// together merge into one cluster).
+    fn boxes_of_clusters(&mut self, sweeps: &[Sweep], stats: &mut CycleStats) {
+        self.boxes.clear();
+        let body = self.params.body_radius;
+        let box_tol = self.params.box_point_tolerance;
+        self.predicted.clear();
+        self.predicted.extend(
+            self.tracker
+                .tracks()
+                .iter()
+                .filter(|t| t.is_confirmed())
+                .map(Track::position),
+        );
+        let Self {
+            params,
+            clusters,
+            points,
+            point_sweep,
+            part,
+            predicted,
+            inside,
+            owner,
+            sub,
+            boxes,
+            ..
+        } = self;
+        for members in clusters.iter() {
+            part.clear();
+            part.extend(members.iter().map(|&i| points[i]));
+            let Some(mec) = min_enclosing_circle_reordering(part) else {
+                continue;
+            };
+            inside.clear();
+            if mec.circle.radius > params.merged_cluster_factor * body {
+                inside.extend(
+                    predicted
+                        .iter()
+                        .copied()
+                        .filter(|c| (c - mec.circle.center).norm() <= mec.circle.radius + body),
+                );
+            }
+            if inside.len() < 2 {
+                let view = viewpoint(point_sweep, members, sweeps);
+                boxes.push(enlarge_to_body(&mec, part, view, body, box_tol));
+                continue;
+            }
+            stats.split_clusters += 1;
+            let nearest = |q: &Vec2| -> usize {
+                let mut best = 0;
+                for (m, c) in inside.iter().enumerate() {
+                    if (q - c).norm_squared() < (q - inside[best]).norm_squared() {
+                        best = m;
+                    }
+                }
+                best
+            };
+            owner.clear();
+            owner.extend(members.iter().map(|&i| nearest(&points[i])));
+            for k in 0..inside.len() {
+                sub.clear();
+                sub.extend(
+                    members
+                        .iter()
+                        .zip(owner.iter())
+                        .filter(|(_, &o)| o == k)
+                        .map(|(&i, _)| i),
+                );
+                if sub.len() < params.cluster_min_points {
+                    continue;
+                }
+                part.clear();
+                part.extend(sub.iter().map(|&i| points[i]));
+                if let Some(m) = min_enclosing_circle_reordering(part) {
+                    let view = viewpoint(point_sweep, sub, sweeps);
+                    boxes.push(enlarge_to_body(&m, part, view, body, box_tol));
+                }
+            }
         }
-        sum / members.len().max(1) as f64
     }
+}
+
+/// Mean position of the sensors that saw the points `members` (`point_sweep[i]`: the sweep
+/// point `i` came from).
+fn viewpoint(point_sweep: &[usize], members: &[usize], sweeps: &[Sweep]) -> Vec2 {
+    let mut sum = Vec2::zeros();
+    for &i in members {
+        sum += sweeps[point_sweep[i]].origin;
+    }
+    sum / members.len().max(1) as f64
 }

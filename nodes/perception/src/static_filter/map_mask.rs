@@ -13,9 +13,10 @@ pub struct StaticMap {
     width: usize,
     height: usize,
     margin: f64,
-    /// Row-major like the grid: true where the cell centre lies within `margin` of an
-    /// occupied cell centre.
-    near_occupied: Vec<bool>,
+    /// Row-major like the grid, one bit per cell (64 cells a word, so a 200 × 200 map's
+    /// mask is 5 KB and stays in L1 across a scan's lookups): set where the cell centre lies
+    /// within `margin` of an occupied cell centre.
+    near_occupied: Vec<u64>,
     /// Squared distance (cells²) of each cell to the nearest occupied cell, f32 to halve memory.
     dist2_cells: Vec<f32>,
 }
@@ -37,7 +38,7 @@ impl StaticMap {
             width: w,
             height: h,
             margin,
-            near_occupied: f.iter().map(|&d| d <= limit).collect(),
+            near_occupied: bits(f.iter().map(|&d| d <= limit)),
             dist2_cells: f.iter().map(|&d| d as f32).collect(),
         }
     }
@@ -55,13 +56,15 @@ impl StaticMap {
     }
 
     /// Static structure at `p`?
+    #[inline]
     pub fn is_static(&self, p: Vec2) -> bool {
         match self.index_of(p) {
-            Some(i) => self.near_occupied[i],
+            Some(i) => self.near_occupied[i / 64] >> (i % 64) & 1 == 1,
             None => self.outside_distance(p) < self.margin,
         }
     }
 
+    #[inline]
     fn index_of(&self, p: Vec2) -> Option<usize> {
         let q = (p - self.origin) * self.inv_resolution;
         if !(q.x >= 0.0 && q.y >= 0.0) {
@@ -84,6 +87,20 @@ impl StaticMap {
             d
         }
     }
+}
+
+/// Packs `flags` into bits, 64 a word, flag `i` in bit `i % 64` of word `i / 64`.
+fn bits(flags: impl Iterator<Item = bool>) -> Vec<u64> {
+    let mut words = Vec::new();
+    for (i, f) in flags.enumerate() {
+        if i % 64 == 0 {
+            words.push(0);
+        }
+        if let Some(w) = words.last_mut() {
+            *w |= u64::from(f) << (i % 64);
+        }
+    }
+    words
 }
 
 #[cfg(test)]

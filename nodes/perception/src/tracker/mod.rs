@@ -267,8 +267,12 @@ impl Tracker {
 /// Negative log-likelihood of pairing (up to a constant), or [`FORBIDDEN`] outside the gates.
 fn pair_cost(kf: &ConstantVelocityKf, d: &Detection, r: f64, p: &TrackerParams) -> f64 {
     let inn = kf.innovation(d.center, r);
+    // The distance gate first: it rejects most pairs of a crowd without inverting S.
+    if inn.residual.norm() > p.gate_distance {
+        return FORBIDDEN;
+    }
     let m2 = inn.mahalanobis2();
-    if m2.is_nan() || m2 > p.gate_chi2 || inn.residual.norm() > p.gate_distance {
+    if m2.is_nan() || m2 > p.gate_chi2 {
         return FORBIDDEN;
     }
     let det = inn.covariance.determinant();
