@@ -11,6 +11,10 @@
 //! [`TestParams`]. Test files: `tests/interop.rs` (Cyclone DDS both ways, services),
 //! `tests/params.rs` (parameter files, overrides and the three refusals). Further end-to-end
 //! tests go into more files under `tests/`.
+//!
+//! [`bench_report`] is the benches' shared report (table and `folla-bench/<name>.json`).
+
+pub mod bench_report;
 
 use std::{
     fmt::Write as _,

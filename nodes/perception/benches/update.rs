@@ -1,30 +1,47 @@
-//! One perception cycle: two TiM561 scans (2 × 811 beams) of a 10 × 10 m room with 20
-//! pedestrians, map loaded, 20 tracks live. Target: under 150 µs.
+//! Perception's cycle time, thread CPU per call (`cpu_time::ThreadTime`: the figures do not
+//! count the time other builds on the same cores take, though their cache pollution shows).
 //!
-//! Thread-CPU percentiles of the library ([`Perception::update`], and with the scans' conversion
-//! to sweeps) and of the node core ([`PerceptionNode::handle`]: `/tf`, the rear and the front
-//! scan as messages in, `/obstacles` and `~/markers` out), so the core's overhead over the
-//! library shows.
+//! 1. The reference scene: two TiM561 scans (2 × 811 beams) of a 10 × 10 m room with 20
+//!    pedestrians, map loaded, 20 tracks live: the library ([`Perception::update`], and with
+//!    the scans' conversion to sweeps) and the node core ([`PerceptionNode::handle`]: `/tf`,
+//!    the rear and the front scan as messages in, `/obstacles` and `~/markers` out), so the
+//!    core's overhead over the library shows. Per call, and as means of batches of 100 (the
+//!    form of earlier figures).
+//! 2. Scaling with people: 0, 5, 10, 20, 40 pedestrians in a 14 × 14 m room (2 × 811 beams).
+//! 3. Scaling with points: 20 pedestrians, 2 × 203 … 2 × 3244 beams over the same field of
+//!    view.
+//!
+//! Prints the table and writes `$CARGO_TARGET_DIR/folla-bench/perception_update.json`.
 
 #[path = "../tests/common/mod.rs"]
 mod common;
 
-use common::{cast_ranges, mounts, raw, scan_msg, SCAN_RATE};
-use criterion::{criterion_group, criterion_main, Criterion};
+use common::{cast_beams, mounts, raw, scan_msg, BEAMS, SCAN_RATE};
+use cpu_time::ThreadTime;
 use folla_msgs::Time;
 use folla_perception::{
-    scan_to_sweep, Perception, PerceptionInput, PerceptionNode, PerceptionOutput, PerceptionParams,
+    scan_to_sweep, Perception, PerceptionInput, PerceptionNode, PerceptionParams, Sweep,
 };
 use folla_ros::convert::{occupancy::occupancy_grid, tf::tf_message};
-use folla_types::stats::Percentiles;
-use folla_types::{GridMap, Pose2, Vec2, World};
+use folla_system_tests::bench_report::BenchReport;
+use folla_types::{GridMap, Pose2, Segment, Vec2, World};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use std::hint::black_box;
 
-fn scene() -> (World, Vec<(Vec2, Vec2)>) {
-    let world = World::new([0.0, 0.0, 10.0, 10.0], vec![]).unwrap();
-    // 20 pedestrians on a 5 × 4 grid around the wheelchair at (5, 5), walking.
+/// Calls per case (per-call figures); the reference cases take more.
+const CALLS: usize = 2000;
+const REFERENCE_CALLS: usize = 5000;
+
+/// A room, its pedestrians (position, velocity) and the wheelchair's pose.
+struct Scene {
+    world: World,
+    peds: Vec<(Vec2, Vec2)>,
+    base: Pose2,
+}
+
+/// The reference scene: 20 pedestrians on a 5 × 4 grid around the wheelchair at (5, 5).
+fn reference_scene() -> Scene {
     let mut peds = Vec::new();
     for i in 0..5 {
         for j in 0..4 {
@@ -36,112 +53,143 @@ fn scene() -> (World, Vec<(Vec2, Vec2)>) {
             peds.push((p, v));
         }
     }
-    (world, peds)
+    Scene {
+        world: World::new([0.0, 0.0, 10.0, 10.0], vec![]).unwrap(),
+        peds,
+        base: Pose2::new(5.0, 5.0, 0.3),
+    }
 }
 
-fn bench(c: &mut Criterion) {
-    let (world, peds) = scene();
-    let walls = world.segments();
-    let base = Pose2::new(5.0, 5.0, 0.3);
-    let poses: Vec<Pose2> = mounts().iter().map(|m| base.compose(m)).collect();
-    let mut rng = ChaCha8Rng::seed_from_u64(1);
-    let mut perception = Perception::new(PerceptionParams::default()).unwrap();
-    perception.set_map(&GridMap::from_world(&world, 0.05).unwrap());
-
-    let cast = |t: f64, rng: &mut ChaCha8Rng| -> Vec<Vec<f32>> {
-        let now: Vec<(Vec2, f64)> = peds.iter().map(|(p, v)| (p + v * t, 0.3)).collect();
-        poses
-            .iter()
-            .map(|s| cast_ranges(s, &now, &walls, 0.02, rng))
-            .collect()
-    };
-    // Warm up: tracks confirmed and moving.
-    let mut t = 0.0;
-    for _ in 0..30 {
-        let ranges = cast(t, &mut rng);
-        let sweeps: Vec<_> = ranges
-            .iter()
-            .zip(&poses)
-            .map(|(r, p)| scan_to_sweep(&raw(r), p).unwrap())
-            .collect();
-        perception.update(t, &sweeps).unwrap();
-        t += 1.0 / SCAN_RATE;
+/// `n` (≤ 40) pedestrians spread over a 14 × 14 m room around the wheelchair at (7, 7): the
+/// first `n` of a 7 × 6 grid taken in a fixed scattered order, so every count fills the room.
+fn crowd_scene(n: usize) -> Scene {
+    let mut spots = Vec::new();
+    for i in 0..7 {
+        for j in 0..6 {
+            let p = Vec2::new(
+                1.0 + 2.0 * i as f64,
+                1.1 + 2.3 * j as f64 + 0.3 * (i % 2) as f64,
+            );
+            if (p - Vec2::new(7.0, 7.0)).norm() > 1.2 {
+                let v = Vec2::new(0.3 * ((i + j) % 3) as f64 - 0.3, 0.2 * (j % 2) as f64 - 0.1);
+                spots.push(((i * 17 + j * 11) % 42, (p, v)));
+            }
+        }
     }
-    let published = perception.update(t, &[]).map(|o| o.len()).unwrap_or(0);
-    let ranges = cast(t, &mut rng);
-    let sweeps: Vec<_> = ranges
-        .iter()
-        .zip(&poses)
-        .map(|(r, p)| scan_to_sweep(&raw(r), p).unwrap())
-        .collect();
+    spots.sort_by_key(|s| s.0);
+    Scene {
+        world: World::new([0.0, 0.0, 14.0, 14.0], vec![]).unwrap(),
+        peds: spots.into_iter().take(n).map(|s| s.1).collect(),
+        base: Pose2::new(7.0, 7.0, 0.3),
+    }
+}
+
+impl Scene {
+    fn sensor_poses(&self) -> Vec<Pose2> {
+        mounts().iter().map(|m| self.base.compose(m)).collect()
+    }
+
+    /// Both scans at time `t`, `beams` beams each.
+    fn ranges(&self, t: f64, beams: usize, rng: &mut ChaCha8Rng) -> Vec<Vec<f32>> {
+        let walls: Vec<Segment> = self.world.segments();
+        let now: Vec<(Vec2, f64)> = self.peds.iter().map(|(p, v)| (p + v * t, 0.3)).collect();
+        self.sensor_poses()
+            .iter()
+            .map(|s| cast_beams(s, &now, &walls, 0.02, beams, rng))
+            .collect()
+    }
+
+    fn sweeps(&self, ranges: &[Vec<f32>]) -> Vec<Sweep> {
+        ranges
+            .iter()
+            .zip(self.sensor_poses())
+            .map(|(r, p)| scan_to_sweep(&raw(r), &p).unwrap())
+            .collect()
+    }
+
+    /// A perception core with the map, after 30 cycles of the crowd walking (tracks confirmed
+    /// and moving); returns it, the last cycle's ranges and stamp.
+    fn warmed_up(&self, beams: usize) -> (Perception, Vec<Vec<f32>>, f64) {
+        let mut rng = ChaCha8Rng::seed_from_u64(1);
+        let mut perception = Perception::new(PerceptionParams::default()).unwrap();
+        perception.set_map(&GridMap::from_world(&self.world, 0.05).unwrap());
+        let mut ranges = Vec::new();
+        let mut t = 0.0;
+        for _ in 0..31 {
+            ranges = self.ranges(t, beams, &mut rng);
+            perception.update(t, &self.sweeps(&ranges)).unwrap();
+            t += 1.0 / SCAN_RATE;
+        }
+        (perception, ranges, t)
+    }
+}
+
+/// Thread CPU time of each of `calls` calls of `f`, µs.
+fn per_call(calls: usize, mut f: impl FnMut()) -> Vec<f64> {
+    (0..calls)
+        .map(|_| {
+            let start = ThreadTime::now();
+            f();
+            start.elapsed().as_secs_f64() * 1e6
+        })
+        .collect()
+}
+
+/// Mean thread CPU time per call over batches of 100 calls, µs (`calls / 100` samples).
+fn batch_means(calls: usize, mut f: impl FnMut()) -> Vec<f64> {
+    (0..calls / 100)
+        .map(|_| {
+            let start = ThreadTime::now();
+            for _ in 0..100 {
+                f();
+            }
+            start.elapsed().as_secs_f64() * 1e6 / 100.0
+        })
+        .collect()
+}
+
+/// Part 1: the library and the node core in the reference scene.
+fn reference(report: &mut BenchReport) {
+    let scene = reference_scene();
+    let (mut perception, ranges, t) = scene.warmed_up(BEAMS);
+    let sweeps = scene.sweeps(&ranges);
     let obs = perception.update(t, &sweeps).unwrap();
-    eprintln!("stats: {:?}", perception.stats());
+    eprintln!("reference scene: {:?}", perception.stats());
     eprintln!(
-        "scene: {} points, {} tracks, {} obstacles published ({} after an empty cycle)",
+        "reference scene: {} points, {} tracks, {} obstacles",
         sweeps.iter().map(|s| s.points.len()).sum::<usize>(),
         perception.tracks().len(),
-        obs.len(),
-        published
+        obs.len()
     );
-
     let mut stamp = t;
-    cpu_time_report("update (thread CPU time)", 5000, || {
+    let mut update = || {
         stamp += 1e-6;
         black_box(perception.update(stamp, black_box(&sweeps)).unwrap());
-    });
-    cpu_time_report("2 scans to sweeps + update (thread CPU time)", 5000, || {
+    };
+    report.add("update, 20 people", &per_call(REFERENCE_CALLS, &mut update));
+    report.add(
+        "update, 20 people (batch means)",
+        &batch_means(REFERENCE_CALLS, &mut update),
+    );
+    let mut cycle = || {
         stamp += 1e-6;
-        let sweeps: Vec<_> = ranges
-            .iter()
-            .zip(&poses)
-            .map(|(r, p)| scan_to_sweep(&raw(r), p).unwrap())
-            .collect();
+        let sweeps = scene.sweeps(&ranges);
         black_box(perception.update(stamp, black_box(&sweeps)).unwrap());
-    });
-    node_cycle(&world, &base, &poses, &peds, &walls);
-    c.bench_function("cycle: 2 scans to sweeps + update (20 pedestrians)", |b| {
-        b.iter(|| {
-            stamp += 1e-6;
-            let sweeps: Vec<_> = ranges
-                .iter()
-                .zip(&poses)
-                .map(|(r, p)| scan_to_sweep(&raw(r), p).unwrap())
-                .collect();
-            black_box(perception.update(stamp, black_box(&sweeps)).unwrap())
-        })
-    });
-    c.bench_function("update only (2 × 811 points, 20 pedestrians)", |b| {
-        b.iter(|| {
-            stamp += 1e-6;
-            black_box(perception.update(stamp, black_box(&sweeps)).unwrap())
-        })
-    });
-    let mut no_map = Perception::new(PerceptionParams::default()).unwrap();
-    for k in 0..10 {
-        no_map.update(k as f64, &sweeps).unwrap();
-    }
-    let mut stamp2 = 10.0;
-    c.bench_function("update only, no map (segment filter)", |b| {
-        b.iter(|| {
-            stamp2 += 1e-6;
-            black_box(no_map.update(stamp2, black_box(&sweeps)).unwrap())
-        })
-    });
+    };
+    report.add(
+        "2 scans to sweeps + update, 20 people",
+        &per_call(REFERENCE_CALLS, &mut cycle),
+    );
+    node_core(&scene, report);
 }
 
-/// The node core's two-scan cycle through [`PerceptionNode::handle`], in the same scene:
+/// The node core's two-scan cycle through [`PerceptionNode::handle`] in the reference scene:
 /// warmed up like the library, then the last scans again every 1/15 s (the messages are
-/// cloned outside the timed batches).
-fn node_cycle(
-    world: &World,
-    base: &Pose2,
-    poses: &[Pose2],
-    peds: &[(Vec2, Vec2)],
-    walls: &[folla_types::Segment],
-) {
+/// made outside the timing).
+fn node_core(scene: &Scene, report: &mut BenchReport) {
     use PerceptionInput as I;
     let mut node = PerceptionNode::new(PerceptionParams::default()).unwrap();
-    let map = GridMap::from_world(world, 0.05).unwrap();
+    let map = GridMap::from_world(&scene.world, 0.05).unwrap();
     let [front, rear] = mounts();
     let statics = tf_message(
         Time::default(),
@@ -154,119 +202,126 @@ fn node_cycle(
     let t0 = Time::from_seconds(1.0);
     node.handle(Some(t0), I::Map(occupancy_grid(t0, "map", &map)));
     node.handle(Some(t0), I::TfStatic(statics));
-    let mut rng = ChaCha8Rng::seed_from_u64(1);
-    let cycle = |k: u64, ranges: &[Vec<f32>]| -> (Time, [I; 3]) {
+    let cycle = |k: usize, ranges: &[Vec<f32>]| -> (Time, [I; 3]) {
         let t = Time::from_nanos(1_000_000_000 + (k as f64 * 1e9 / SCAN_RATE) as i64);
         let scan = |topic: &str, frame: &str, r: &Vec<f32>| I::Scan {
             topic: topic.into(),
             msg: scan_msg(t, frame, r.clone()),
         };
         let inputs = [
-            I::Tf(tf_message(t, [("odom", "base_link", base)])),
+            I::Tf(tf_message(t, [("odom", "base_link", &scene.base)])),
             scan("/scan_rear", "laser_rear", &ranges[1]),
             scan("/scan_front", "laser_front", &ranges[0]),
         ];
         (t, inputs)
     };
+    let mut rng = ChaCha8Rng::seed_from_u64(1);
     let mut ranges = Vec::new();
-    for k in 0..30 {
-        let s = k as f64 / SCAN_RATE;
-        let now: Vec<(Vec2, f64)> = peds.iter().map(|(p, v)| (p + v * s, 0.3)).collect();
-        ranges = poses
-            .iter()
-            .map(|p| cast_ranges(p, &now, walls, 0.02, &mut rng))
-            .collect();
+    for k in 0..31 {
+        ranges = scene.ranges(k as f64 / SCAN_RATE, BEAMS, &mut rng);
         let (t, inputs) = cycle(k, &ranges);
         for i in inputs {
             node.handle(Some(t), i);
         }
     }
-    let published = |out: &[PerceptionOutput]| {
-        out.iter()
-            .find_map(|o| match o {
-                PerceptionOutput::Obstacles(m) => Some(m.obstacles.len()),
-                _ => None,
-            })
-            .unwrap_or(0)
-    };
-    let (t, inputs) = cycle(30, &ranges);
-    let out: Vec<_> = inputs
-        .into_iter()
-        .flat_map(|i| node.handle(Some(t), i))
-        .collect();
     eprintln!(
-        "node: {} obstacles published, {} outputs per cycle, {} tracks",
-        published(&out),
-        out.len(),
+        "node core: {} tracks after the warm-up",
         node.perception().tracks().len()
     );
     let mut k = 31;
-    cpu_time_batches(
-        "node core: /tf + 2 scans through handle (thread CPU time)",
-        50,
-        || {
-            (0..100)
-                .map(|_| {
-                    k += 1;
-                    cycle(k, &ranges)
-                })
-                .collect()
-        },
-        |(t, inputs)| {
-            for i in inputs {
-                black_box(node.handle(Some(t), black_box(i)));
-            }
-        },
-    );
-}
-
-/// This thread's CPU time, ns (Linux `/proc/thread-self/schedstat`, first field), so that the
-/// figure does not depend on how many other builds share the 2 cores.
-fn thread_cpu_ns() -> Option<u64> {
-    let s = std::fs::read_to_string("/proc/thread-self/schedstat").ok()?;
-    s.split_whitespace().next()?.parse().ok()
-}
-
-/// Runs `f` in batches of 100 and prints the per-call CPU time: mean, p50 and p99 of batches
-/// (schedstat is updated at scheduler ticks, so a batch must span several of them).
-fn cpu_time_report(name: &str, calls: usize, mut f: impl FnMut()) {
-    cpu_time_batches(name, calls / 100, || vec![(); 100], |()| f());
-}
-
-/// Runs `f` on each item of `batches` batches made by `prepare` (outside the timing) and
-/// prints the per-item CPU time: mean, p50 and p99 of batches.
-fn cpu_time_batches<T>(
-    name: &str,
-    batches: usize,
-    mut prepare: impl FnMut() -> Vec<T>,
-    mut f: impl FnMut(T),
-) {
-    let mut per_call = Vec::new();
-    for _ in 0..batches {
-        let items = prepare();
-        let n = items.len().max(1) as f64;
-        let Some(a) = thread_cpu_ns() else { return };
-        for item in items {
-            f(item);
-        }
-        let Some(b) = thread_cpu_ns() else { return };
-        per_call.push((b - a) as f64 / n / 1000.0);
-    }
-    let Some(p) = Percentiles::of(&per_call) else {
-        return;
+    let mut run = |n: usize, batch: usize| -> Vec<f64> {
+        (0..n / batch)
+            .map(|_| {
+                let cycles: Vec<_> = (0..batch)
+                    .map(|_| {
+                        k += 1;
+                        cycle(k, &ranges)
+                    })
+                    .collect();
+                let start = ThreadTime::now();
+                for (t, inputs) in cycles {
+                    for i in inputs {
+                        black_box(node.handle(Some(t), black_box(i)));
+                    }
+                }
+                start.elapsed().as_secs_f64() * 1e6 / batch as f64
+            })
+            .collect()
     };
-    let mean = per_call.iter().sum::<f64>() / per_call.len() as f64;
-    eprintln!(
-        "{name}: mean {mean:.1} µs, p50 {:.1} µs, p99 {:.1} µs per call ({} batches of 100)",
-        p.p50,
-        p.p99,
-        per_call.len()
+    report.add(
+        "node core: /tf + 2 scans, 20 people",
+        &run(REFERENCE_CALLS, 1),
+    );
+    report.add(
+        "node core: /tf + 2 scans, 20 people (batch means)",
+        &run(REFERENCE_CALLS, 100),
     );
 }
 
-criterion_group! {
-    name = benches;
-    config = Criterion::default().sample_size(50).measurement_time(std::time::Duration::from_secs(3));
-    targets = bench
+/// Part 2: scans + update against the number of pedestrians.
+fn people_scaling(report: &mut BenchReport) {
+    for n in [0, 5, 10, 20, 40] {
+        let scene = crowd_scene(n);
+        let (mut perception, ranges, mut stamp) = scene.warmed_up(BEAMS);
+        perception.update(stamp, &scene.sweeps(&ranges)).unwrap();
+        let s = *perception.stats();
+        let samples = per_call(CALLS, || {
+            stamp += 1e-6;
+            let sweeps = scene.sweeps(&ranges);
+            black_box(perception.update(stamp, black_box(&sweeps)).unwrap());
+        });
+        let case = format!(
+            "people {n:>2}: {} points, {} candidates, {} clusters, {} tracks",
+            s.input_points,
+            s.candidate_points,
+            s.clusters,
+            perception.tracks().len()
+        );
+        report.add(&case, &samples);
+    }
 }
-criterion_main!(benches);
+
+/// Part 3: scans + update against the number of beams, 20 pedestrians.
+fn point_scaling(report: &mut BenchReport) {
+    let scene = reference_scene();
+    for beams in [203, 406, 811, 1622, 3244] {
+        let (mut perception, ranges, mut stamp) = scene.warmed_up(beams);
+        perception.update(stamp, &scene.sweeps(&ranges)).unwrap();
+        let s = *perception.stats();
+        let samples = per_call(CALLS, || {
+            stamp += 1e-6;
+            let sweeps = scene.sweeps(&ranges);
+            black_box(perception.update(stamp, black_box(&sweeps)).unwrap());
+        });
+        let case = format!(
+            "beams 2 × {beams:>4}: {} points, {} candidates, {} clusters, {} tracks",
+            s.input_points,
+            s.candidate_points,
+            s.clusters,
+            perception.tracks().len()
+        );
+        report.add(&case, &samples);
+    }
+}
+
+fn main() {
+    // `cargo bench` passes `--bench`; a filter argument, if any, picks the parts to run.
+    let filter: Option<String> = std::env::args().skip(1).find(|a| !a.starts_with('-'));
+    let wanted = |part: &str| filter.as_deref().is_none_or(|f| part.contains(f));
+    let mut report = BenchReport::new("perception_update", "µs, thread CPU per call");
+    if wanted("reference") {
+        reference(&mut report);
+    }
+    if wanted("people") {
+        people_scaling(&mut report);
+    }
+    if wanted("beams") {
+        point_scaling(&mut report);
+    }
+    report.print();
+    if filter.is_none() {
+        report.write();
+    } else {
+        println!("a part of the bench only: perception_update.json not written");
+    }
+}

@@ -229,8 +229,10 @@ impl Clusterer {
         }
         self.cell_open.clear();
         self.cell_open.extend_from_slice(&self.cell_start[1..]);
-        for k in 0..cells {
-            self.cell_start[k + 1] += self.cell_start[k];
+        let mut sum = 0;
+        for c in &mut self.cell_start[1..] {
+            sum += *c;
+            *c = sum;
         }
         self.order.clear();
         self.order.resize(points.len(), 0);

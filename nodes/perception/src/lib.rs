@@ -79,7 +79,7 @@ pub use input::{check_stamp, on_time_backwards, BackwardsAction, StampVerdict};
 pub use node::{PerceptionInput, PerceptionNode, PerceptionOutput};
 pub use params::PerceptionParams;
 pub use perception::{CycleStats, Perception};
-pub use scan::{points_to_sweep, scan_to_sweep, RawScan, SkipCounts, Sweep};
+pub use scan::{points_to_sweep, scan_to_sweep, scan_to_sweep_into, RawScan, SkipCounts, Sweep};
 pub use static_filter::StaticMap;
 pub use tracker::{Detection, Track};
 pub use virtual_box::{min_enclosing_circle, virtual_box, Circle, EnclosingCircle, VirtualBox};

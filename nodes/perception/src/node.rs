@@ -24,7 +24,9 @@
 
 use crate::input::{check_stamp, on_time_backwards, BackwardsAction, StampVerdict, CLOCK_RESTART};
 use crate::ros_convert::{self, cloud_error_kind, raw_scan};
-use crate::{points_to_sweep, scan_to_sweep, Perception, PerceptionError, PerceptionParams, Sweep};
+use crate::{
+    points_to_sweep, scan_to_sweep_into, Perception, PerceptionError, PerceptionParams, Sweep,
+};
 use folla_msgs::folla_msgs::ObstacleArray;
 use folla_msgs::geometry_msgs::TransformStamped;
 use folla_msgs::nav_msgs::OccupancyGrid;
@@ -42,6 +44,9 @@ use std::collections::BTreeMap;
 
 /// Period of the throttle on bad-input warnings, s of node time.
 const WARN_PERIOD: f64 = 5.0;
+
+/// Sweeps kept for their point buffers between cycles (two lidars, with room to spare).
+const SPARE_SWEEPS: usize = 4;
 
 /// The `input` names of the records. Scans and clouds are recorded under their topic as
 /// written in `scan_topics` / `cloud_topics` (whatever the remapping) and told apart by their
@@ -102,6 +107,8 @@ pub struct PerceptionNode {
     /// The sweeps received since the last cycle, and the newest stamp among them.
     pending: Vec<Sweep>,
     pending_stamp: Option<Time>,
+    /// Sweeps of past cycles, their point buffers reused for the next scans.
+    spare: Vec<Sweep>,
     /// Stamp of the last sweep of the first scan topic, s.
     last_primary: f64,
     /// The latest node time seen, s.
@@ -125,6 +132,7 @@ impl PerceptionNode {
             statics: BTreeMap::new(),
             pending: Vec::new(),
             pending_stamp: None,
+            spare: Vec::new(),
             last_primary: f64::NEG_INFINITY,
             latest_now: f64::NEG_INFINITY,
             throttle: LogThrottle::new(WARN_PERIOD),
@@ -269,8 +277,9 @@ impl PerceptionNode {
         let Some(pose) = self.sensor_pose(topic, &msg.header.frame_id, stamp, t, out) else {
             return;
         };
-        match scan_to_sweep(&raw_scan(msg), &pose) {
-            Ok(sweep) => {
+        let mut sweep = self.spare.pop().unwrap_or_default();
+        match scan_to_sweep_into(&raw_scan(msg), &pose, &mut sweep) {
+            Ok(()) => {
                 let k = sweep.skipped;
                 if k.invalid() > 0 {
                     let text = format!(
@@ -284,6 +293,7 @@ impl PerceptionNode {
                 self.add_sweep(t, stamp, sweep, index == 0, out);
             }
             Err(e) => {
+                self.spare.push(sweep);
                 let text = format!("{topic}: scan dropped: {e}");
                 self.drop_input(&key(topic, e.kind()), t, text, out);
             }
@@ -430,9 +440,11 @@ impl PerceptionNode {
             }
         }
         let cycle_ms = started.elapsed().as_secs_f64() * 1e3;
-        // Keep the allocation for the next cycle.
+        // Keep the allocations for the next cycle: the list, and the scans' point buffers
+        // (a few: clouds arrive as new buffers and need not pile up).
         self.pending = sweeps;
-        self.pending.clear();
+        let room = SPARE_SWEEPS.saturating_sub(self.spare.len());
+        self.spare.extend(self.pending.drain(..).take(room));
         match result {
             Ok(obstacles) => {
                 self.summary.cycle_ms.push(cycle_ms);

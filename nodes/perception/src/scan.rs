@@ -76,12 +76,81 @@ pub struct Sweep {
 /// increment (error after 32 rotations ≈ 1e-14 rad).
 const RESYNC_EVERY: usize = 32;
 
+/// Blocks of [`RESYNC_EVERY`] beams whose rotations run side by side: each block starts from
+/// its own exact `sin_cos`, so blocks are independent, and four chains of dependent
+/// multiply-adds in flight hide each other's latency. The directions are the same bits as
+/// rotating block by block.
+const LANES: usize = 4;
+
 /// Moves a scan into the global frame: beam `i` at angle `angle_min + i·angle_increment` and
 /// range `ranges[i]` becomes `sensor_pose.transform_point(r·(cos, sin))`.
 ///
 /// The expected count is `round((angle_max − angle_min)/angle_increment) + 1`; any other
 /// count is [`ScanError::CountMismatch`].
 pub fn scan_to_sweep(scan: &RawScan<'_>, sensor_pose: &Pose2) -> Result<Sweep, ScanError> {
+    let mut sweep = Sweep::default();
+    scan_to_sweep_into(scan, sensor_pose, &mut sweep)?;
+    Ok(sweep)
+}
+
+/// [`scan_to_sweep`] into `sweep`, reusing its point buffer (a node converting 30 scans a
+/// second keeps a few sweeps instead of allocating one per scan). On error `sweep` is left
+/// as it was.
+pub fn scan_to_sweep_into(
+    scan: &RawScan<'_>,
+    sensor_pose: &Pose2,
+    sweep: &mut Sweep,
+) -> Result<(), ScanError> {
+    check_scan(scan, sensor_pose)?;
+    sweep.origin = sensor_pose.position();
+    sweep.ordered = true;
+    sweep.skipped = SkipCounts::default();
+    sweep.points.clear();
+    sweep.points.reserve(scan.ranges.len());
+    let start = sensor_pose.yaw + scan.angle_min;
+    let (s_inc, c_inc) = scan.angle_increment.sin_cos();
+    let mut dirs = [(0.0, 0.0); RESYNC_EVERY * LANES];
+    for (g, group) in scan.ranges.chunks(RESYNC_EVERY * LANES).enumerate() {
+        let first = g * RESYNC_EVERY * LANES;
+        let mut sc = [(0.0, 1.0); LANES];
+        for (b, d) in sc.iter_mut().enumerate() {
+            let i = first + b * RESYNC_EVERY;
+            if i < scan.ranges.len() {
+                *d = (start + i as f64 * scan.angle_increment).sin_cos();
+            }
+        }
+        for j in 0..RESYNC_EVERY {
+            for (b, d) in sc.iter_mut().enumerate() {
+                if j > 0 {
+                    let (s, c) = *d;
+                    *d = (s * c_inc + c * s_inc, c * c_inc - s * s_inc);
+                }
+                dirs[b * RESYNC_EVERY + j] = *d;
+            }
+        }
+        for (&r, &(s, c)) in group.iter().zip(&dirs) {
+            let r = f64::from(r);
+            if r.is_nan() {
+                sweep.skipped.nan += 1;
+            } else if r.is_infinite() {
+                sweep.skipped.no_return += 1;
+            } else if r < 0.0 {
+                sweep.skipped.negative += 1;
+            } else if r < scan.range_min || r >= scan.range_max {
+                sweep.skipped.out_of_range += 1;
+            } else {
+                sweep
+                    .points
+                    .push(Vec2::new(sensor_pose.x + r * c, sensor_pose.y + r * s));
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Refuses a malformed scan: non-finite geometry or pose, bad range limits or increment, a
+/// range count that does not match the angles.
+fn check_scan(scan: &RawScan<'_>, sensor_pose: &Pose2) -> Result<(), ScanError> {
     let finite = [
         scan.angle_min,
         scan.angle_max,
@@ -121,38 +190,7 @@ pub fn scan_to_sweep(scan: &RawScan<'_>, sensor_pose: &Pose2) -> Result<Sweep, S
             expected: expected.min(usize::MAX as f64) as usize,
         });
     }
-
-    let mut sweep = Sweep {
-        origin: sensor_pose.position(),
-        points: Vec::with_capacity(scan.ranges.len()),
-        ordered: true,
-        skipped: SkipCounts::default(),
-    };
-    let start = sensor_pose.yaw + scan.angle_min;
-    let (s_inc, c_inc) = scan.angle_increment.sin_cos();
-    let (mut s, mut c) = (0.0, 1.0);
-    for (i, &r) in scan.ranges.iter().enumerate() {
-        if i % RESYNC_EVERY == 0 {
-            (s, c) = (start + i as f64 * scan.angle_increment).sin_cos();
-        } else {
-            (s, c) = (s * c_inc + c * s_inc, c * c_inc - s * s_inc);
-        }
-        let r = f64::from(r);
-        if r.is_nan() {
-            sweep.skipped.nan += 1;
-        } else if r.is_infinite() {
-            sweep.skipped.no_return += 1;
-        } else if r < 0.0 {
-            sweep.skipped.negative += 1;
-        } else if r < scan.range_min || r >= scan.range_max {
-            sweep.skipped.out_of_range += 1;
-        } else {
-            sweep
-                .points
-                .push(Vec2::new(sensor_pose.x + r * c, sensor_pose.y + r * s));
-        }
-    }
-    Ok(sweep)
+    Ok(())
 }
 
 /// Moves already-converted points (e.g. x, y of a PointCloud2, in the sensor frame) into the

@@ -97,7 +97,7 @@ fn scenario(seed: u64) -> Scenario {
         rng.gen_range(-3.1..3.1),
     );
     let mut params = PerceptionParams::default();
-    let with_map = seed % 3 != 0;
+    let with_map = !seed.is_multiple_of(3);
     if seed % 4 == 1 {
         params.straight_segment_filter_with_map = true;
     }

@@ -30,11 +30,14 @@ pub fn assign(cost: &[Vec<f64>]) -> Vec<Option<usize>> {
     let mut v = vec![0.0; m + 1];
     let mut owner = vec![0usize; m + 1]; // owner[col] = row (1-based), 0 = free
     let mut way = vec![0usize; m + 1];
+    // Per row, reset rather than reallocated.
+    let mut minv = vec![f64::INFINITY; m + 1];
+    let mut used = vec![false; m + 1];
     for i in 1..=n {
         owner[0] = i;
         let mut j0 = 0;
-        let mut minv = vec![f64::INFINITY; m + 1];
-        let mut used = vec![false; m + 1];
+        minv.fill(f64::INFINITY);
+        used.fill(false);
         loop {
             used[j0] = true;
             let i0 = owner[j0];

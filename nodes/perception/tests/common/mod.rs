@@ -75,9 +75,21 @@ pub fn cast_ranges<R: Rng>(
     sigma: f64,
     rng: &mut R,
 ) -> Vec<f32> {
+    cast_beams(sensor, peds, walls, sigma, BEAMS, rng)
+}
+
+/// [`cast_ranges`] with `beams` beams over the same field of view (denser or sparser scans).
+pub fn cast_beams<R: Rng>(
+    sensor: &Pose2,
+    peds: &[(Vec2, f64)],
+    walls: &[Segment],
+    sigma: f64,
+    beams: usize,
+    rng: &mut R,
+) -> Vec<f32> {
     let noise = Normal::new(0.0, sigma.max(1e-12)).unwrap();
-    let inc = FOV / (BEAMS - 1) as f64;
-    (0..BEAMS)
+    let inc = FOV / (beams - 1) as f64;
+    (0..beams)
         .map(|i| {
             let a = sensor.yaw - FOV / 2.0 + i as f64 * inc;
             let d = Vec2::new(a.cos(), a.sin());
@@ -103,9 +115,10 @@ pub fn cast_ranges<R: Rng>(
         .collect()
 }
 
-/// The raw scan around `ranges` (angles in the sensor frame).
+/// The raw scan around `ranges` (angles in the sensor frame; the field of view of a TiM561
+/// over however many beams `ranges` has).
 pub fn raw(ranges: &[f32]) -> RawScan<'_> {
-    let inc = FOV / (BEAMS - 1) as f64;
+    let inc = FOV / (ranges.len().max(2) - 1) as f64;
     RawScan {
         angle_min: -FOV / 2.0,
         angle_max: FOV / 2.0,
