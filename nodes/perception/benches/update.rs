@@ -125,14 +125,46 @@ impl Scene {
 }
 
 /// Thread CPU time of each of `calls` calls of `f`, µs.
-fn per_call(calls: usize, mut f: impl FnMut()) -> Vec<f64> {
+fn per_call(calls: usize, f: impl FnMut()) -> Vec<f64> {
+    per_call_switches(calls, f)
+        .into_iter()
+        .map(|s| s.0)
+        .collect()
+}
+
+/// [`per_call`], each call with whether the thread was switched out during it (the kernel's
+/// count of this thread's context switches, read outside the timing). A call switched out
+/// resumes on caches the other processes have used: on a loaded machine these calls make
+/// the tail, and the calls that ran through show the code's own.
+fn per_call_switches(calls: usize, mut f: impl FnMut()) -> Vec<(f64, bool)> {
     (0..calls)
         .map(|_| {
+            let before = context_switches();
             let start = ThreadTime::now();
             f();
-            start.elapsed().as_secs_f64() * 1e6
+            let us = start.elapsed().as_secs_f64() * 1e6;
+            (us, context_switches() != before)
         })
         .collect()
+}
+
+/// Voluntary plus involuntary context switches of this thread so far (`None` where
+/// `/proc/thread-self/status` is not readable: then no call counts as switched out).
+fn context_switches() -> Option<u64> {
+    let status = std::fs::read_to_string("/proc/thread-self/status").ok()?;
+    let count = |key: &str| -> Option<u64> {
+        let line = status.lines().find(|l| l.starts_with(key))?;
+        line.split_whitespace().nth(1)?.parse().ok()
+    };
+    Some(count("voluntary_ctxt_switches:")? + count("nonvoluntary_ctxt_switches:")?)
+}
+
+/// Adds `case` with every call, and `case` over the calls that ran without a context switch.
+fn add_with_quiet(report: &mut BenchReport, case: &str, samples: &[(f64, bool)]) {
+    let all: Vec<f64> = samples.iter().map(|s| s.0).collect();
+    let quiet: Vec<f64> = samples.iter().filter(|s| !s.1).map(|s| s.0).collect();
+    report.add(case, &all);
+    report.add(&format!("{case} (calls not switched out)"), &quiet);
 }
 
 /// Mean thread CPU time per call over batches of 100 calls, µs (`calls / 100` samples).
@@ -166,7 +198,8 @@ fn reference(report: &mut BenchReport) {
         stamp += 1e-6;
         black_box(perception.update(stamp, black_box(&sweeps)).unwrap());
     };
-    report.add("update, 20 people", &per_call(REFERENCE_CALLS, &mut update));
+    let samples = per_call_switches(REFERENCE_CALLS, &mut update);
+    add_with_quiet(report, "update, 20 people", &samples);
     report.add(
         "update, 20 people (batch means)",
         &batch_means(REFERENCE_CALLS, &mut update),
@@ -176,10 +209,8 @@ fn reference(report: &mut BenchReport) {
         let sweeps = scene.sweeps(&ranges);
         black_box(perception.update(stamp, black_box(&sweeps)).unwrap());
     };
-    report.add(
-        "2 scans to sweeps + update, 20 people",
-        &per_call(REFERENCE_CALLS, &mut cycle),
-    );
+    let samples = per_call_switches(REFERENCE_CALLS, &mut cycle);
+    add_with_quiet(report, "2 scans to sweeps + update, 20 people", &samples);
     node_core(&scene, report);
 }
 
@@ -229,7 +260,7 @@ fn node_core(scene: &Scene, report: &mut BenchReport) {
         node.perception().tracks().len()
     );
     let mut k = 31;
-    let mut run = |n: usize, batch: usize| -> Vec<f64> {
+    let mut run = |n: usize, batch: usize| -> Vec<(f64, bool)> {
         (0..n / batch)
             .map(|_| {
                 let cycles: Vec<_> = (0..batch)
@@ -238,24 +269,22 @@ fn node_core(scene: &Scene, report: &mut BenchReport) {
                         cycle(k, &ranges)
                     })
                     .collect();
+                let before = context_switches();
                 let start = ThreadTime::now();
                 for (t, inputs) in cycles {
                     for i in inputs {
                         black_box(node.handle(Some(t), black_box(i)));
                     }
                 }
-                start.elapsed().as_secs_f64() * 1e6 / batch as f64
+                let us = start.elapsed().as_secs_f64() * 1e6 / batch as f64;
+                (us, context_switches() != before)
             })
             .collect()
     };
-    report.add(
-        "node core: /tf + 2 scans, 20 people",
-        &run(REFERENCE_CALLS, 1),
-    );
-    report.add(
-        "node core: /tf + 2 scans, 20 people (batch means)",
-        &run(REFERENCE_CALLS, 100),
-    );
+    let samples = run(REFERENCE_CALLS, 1);
+    add_with_quiet(report, "node core: /tf + 2 scans, 20 people", &samples);
+    let means: Vec<f64> = run(REFERENCE_CALLS, 100).iter().map(|s| s.0).collect();
+    report.add("node core: /tf + 2 scans, 20 people (batch means)", &means);
 }
 
 /// Part 2: scans + update against the number of pedestrians.
