@@ -16,7 +16,7 @@
 #[path = "../tests/common/mod.rs"]
 mod common;
 
-use common::{cast_beams, mounts, raw, scan_msg, BEAMS, SCAN_RATE};
+use common::{cast_beams, mounts, raw_beams, scan_msg, BEAMS, SCAN_RATE};
 use cpu_time::ThreadTime;
 use folla_msgs::Time;
 use folla_perception::{
@@ -103,7 +103,7 @@ impl Scene {
         ranges
             .iter()
             .zip(self.sensor_poses())
-            .map(|(r, p)| scan_to_sweep(&raw(r), &p).unwrap())
+            .map(|(r, p)| scan_to_sweep(&raw_beams(r, r.len()), &p).unwrap())
             .collect()
     }
 

@@ -115,10 +115,15 @@ pub fn cast_beams<R: Rng>(
         .collect()
 }
 
-/// The raw scan around `ranges` (angles in the sensor frame; the field of view of a TiM561
-/// over however many beams `ranges` has).
+/// The raw scan around `ranges` (angles in the sensor frame; always the TiM561's 811-beam
+/// geometry, so other lengths are count mismatches).
 pub fn raw(ranges: &[f32]) -> RawScan<'_> {
-    let inc = FOV / (ranges.len().max(2) - 1) as f64;
+    raw_beams(ranges, BEAMS)
+}
+
+/// The raw scan around `ranges` with the TiM561's field of view over `beams` beams.
+pub fn raw_beams(ranges: &[f32], beams: usize) -> RawScan<'_> {
+    let inc = FOV / (beams.max(2) - 1) as f64;
     RawScan {
         angle_min: -FOV / 2.0,
         angle_max: FOV / 2.0,
