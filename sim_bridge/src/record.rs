@@ -99,6 +99,10 @@ pub struct RunReport {
     /// Extra: what the passenger felt (see [`crate::comfort`] for the definitions).
     #[serde(default)]
     pub comfort: Comfort,
+    /// Extra: plans whose route passed a pedestrian on the other side than the plan before
+    /// (the global planner's count, from its diagnostics; null until the runner sets it).
+    #[serde(default)]
+    pub side_changes: Option<u32>,
 }
 
 /// Speed toward the other body, m/s, above which the wheelchair counts as closing in.
@@ -390,6 +394,7 @@ impl RunRecord {
             wall_collisions: count(&|k| k.pedestrian_id.is_none()),
             personal_space_intrusion_s: self.intrusion_s,
             replans: None,
+            side_changes: None,
             max_tracking_error_m: None,
             controller_step_ms: None,
             planner_replan_ms: None,

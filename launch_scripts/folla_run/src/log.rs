@@ -73,6 +73,8 @@ pub struct RunLog {
     pub controller_step_ms: Vec<f64>,
     /// Wall time of each plan (first and replans), ms.
     pub planner_replan_ms: Vec<f64>,
+    /// The planner's count of plans whose route changed side (its latest diagnostics).
+    pub side_changes: Option<u32>,
     /// Ground truth time series (pose, P, pedestrians, commands, wheel speeds).
     pub samples: Vec<Sample>,
     /// The report, filled by [`RunLog::finish`].
@@ -90,6 +92,7 @@ impl RunLog {
             replan_times: Vec::new(),
             controller_step_ms: Vec::new(),
             planner_replan_ms: Vec::new(),
+            side_changes: None,
             samples: Vec::new(),
             report: None,
         }
@@ -131,13 +134,17 @@ impl RunLog {
         }
     }
 
-    /// The planner's `~/diagnostics`: the time of every plan made for a goal or a replan.
+    /// The planner's `~/diagnostics`: the time of every plan made for a goal or a replan,
+    /// and its count of side changes (each plan status carries the count so far).
     pub fn on_planner_diagnostics(&mut self, d: &DiagnosticArray) {
         for s in d.status.iter().filter(|s| s.name == "rrtx") {
             if matches!(value(s, "event"), Some("goal" | "replan")) {
                 if let Some(ms) = number(s, "plan_ms") {
                     self.planner_replan_ms.push(ms);
                 }
+            }
+            if let Some(n) = number(s, "side_changes") {
+                self.side_changes = Some(n as u32);
             }
         }
     }
@@ -151,6 +158,7 @@ impl RunLog {
     pub fn finish_with(&mut self, mut report: RunReport, samples: Vec<Sample>) {
         self.samples = samples;
         report.replans = Some(self.replan_times.len() as u32);
+        report.side_changes = Some(self.side_changes.unwrap_or(0));
         report.max_tracking_error_m = self
             .steps
             .iter()

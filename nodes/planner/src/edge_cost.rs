@@ -4,10 +4,12 @@
 use crate::collision::{distance_point_segment, PedestrianShape};
 use folla_types::Vec2;
 
-/// Cost d_π of the straight edge `a`–`b` of length `len` among `peds`: ∞ when a current
-/// virtual box blocks it; otherwise the length multiplied, for each predicted area it
+/// Cost d_π of the straight edge `a`–`b` among `peds`, from its static cost `len` (the
+/// length, plus the wall clearance cost of [`crate::wall_cost`] in the planner): ∞ when a
+/// current virtual box blocks it; otherwise `len` multiplied, for each predicted area it
 /// crosses, by `1 + 1/d_pr` (eq. 3.9), d_pr being the distance from the pedestrian's current
-/// position to the nearest point of the edge inside that area, floored at `d_pr_min`.
+/// position to the nearest point of the edge inside that area, floored at `d_pr_min`. (The
+/// thesis multiplies the length; with the clearance cost off the static cost is the length.)
 ///
 /// With several pedestrians eq. 3.9 is applied once per pedestrian, in id order (the
 /// factors multiply); the thesis does not say how they combine.

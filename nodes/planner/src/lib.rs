@@ -48,11 +48,14 @@ pub mod params;
 pub mod planner;
 pub mod ros_convert;
 pub mod rrtx;
+pub mod side;
 pub mod tvp;
+pub mod wall_cost;
 
 pub use error::{GoalRefused, PlannerError};
 pub use node::{PlannerInput, PlannerNode, PlannerOutput};
 pub use params::{ObstacleRepair, PlannerKind, PlannerParams};
-pub use planner::{Markers, NoPathReason, PlanOutcome, PlannedPath, Planner};
+pub use planner::{Markers, NoPathReason, PlanOutcome, PlannedPath, Planner, RouteChoice};
 pub use rrtx::{GrowReport, ObstacleUpdateReport, Rrtx, RrtxStats, Work};
 pub use tvp::{time_law, Profile, TimedPath, TvpError, TvpLimits};
+pub use wall_cost::WallCost;

@@ -31,7 +31,10 @@
 
 use crate::params::{ObstacleRepair, PlannerKind};
 use crate::ros_convert::{self, PeriodicRecord, PlanEvent, PlanRecord};
-use crate::{time_law, PlanOutcome, PlannedPath, Planner, PlannerError, PlannerParams, TvpLimits};
+use crate::{
+    time_law, PlanOutcome, PlannedPath, Planner, PlannerError, PlannerParams, RouteChoice,
+    TvpLimits,
+};
 use folla_msgs::diagnostic_msgs::DiagnosticArray;
 use folla_msgs::folla_msgs::{ObstacleArray, ReplanRequest, ReplanResponse};
 use folla_msgs::geometry_msgs::PoseStamped;
@@ -160,6 +163,7 @@ struct Made {
     message: String,
     length: f64,
     plan_ms: f64,
+    route: RouteChoice,
 }
 
 /// The planner node's core.
@@ -254,6 +258,11 @@ impl PlannerNode {
         out
     }
 
+    /// The planner's side changes for the current goal (0 before a map).
+    fn side_changes(&self) -> u32 {
+        self.planner.as_ref().map_or(0, Planner::side_changes)
+    }
+
     fn nodes(&self) -> usize {
         self.planner
             .as_ref()
@@ -342,6 +351,8 @@ impl PlannerNode {
             nodes: self.nodes(),
             path_length_m: None,
             message,
+            route: "",
+            side_changes: self.side_changes(),
         };
         let stamp = now.unwrap_or_default();
         out.push(PlannerOutput::Diagnostics(ros_convert::plan_status(
@@ -627,6 +638,7 @@ impl PlannerNode {
                 message: PlanOutcome::Found(path.clone()).message(),
                 length: path.length,
                 plan_ms,
+                route: path.route,
             }),
             Ok(other) => Err(outcome(other.message())),
             Err(e) => Err(outcome(e.to_string())),
@@ -646,7 +658,8 @@ impl PlannerNode {
         let result = self.plan_now(now);
         let stamp = now.unwrap_or_default();
         let nodes = self.nodes();
-        let rec = |success, plan_ms, length, message| PlanRecord {
+        let side_changes = self.side_changes();
+        let rec = |success, plan_ms, length, message, route| PlanRecord {
             event,
             reason: reason.to_string(),
             success,
@@ -654,6 +667,8 @@ impl PlannerNode {
             nodes,
             path_length_m: length,
             message,
+            route,
+            side_changes,
         };
         match &result {
             Ok(made) => {
@@ -662,7 +677,13 @@ impl PlannerNode {
                 }
                 // Any plan made for the current goal ends a pending first plan's retries.
                 self.plan_pending = None;
-                let r = rec(true, made.plan_ms, Some(made.length), made.message.clone());
+                let r = rec(
+                    true,
+                    made.plan_ms,
+                    Some(made.length),
+                    made.message.clone(),
+                    made.route.as_str(),
+                );
                 out.push(PlannerOutput::Plan(made.path.clone()));
                 out.push(PlannerOutput::Diagnostics(ros_convert::plan_status(
                     stamp, &r,
@@ -683,7 +704,7 @@ impl PlannerNode {
                     _ => !e.waits(),
                 };
                 if publish {
-                    let r = rec(false, plan_ms, None, e.message());
+                    let r = rec(false, plan_ms, None, e.message(), "");
                     out.push(PlannerOutput::Diagnostics(ros_convert::plan_status(
                         stamp, &r,
                     )));
@@ -771,6 +792,7 @@ fn straight_line(
         length,
         cost: length,
         profile: law.profile,
+        route: RouteChoice::First,
     }))
 }
 

@@ -93,6 +93,29 @@ pub struct PlannerParams {
     /// Radius of the circle enclosing the wheelchair: static obstacles are inflated by it and
     /// each pedestrian's virtual box is enlarged by it, m. Range [0, 2].
     pub wheelchair_radius: f64,
+    /// Clearance cost at the wheelchair radius from a wall: an edge's cost per metre there is
+    /// `1 + wall_cost_weight`, decaying as Nav2's inflation layer does
+    /// (`exp(−wall_cost_scaling_factor · (d − wheelchair_radius))`, d the distance to the
+    /// nearest wall) and 0 from `wall_inflation_radius` on. It only makes paths keep away
+    /// from walls where the room allows; the wheelchair radius alone rules edges out. 0 turns
+    /// it off. Dimensionless, range [0, 100].
+    pub wall_cost_weight: f64,
+    /// k of the clearance cost's decay (Nav2's `cost_scaling_factor`), 1/m: the cost falls by
+    /// e every 1/k beyond the wheelchair radius. Range (0, 100].
+    pub wall_cost_scaling_factor: f64,
+    /// Distance from a wall beyond which the clearance cost is 0 (Nav2's
+    /// `inflation_radius`), m; at or below `wheelchair_radius` the cost is off. Range [0, 10].
+    pub wall_inflation_radius: f64,
+    /// Hysteresis of a replan that passes a pedestrian on the other side than the current
+    /// route: it is taken only when its cost is below the current route's (from the
+    /// wheelchair, costs of now) divided by `1 + side_switch_margin`, or when the current
+    /// route is blocked; otherwise the current route is kept. 0 takes the cheapest route
+    /// always (the thesis). Dimensionless, range [0, 10].
+    pub side_switch_margin: f64,
+    /// A pedestrian counts for the side of a route when one of the two routes compared
+    /// passes within this distance of the segment from their position to their predicted
+    /// position at the end of `prediction_horizon`, m. Range [0, 20].
+    pub side_distance: f64,
     /// Occupancy value (0..=100) at or above which a `/map` cell is an obstacle.
     pub occupied_threshold: i32,
     /// Whether unknown `/map` cells (−1) count as obstacles.
@@ -130,6 +153,11 @@ impl Default for PlannerParams {
             planner: PlannerKind::Rrtx,
             record_inputs: false,
             wheelchair_radius: 0.45,
+            wall_cost_weight: 1.0,
+            wall_cost_scaling_factor: 3.0,
+            wall_inflation_radius: 1.2,
+            side_switch_margin: 0.2,
+            side_distance: 1.5,
             occupied_threshold: 50,
             unknown_is_occupied: true,
             join_radius: 1.0,
@@ -160,6 +188,21 @@ impl NodeParameters for PlannerParams {
         check_positive("join_radius", self.join_radius)?;
         check_range("join_radius", self.join_radius, 0.0, 10.0)?;
         check_range("goal_tolerance", self.goal_tolerance, 0.0, 5.0)?;
+        check_range("wall_cost_weight", self.wall_cost_weight, 0.0, 100.0)?;
+        check_range(
+            "wall_cost_scaling_factor",
+            self.wall_cost_scaling_factor,
+            f64::MIN_POSITIVE,
+            100.0,
+        )?;
+        check_range(
+            "wall_inflation_radius",
+            self.wall_inflation_radius,
+            0.0,
+            10.0,
+        )?;
+        check_range("side_switch_margin", self.side_switch_margin, 0.0, 10.0)?;
+        check_range("side_distance", self.side_distance, 0.0, 20.0)?;
         if !(1..=1_000_000).contains(&self.iterations_per_cycle) {
             return Err(ParamError::new(
                 "iterations_per_cycle",

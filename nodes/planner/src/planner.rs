@@ -28,6 +28,35 @@ pub struct PlannedPath {
     /// The speed profile (duration, peak speed, whether it is triangular or had to brake
     /// harder than the limit).
     pub profile: Profile,
+    /// How this route relates to the previous plan's (the side hysteresis).
+    pub route: RouteChoice,
+}
+
+/// How a plan's route relates to the previous plan's, on the sides of the pedestrians near
+/// them ([`crate::side`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum RouteChoice {
+    /// No previous route for this goal (the first plan, or the straight-line baseline).
+    First,
+    /// The tree's best route passes every pedestrian near it on the previous route's side.
+    SameSide,
+    /// The tree's best route passes someone on the other side and is not cheaper than the
+    /// previous route by the margin: the previous route is kept.
+    Kept,
+    /// The route changed side: cheaper than the previous one by the margin, or the previous
+    /// one is blocked.
+    ChangedSide,
+}
+
+impl RouteChoice {
+    pub fn as_str(self) -> &'static str {
+        match self {
+            RouteChoice::First => "first",
+            RouteChoice::SameSide => "same_side",
+            RouteChoice::Kept => "kept",
+            RouteChoice::ChangedSide => "changed_side",
+        }
+    }
 }
 
 /// Why there is no path (a normal outcome, not a fault).
@@ -115,6 +144,10 @@ pub struct Planner {
     peds_pending: bool,
     /// The goal given to the last accepted [`Planner::set_goal`].
     requested_goal: Option<Vec2>,
+    /// The graph nodes (v_bot … goal) of the last route planned for the current goal.
+    route: Vec<crate::rrtx::NodeId>,
+    /// Plans for the current goal whose route changed side ([`RouteChoice::ChangedSide`]).
+    side_changes: u32,
 }
 
 impl Planner {
@@ -163,6 +196,8 @@ impl Planner {
             last_path: Vec::new(),
             peds_pending: false,
             requested_goal: None,
+            route: Vec::new(),
+            side_changes: 0,
         })
     }
 
@@ -266,8 +301,17 @@ impl Planner {
         self.rrtx = Some(rrtx);
         self.peds_pending = false; // the new graph was built with the current pedestrians
         self.last_path.clear();
+        // Node ids belong to the old graph, and a new goal is a new route anyway.
+        self.route.clear();
+        self.side_changes = 0;
         self.requested_goal = Some(requested);
         Ok(goal)
+    }
+
+    /// Plans since the current goal was set whose route passed a pedestrian on the other
+    /// side than the plan before ([`RouteChoice::ChangedSide`]).
+    pub fn side_changes(&self) -> u32 {
+        self.side_changes
     }
 
     /// The goal as last requested (before [`Planner::place_goal`] moved it, if it did).
@@ -447,19 +491,70 @@ impl Planner {
                 }
             }
         };
+        let (path, route) = self.choose_route(position, path);
         let lim = TvpLimits {
             cruise_speed: self.params.cruise_speed,
             acceleration: self.params.acceleration,
         };
         let timed = time_law(&path.waypoints, t_now, speed, lim, self.params.tau)?;
         self.last_path = path.waypoints.clone();
+        self.route = path.nodes;
         Ok(PlanOutcome::Found(PlannedPath {
             trajectory: timed.trajectory,
             waypoints: path.waypoints,
             length: path.length,
             cost: path.cost,
             profile: timed.profile,
+            route,
         }))
+    }
+
+    /// The side hysteresis: the tree's best route `fresh` from `position`, unless it passes a
+    /// pedestrian near it on the other side than the previous route and is not cheaper than
+    /// that route (continued from `position`, costed now) by `side_switch_margin`; then the
+    /// previous route. RRTx's tree stays as it is either way: a kept route is a choice among
+    /// routes, the tree still holds every node's best cost-to-goal.
+    fn choose_route(
+        &mut self,
+        position: Vec2,
+        fresh: crate::rrtx::TreePath,
+    ) -> (crate::rrtx::TreePath, RouteChoice) {
+        let Some(rrtx) = self.rrtx.as_ref() else {
+            return (fresh, RouteChoice::First);
+        };
+        if self.route.is_empty() || fresh.waypoints.len() < 2 {
+            return (fresh, RouteChoice::First);
+        }
+        let kept = rrtx.route_from(position, &self.route);
+        // Without a way onto the previous route its shape still says which side it took.
+        let previous = kept.as_ref().map_or_else(
+            || route_shape(rrtx, position, &self.route),
+            |k| k.waypoints.clone(),
+        );
+        let peds = rrtx.pedestrians();
+        if !crate::side::sides_differ(&fresh.waypoints, &previous, peds, self.params.side_distance)
+        {
+            return (fresh, RouteChoice::SameSide);
+        }
+        // The cheapest way on the previous route's side (the previous route itself, or its
+        // start and the tree's way around whoever now blocks it).
+        let (distance, margin) = (self.params.side_distance, self.params.side_switch_margin);
+        let kept = rrtx.continue_route(position, &self.route, |w| {
+            !crate::side::sides_differ(w, &previous, peds, distance)
+        });
+        tracing::debug!(
+            "planner: the best route changes side: cost {:.3} against {} on the current side",
+            fresh.cost,
+            kept.as_ref()
+                .map_or("none".to_string(), |k| format!("{:.3}", k.cost))
+        );
+        match kept {
+            Some(k) if !clearly_better(fresh.cost, k.cost, margin) => (k, RouteChoice::Kept),
+            _ => {
+                self.side_changes += 1;
+                (fresh, RouteChoice::ChangedSide)
+            }
+        }
     }
 
     /// What `~/markers` draws.
@@ -480,6 +575,26 @@ impl Planner {
             goal: self.goal(),
         }
     }
+}
+
+/// Whether a route of cost `new` is clearly better than one of cost `current`: cheaper by
+/// the factor `1 + margin` (a blocked current route, ∞, is beaten by any finite one).
+pub fn clearly_better(new: f64, current: f64, margin: f64) -> bool {
+    new * (1.0 + margin) < current
+}
+
+/// The shape of the route `nodes` as seen from `p`: `p`, then the route from its node
+/// nearest to `p` (for comparing sides when the route cannot be joined any more).
+fn route_shape(rrtx: &Rrtx, p: Vec2, nodes: &[crate::rrtx::NodeId]) -> Vec<Vec2> {
+    let pos: Vec<Vec2> = nodes.iter().map(|&v| rrtx.position(v)).collect();
+    let nearest = pos
+        .iter()
+        .enumerate()
+        .min_by(|a, b| (a.1 - p).norm().total_cmp(&(b.1 - p).norm()))
+        .map_or(0, |(k, _)| k);
+    std::iter::once(p)
+        .chain(pos[nearest..].iter().copied())
+        .collect()
 }
 
 /// Radial step of [`nearest_free_point`]'s search, m: the placed goal is within this of the

@@ -66,6 +66,10 @@ pub struct PlanRecord {
     pub path_length_m: Option<f64>,
     /// The outcome line (as in the `/replan` response).
     pub message: String,
+    /// How the route relates to the previous plan's ("" without a path).
+    pub route: &'static str,
+    /// Plans for the current goal so far whose route changed side.
+    pub side_changes: u32,
 }
 
 /// The 1 Hz status.
@@ -121,6 +125,8 @@ pub fn plan_status(stamp: Time, r: &PlanRecord) -> DiagnosticArray {
         KeyValue::new("nodes", r.nodes.to_string()),
         KeyValue::new("path_length_m", opt(r.path_length_m)),
         KeyValue::new("message", r.message.clone()),
+        KeyValue::new("route", r.route),
+        KeyValue::new("side_changes", r.side_changes.to_string()),
     ];
     array(
         stamp,
@@ -247,6 +253,8 @@ mod tests {
             nodes: 2500,
             path_length_m: Some(7.0004),
             message: "path of 7.00 m".into(),
+            route: "kept",
+            side_changes: 2,
         };
         let a = plan_status(Time::from_seconds(3.5), &r);
         assert_eq!(a.status.len(), 1);
@@ -263,6 +271,8 @@ mod tests {
                 ("nodes", "2500"),
                 ("path_length_m", "7.000"),
                 ("message", "path of 7.00 m"),
+                ("route", "kept"),
+                ("side_changes", "2"),
             ]
         );
     }
@@ -277,6 +287,8 @@ mod tests {
             nodes: 10,
             path_length_m: None,
             message: "no path: the goal is unreachable from the wheelchair".into(),
+            route: "",
+            side_changes: 0,
         };
         let a = plan_status(Time::default(), &r);
         assert_eq!(a.status[0].level, DiagnosticStatus::WARN);

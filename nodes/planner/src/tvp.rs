@@ -127,6 +127,26 @@ impl Profile {
         })
     }
 
+    /// The time at which the profile reaches arc length `s` (clamped to `[0, length]`): the
+    /// inverse of [`Profile::at`]'s arc length, s from the profile's start.
+    pub fn time_at(&self, s: f64) -> f64 {
+        let s = s.clamp(0.0, self.length);
+        let i = self.phases.partition_point(|p| p.s0 <= s).saturating_sub(1);
+        let Some(p) = self.phases.get(i) else {
+            return 0.0;
+        };
+        // s − s0 = v0 dt + a dt²/2, solved in the form that stays exact for a = 0 and for
+        // braking (no cancellation of v0 against the square root).
+        let ds = s - p.s0;
+        let root = (p.v0 * p.v0 + 2.0 * p.a * ds).max(0.0).sqrt();
+        let dt = if p.v0 + root > 0.0 {
+            2.0 * ds / (p.v0 + root)
+        } else {
+            0.0
+        };
+        p.t0 + dt.clamp(0.0, p.duration)
+    }
+
     /// Arc length and speed at time `t` (clamped to `[0, duration]`).
     pub fn at(&self, t: f64) -> (f64, f64) {
         if self.phases.is_empty() || t >= self.duration {
@@ -193,6 +213,16 @@ impl Polyline {
         self.cum[self.cum.len() - 1]
     }
 
+    /// Arc lengths of the interior vertices (the corners between consecutive segments).
+    fn corner_lengths(&self) -> &[f64] {
+        let n = self.cum.len();
+        if n > 2 {
+            &self.cum[1..n - 1]
+        } else {
+            &[]
+        }
+    }
+
     /// Point and unit tangent at arc length `s`.
     fn at(&self, s: f64) -> (Vec2, Vec2) {
         if self.pts.len() < 2 {
@@ -219,9 +249,20 @@ pub struct TimedPath {
     pub profile: Profile,
 }
 
+/// Two poses closer in time than this, s, are one: a corner this close to a τ sample
+/// moves the sample onto the corner instead of adding a pose (stamps must increase).
+const SAME_INSTANT: f64 = 1e-9;
+
 /// The time law along `waypoints` starting at time `t0` with speed `v0`, sampled every
-/// `tau` (and at the end of the profile): positions along the polyline and velocities
-/// (speed × tangent of the segment being travelled; zero at the end).
+/// `tau`, at every corner of the polyline and at the end of the profile: positions along
+/// the polyline and velocities (speed × tangent of the segment being travelled; zero at the
+/// end).
+///
+/// Deviation from the thesis (which samples at τ only): a pose at each corner. The straight
+/// line between two τ samples on either side of a corner cuts it, and around a wall's end
+/// that chord runs closer to the wall than the edges the planner checked. With the corners
+/// as poses every segment between consecutive poses lies on one path segment, so it keeps
+/// the clearance that segment was checked for.
 pub fn time_law(
     waypoints: &[Vec2],
     t0: f64,
@@ -247,15 +288,10 @@ pub fn time_law(
     let line = Polyline::new(waypoints);
     let profile = Profile::new(line.length(), v0, lim)?;
     let mut points = Vec::new();
-    let n = (profile.duration / tau).floor() as usize;
-    for k in 0..=n {
-        let t = k as f64 * tau;
-        // Keep the final sample at the exact end and never crowd it.
-        if k > 0 && t > profile.duration - 1e-6 * tau {
-            break;
-        }
+    for (t, corner) in pose_times(&profile, &line, tau) {
         let (s, v) = profile.at(t);
-        let (p, u) = line.at(s);
+        // A pose moved onto a corner takes the corner's exact position.
+        let (p, u) = line.at(corner.unwrap_or(s));
         points.push(TrajectoryPoint::new(t0 + t, p, u * v));
     }
     if profile.duration > 0.0 {
@@ -270,6 +306,59 @@ pub fn time_law(
         trajectory: Trajectory::new(points)?,
         profile,
     })
+}
+
+/// The times of the poses before the end, from the profile's start, in increasing order:
+/// every τ (the last one kept clear of the end) merged with the times the profile reaches
+/// the polyline's corners, each with the corner's arc length when it is a corner. A corner
+/// within [`SAME_INSTANT`] of a τ sample replaces it.
+fn pose_times(profile: &Profile, line: &Polyline, tau: f64) -> Vec<(f64, Option<f64>)> {
+    let n = (profile.duration / tau).floor() as usize;
+    // Keep the final sample at the exact end and never crowd it.
+    let before_end = |t: f64| t <= profile.duration - 1e-6 * tau;
+    let samples = (0..=n)
+        .map(|k| k as f64 * tau)
+        .filter(|&t| t == 0.0 || before_end(t));
+    let corners: Vec<(f64, f64)> = line
+        .corner_lengths()
+        .iter()
+        .map(|&s| (profile.time_at(s), s))
+        .filter(|&(t, _)| t > 0.0 && before_end(t))
+        .collect();
+    let mut out: Vec<(f64, Option<f64>)> = Vec::with_capacity(n + 1 + corners.len());
+    let mut next = corners.iter().peekable();
+    for t in samples {
+        while let Some(&&(tc, s)) = next.peek() {
+            if tc > t + SAME_INSTANT {
+                break;
+            }
+            next.next();
+            if tc < t - SAME_INSTANT {
+                push_increasing(&mut out, tc, Some(s));
+            } else {
+                // The corner is this sample's instant: the sample goes onto the corner.
+                push_increasing(&mut out, t, Some(s));
+            }
+        }
+        push_increasing(&mut out, t, None);
+    }
+    for &(tc, s) in next {
+        push_increasing(&mut out, tc, Some(s));
+    }
+    out
+}
+
+/// Appends `(t, corner)` unless it is within [`SAME_INSTANT`] of the last time; then a
+/// corner replaces a plain sample (the pose lands on the corner).
+fn push_increasing(out: &mut Vec<(f64, Option<f64>)>, t: f64, corner: Option<f64>) {
+    match out.last_mut() {
+        Some(last) if t <= last.0 + SAME_INSTANT => {
+            if last.1.is_none() {
+                last.1 = corner;
+            }
+        }
+        _ => out.push((t, corner)),
+    }
 }
 
 #[cfg(test)]
@@ -335,6 +424,58 @@ mod tests {
         // At t = 6 s the chair is 0.5 + 0.5·4 = 2.5 m along: on the second leg, moving +y.
         let mid = tl.trajectory.sample(106.0);
         assert!((mid.position - Vec2::new(2.0, 0.5)).norm() < 1e-9);
+    }
+
+    /// Whether `q` lies on the segment `a`–`b` (to rounding).
+    fn on_segment(q: Vec2, a: Vec2, b: Vec2) -> bool {
+        crate::collision::distance_point_segment(q, a, b) < 1e-9
+    }
+
+    #[test]
+    fn every_corner_is_a_pose_and_no_chord_cuts_one() {
+        // Corners at arc lengths 0.93 and 1.71: neither is a τ sample's (0.1 m apart when
+        // cruising); the second turn is sharp, as around a wall's end.
+        let wp = [
+            Vec2::new(0.0, 0.0),
+            Vec2::new(0.93, 0.0),
+            Vec2::new(0.93, 0.78),
+            Vec2::new(0.2, 0.5),
+        ];
+        for v0 in [0.0, 0.3, 0.7] {
+            let tl = time_law(&wp, 5.0, v0, LIM, 0.2).unwrap();
+            let pts = tl.trajectory.points();
+            for c in &wp[1..3] {
+                assert!(
+                    pts.iter().any(|p| (p.position - c).norm() < 1e-9),
+                    "corner {c:?} is not a pose (v0 {v0})"
+                );
+            }
+            // Each pair of consecutive poses lies on one segment of the polyline.
+            for w in pts.windows(2) {
+                let (a, b) = (w[0].position, w[1].position);
+                assert!(
+                    wp.windows(2)
+                        .any(|s| on_segment(a, s[0], s[1]) && on_segment(b, s[0], s[1])),
+                    "{a:?} → {b:?} leaves the polyline (v0 {v0})"
+                );
+                assert!(w[1].t > w[0].t);
+            }
+            // The corner poses are where the profile puts the corners.
+            let corner_t = 5.0 + tl.profile.time_at(0.93);
+            assert!((tl.trajectory.sample(corner_t).position - wp[1]).norm() < 1e-9);
+        }
+    }
+
+    #[test]
+    fn time_at_inverts_the_profile() {
+        for (len, v0) in [(4.0, 0.0), (0.5, 0.0), (5.0, 0.7), (0.1, 0.5), (3.0, 0.2)] {
+            let p = Profile::new(len, v0, LIM).unwrap();
+            for k in 0..=20 {
+                let s = len * k as f64 / 20.0;
+                let t = p.time_at(s);
+                assert!((p.at(t).0 - s).abs() < 1e-9, "len {len} v0 {v0} s {s}");
+            }
+        }
     }
 
     #[test]

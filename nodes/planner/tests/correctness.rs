@@ -94,8 +94,11 @@ fn inflated_grid_map_path_is_bracketed_by_visibility_graphs() {
     let blocks = random_blocks(5, 10.0, 5, &[start, goal]);
     let world = world_of(10.0, &blocks);
     let grid = folla_types::GridMap::from_world(&world, res).unwrap();
+    // The bounds are on the shortest path's length: the clearance cost (which trades length
+    // for distance from the blocks) is off.
     let params = PlannerParams {
         seed: 5,
+        wall_cost_weight: 0.0,
         ..Default::default()
     };
     let mut planner = Planner::from_grid(params, &grid).unwrap();

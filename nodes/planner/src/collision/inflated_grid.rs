@@ -22,6 +22,10 @@ pub struct InflatedGrid {
     /// Used by [`InflatedGrid::segment_free`] to skip samples that cannot be blocked.
     /// A blocked cell holds −1 (one array for both questions: one load per sample).
     reach: Vec<f32>,
+    /// Per cell, the distance from its centre to the nearest occupied cell (counted as a
+    /// disc of half a cell, as the inflation counts it), m: the wall distance the clearance
+    /// cost reads ([`InflatedGrid::wall_distance`]).
+    wall_distance: Vec<f32>,
 }
 
 /// Margin of [`InflatedGrid`]'s reach beyond the cell diagonal, cells.
@@ -37,6 +41,10 @@ impl InflatedGrid {
             map.squared_distance_transform(|v| v >= threshold || (v < 0 && unknown_is_occupied));
         let limit = (radius / res + 0.5).powi(2);
         let blocked: Vec<bool> = d2.iter().map(|&d| d < limit).collect();
+        let wall_distance = d2
+            .iter()
+            .map(|&d| ((d.sqrt() - 0.5).max(0.0) * res) as f32)
+            .collect();
         let origin = map.origin();
         Self {
             resolution: res,
@@ -50,7 +58,15 @@ impl InflatedGrid {
                 origin.y + h as f64 * res,
             ],
             reach: reach(&blocked, w, h),
+            wall_distance,
         }
+    }
+
+    /// Distance from `p` to the nearest occupied cell, read at `p`'s cell (to half a cell's
+    /// diagonal), m; 0 outside the grid. Infinite on a grid without any occupied cell.
+    pub fn wall_distance(&self, p: Vec2) -> f64 {
+        self.cell(p)
+            .map_or(0.0, |i| f64::from(self.wall_distance[i]))
     }
 
     /// The sampling region `[xmin, ymin, xmax, ymax]`: the grid's extent.

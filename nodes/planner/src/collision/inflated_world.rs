@@ -57,6 +57,25 @@ impl InflatedWorld {
                 .all(|(a, b, _)| distance_point_segment(p, *a, *b) > self.radius)
     }
 
+    /// Distance from `p` to the nearest wall piece (border or polygon edge), or `cap` when
+    /// none is nearer than `cap`, m. Wall pieces whose box lies farther than `cap` are not
+    /// measured.
+    pub fn wall_distance(&self, p: Vec2, cap: f64) -> f64 {
+        // The stored boxes are grown by `radius`; grown by `cap` instead they bound every
+        // point nearer than `cap`.
+        let grow = cap - self.radius;
+        self.walls
+            .iter()
+            .filter(|(_, _, bb)| {
+                p.x >= bb[0] - grow
+                    && p.x <= bb[2] + grow
+                    && p.y >= bb[1] - grow
+                    && p.y <= bb[3] + grow
+            })
+            .map(|(a, b, _)| distance_point_segment(p, *a, *b))
+            .fold(cap, f64::min)
+    }
+
     pub fn segment_free(&self, a: Vec2, b: Vec2) -> bool {
         if !(self.point_free(a) && self.point_free(b)) {
             return false;

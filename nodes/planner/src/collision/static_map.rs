@@ -42,6 +42,16 @@ impl StaticMap {
         }
     }
 
+    /// Distance from `p` to the nearest static obstacle's boundary, m, or `cap` when that is
+    /// farther (the grid reads it at `p`'s cell, to half a cell's diagonal; the world is
+    /// exact). For points the wheelchair may occupy: inside an obstacle it is not defined.
+    pub fn wall_distance(&self, p: Vec2, cap: f64) -> f64 {
+        match self {
+            StaticMap::Grid(g) => g.wall_distance(p).min(cap),
+            StaticMap::World(w) => w.wall_distance(p, cap),
+        }
+    }
+
     /// A radius ρ around `p` (m) such that every straight segment from `p` no longer than ρ
     /// is free ([`StaticMap::segment_free`] would say so); negative when nothing is known.
     /// The planner keeps it per node, to test a new node's ~100 edges cheaply.

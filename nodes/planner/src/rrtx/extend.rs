@@ -94,7 +94,8 @@ impl Rrtx {
         let r = self.r;
         let mut near = self.take_scratch();
         self.node_grid.near(v, r, &mut near);
-        // Candidate edges: (neighbour, length, cost) for those clear of static obstacles.
+        // Candidate edges: (neighbour, length, static cost, cost) for those clear of static
+        // obstacles.
         let mut cand = std::mem::take(&mut self.cand_scratch);
         cand.clear();
         // Edges no longer than v's free radius are clear without walking them; the others
@@ -111,7 +112,9 @@ impl Rrtx {
                     .segment_free_within(v, pu, rho, self.free_radius[u as usize])
             {
                 let len = d.norm();
-                cand.push((u, len, edge_cost(len, v, pu, &self.peds, self.cfg.d_pr_min)));
+                let fixed = self.wall_cost.static_cost(&self.map, v, pu, len);
+                let cost = edge_cost(fixed, v, pu, &self.peds, self.cfg.d_pr_min);
+                cand.push((u, len, fixed, cost));
             }
         }
         self.give_scratch(near);
@@ -122,8 +125,8 @@ impl Rrtx {
         let id = self.add_node(v, cand.len(), rho);
         self.graph.nodes[id as usize].lmc = lmc;
         let mut parent_edge = None;
-        for &(u, len, cost) in &cand {
-            let e = self.graph.add_edge(id, u, len, cost);
+        for &(u, len, fixed, cost) in &cand {
+            let e = self.graph.add_edge(id, u, len, fixed, cost);
             self.edge_grid.insert(e, id, u);
             if u == parent {
                 parent_edge = Some(e);
@@ -138,9 +141,9 @@ impl Rrtx {
 
     /// findParent(v, U) (figure 3.3): the neighbour u minimising `d_π(v, u) + lmc(u)` over
     /// edges not longer than r and not blocked; returns it with that lmc.
-    fn find_parent(&self, cand: &[(NodeId, f64, f64)], r: f64) -> Option<(NodeId, f64)> {
+    fn find_parent(&self, cand: &[(NodeId, f64, f64, f64)], r: f64) -> Option<(NodeId, f64)> {
         let mut best: Option<(NodeId, f64)> = None;
-        for &(u, len, cost) in cand {
+        for &(u, len, _, cost) in cand {
             let lmc_u = self.graph.nodes[u as usize].lmc;
             let through = cost + lmc_u;
             if len <= r

@@ -105,8 +105,11 @@ pub struct Graph {
     pub edges: Vec<Edge>,
     /// Per edge, its original length ‖a − b‖, m.
     lens: Vec<f64>,
-    /// Per edge, its current cost d_π: the length, inflated by predicted pedestrian areas
-    /// (eq. 3.9), or ∞ while a pedestrian's current virtual box blocks it.
+    /// Per edge, its static cost: the length plus the wall clearance cost
+    /// ([`crate::wall_cost`]), fixed since walls do not move.
+    statics: Vec<f64>,
+    /// Per edge, its current cost d_π: the static cost, inflated by predicted pedestrian
+    /// areas (eq. 3.9), or ∞ while a pedestrian's current virtual box blocks it.
     costs: Vec<f64>,
 }
 
@@ -129,7 +132,14 @@ impl Graph {
 
     /// Adds the edge pair between the new node `a` and the older node `b` to the four
     /// neighbour sets (figure 3.2, lines 7–13).
-    pub fn add_edge(&mut self, a: NodeId, b: NodeId, len: f64, cost: f64) -> EdgeId {
+    pub fn add_edge(
+        &mut self,
+        a: NodeId,
+        b: NodeId,
+        len: f64,
+        static_cost: f64,
+        cost: f64,
+    ) -> EdgeId {
         let e = self.edges.len() as EdgeId;
         self.edges.push(Edge {
             a,
@@ -137,6 +147,7 @@ impl Graph {
             ba_alive: true,
         });
         self.lens.push(len);
+        self.statics.push(static_cost);
         self.costs.push(cost);
         self.nodes[a as usize].out0.push(Adj { node: b, edge: e });
         let nb = &mut self.nodes[b as usize];
@@ -157,6 +168,11 @@ impl Graph {
 
     pub fn len(&self, e: EdgeId) -> f64 {
         self.lens[e as usize]
+    }
+
+    /// The static cost of `e` (length and wall clearance cost), which eq. 3.9 inflates.
+    pub fn static_cost(&self, e: EdgeId) -> f64 {
+        self.statics[e as usize]
     }
 
     /// makeParentOf(p, v): v's parent becomes p through edge `e` (v → p).

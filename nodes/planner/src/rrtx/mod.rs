@@ -23,6 +23,7 @@ pub use robot::{Join, PathFailure, TreePath};
 
 use crate::collision::StaticMap;
 use crate::params::PlannerParams;
+use crate::wall_cost::WallCost;
 use folla_types::Vec2;
 use graph::Graph;
 use queue::{Key, Queue};
@@ -108,8 +109,11 @@ pub struct Rrtx {
     pub(crate) rng: ChaCha8Rng,
     pub(crate) work: Work,
     scratch: Vec<NodeId>,
-    /// extend's candidate edges (neighbour, length, cost), kept to reuse the allocation.
-    cand_scratch: Vec<(NodeId, f64, f64)>,
+    /// extend's candidate edges (neighbour, length, static cost, cost), kept to reuse the
+    /// allocation.
+    cand_scratch: Vec<(NodeId, f64, f64, f64)>,
+    /// The wall clearance cost of the edges' static costs.
+    pub(crate) wall_cost: WallCost,
     update_scratch: obstacles::UpdateScratch,
 }
 
@@ -127,6 +131,7 @@ impl Rrtx {
         let node_cell = (cfg.delta / 4.0).max(0.05);
         let edge_cell = (cfg.delta / 2.0).max(0.1);
         let mut s = Self {
+            wall_cost: WallCost::from_params(&cfg),
             node_grid: NodeGrid::new(bounds, node_cell),
             edge_grid: EdgeGrid::new(bounds, edge_cell),
             free_radius: Vec::new(),

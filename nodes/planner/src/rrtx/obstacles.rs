@@ -88,8 +88,8 @@ impl Rrtx {
                 f64::INFINITY
             } else {
                 let (pa, pb) = (self.positions[ed.a as usize], self.positions[ed.b as usize]);
-                let len = self.graph.len(e);
-                edge_cost_packed(len, pa, pb, &self.peds, &s.boxes, self.cfg.d_pr_min)
+                let fixed = self.graph.static_cost(e);
+                edge_cost_packed(fixed, pa, pb, &self.peds, &s.boxes, self.cfg.d_pr_min)
             };
             let old = self.graph.cost(e);
             if c < old {
@@ -294,10 +294,18 @@ mod tests {
     use rand::{Rng, SeedableRng};
 
     /// After a run of updates with pedestrians moving, appearing and vanishing, every edge
-    /// holds, to the bit, the cost [`edge_cost`] gives among the current pedestrians.
+    /// holds, to the bit, the cost [`edge_cost`] gives among the current pedestrians from
+    /// its static cost, itself the one [`crate::WallCost`] gives (a pillar and the border
+    /// make the wall clearance cost matter).
     #[test]
     fn incremental_costs_equal_costs_from_scratch() {
-        let world = World::new([0.0, 0.0, 10.0, 10.0], vec![]).unwrap();
+        let pillar = folla_types::Polygon::new(vec![
+            Vec2::new(4.0, 4.0),
+            Vec2::new(5.0, 4.0),
+            Vec2::new(5.0, 5.0),
+            Vec2::new(4.0, 5.0),
+        ]);
+        let world = World::new([0.0, 0.0, 10.0, 10.0], vec![pillar]).unwrap();
         let map = StaticMap::World(InflatedWorld::new(world, 0.45));
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(4);
         let cfg = PlannerParams::default();
@@ -311,7 +319,7 @@ mod tests {
                 Obstacle::new(i, p, v, 0.3)
             })
             .collect();
-        let (mut deep, mut changed) = (0, 0);
+        let (mut deep, mut changed, mut near_walls) = (0, 0, 0);
         for k in 0..30 {
             for o in &mut obstacles {
                 o.position += o.velocity / 15.0;
@@ -329,7 +337,11 @@ mod tests {
             for (e, ed) in rrtx.graph.edges.iter().enumerate() {
                 let (a, b) = (rrtx.positions[ed.a as usize], rrtx.positions[ed.b as usize]);
                 let e = e as EdgeId;
-                let want = edge_cost(rrtx.graph.len(e), a, b, &rrtx.peds, d_pr_min);
+                let len = rrtx.graph.len(e);
+                let fixed = rrtx.wall_cost.static_cost(&rrtx.map, a, b, len);
+                assert_eq!(rrtx.graph.static_cost(e).to_bits(), fixed.to_bits());
+                near_walls += usize::from(k == 0 && fixed > len);
+                let want = edge_cost(fixed, a, b, &rrtx.peds, d_pr_min);
                 assert_eq!(
                     rrtx.graph.cost(e).to_bits(),
                     want.to_bits(),
@@ -338,8 +350,8 @@ mod tests {
             }
         }
         assert!(
-            changed > 1000 && deep > 1000,
-            "{changed} changed, {deep} deep"
+            changed > 1000 && deep > 1000 && near_walls > 1000,
+            "{changed} changed, {deep} deep, {near_walls} near walls"
         );
     }
 }
