@@ -68,6 +68,24 @@ global_planner:
     # Nav2's planners do); beyond it the goal is refused. 0 refuses every such goal, m.
     # Default 0.5; range [0, 5].
     goal_tolerance: 0.5
+    # Wall clearance cost (Nav2's inflation shape): an edge costs 1 + w per metre at the
+    # wheelchair radius from a wall, w = wall_cost_weight · exp(−k (d − wheelchair_radius)),
+    # 0 from wall_inflation_radius on; it never rules an edge out. 0 turns it off.
+    # Dimensionless; default 1.0; range [0, 100].
+    wall_cost_weight: 1.0
+    # k of the clearance cost's decay (Nav2's cost_scaling_factor), 1/m. Default 3.0;
+    # range (0, 100].
+    wall_cost_scaling_factor: 3.0
+    # Distance from a wall beyond which the clearance cost is 0 (Nav2's inflation_radius), m.
+    # At or below wheelchair_radius the cost is off. Default 1.2; range [0, 10].
+    wall_inflation_radius: 1.2
+    # Side hysteresis: a replan passing a pedestrian on the other side than the current route
+    # is taken only when its cost × (1 + margin) is below the best way on the current side
+    # (or that side is blocked). 0: always the cheapest (the thesis). Default 0.2; range [0, 10].
+    side_switch_margin: 0.2
+    # A pedestrian counts for the side when a route passes within this of the segment from
+    # their position to their predicted position, m. Default 1.5; range [0, 20].
+    side_distance: 1.5
     # Seed of the sampler (ChaCha8): same seed and inputs give the same graph. Default 1.
     seed: 1
     # Publish every handled input on ~/inputs (folla_msgs/InputRecord) for replay. Bool;

@@ -106,11 +106,12 @@ pub struct PlannerParams {
     /// Distance from a wall beyond which the clearance cost is 0 (Nav2's
     /// `inflation_radius`), m; at or below `wheelchair_radius` the cost is off. Range [0, 10].
     pub wall_inflation_radius: f64,
-    /// Hysteresis of a replan that passes a pedestrian on the other side than the current
-    /// route: it is taken only when its cost is below the current route's (from the
-    /// wheelchair, costs of now) divided by `1 + side_switch_margin`, or when the current
-    /// route is blocked; otherwise the current route is kept. 0 takes the cheapest route
-    /// always (the thesis). Dimensionless, range [0, 10].
+    /// Hysteresis of a replan whose best route passes a pedestrian on the other side than
+    /// the current route: it is taken only when its cost times `1 + side_switch_margin` is
+    /// below that of the best way that keeps the current side (the current route from the
+    /// wheelchair, or its start and the tree's way around whoever now blocks it; costs of
+    /// now), or when no way keeps that side; otherwise that way is taken. 0 takes the
+    /// cheapest route always (the thesis). Dimensionless, range [0, 10].
     pub side_switch_margin: f64,
     /// A pedestrian counts for the side of a route when one of the two routes compared
     /// passes within this distance of the segment from their position to their predicted

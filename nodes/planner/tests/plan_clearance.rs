@@ -41,6 +41,11 @@ fn clearance(world: &World, a: Vec2, b: Vec2) -> f64 {
         .fold(f64::INFINITY, f64::min)
 }
 
+/// Whether `q` lies on the segment `s[0]`–`s[1]` (to rounding).
+fn on(q: Vec2, s: &[Vec2]) -> bool {
+    folla_planner::collision::distance_point_segment(q, s[0], s[1]) < 1e-9
+}
+
 /// Plans from the start, then from points along each plan (replans from a chair moving at
 /// 0.4 m/s), among a few pedestrians; returns the least clearance over all published pose
 /// segments and the number of segments checked.
@@ -75,7 +80,14 @@ fn least_clearance(mut planner: Planner, world: &World, seed: u64) -> (f64, usiz
         };
         let pts = path.trajectory.points();
         for w in pts.windows(2) {
-            least = least.min(clearance(world, w[0].position, w[1].position));
+            let (a, b) = (w[0].position, w[1].position);
+            // By construction: the two poses lie on one segment of the path, which the
+            // planner checked against the walls (no chord across a corner).
+            assert!(
+                path.waypoints.windows(2).any(|s| on(a, s) && on(b, s)),
+                "seed {seed}: poses {a:?} → {b:?} cut a corner of the path"
+            );
+            least = least.min(clearance(world, a, b));
             checked += 1;
         }
         // A few replans from along the first plan.
@@ -137,5 +149,5 @@ fn pose_segments_keep_the_radius_less_the_grid_rounding_on_an_occupancy_grid() {
         );
         least_all = least_all.min(least);
     }
-    eprintln!("least clearance on the grid: {least_all:.4} m");
+    eprintln!("least clearance on the grid: {least_all:.4} m (tolerance {tolerance:.4} m)");
 }

@@ -67,7 +67,7 @@ fn without_hysteresis_the_replans_flip_flop_around_a_jittering_person() {
     let (changes, sides) = jitter(&mut p);
     // The cheapest side alternates with the jitter, and each replan takes it.
     assert!(changes >= 7, "{changes} side changes: {sides:?}");
-    assert_eq!(sides[0], false, "south of a person north of the line");
+    assert!(!sides[0], "south of a person north of the line");
 }
 
 #[test]

@@ -158,23 +158,22 @@ impl Rrtx {
         }
         let radius = self.cfg.join_radius.max(self.r);
         let peds = self.join_pedestrians(p);
-        let mut best: Option<(usize, f64, f64)> = None;
-        for k in 0..nodes.len() {
+        let mut best: Option<(usize, f64)> = None;
+        for (k, rest_k) in rest.iter().enumerate() {
             let pk = pos(k);
             let len = (pk - p).norm();
-            if len > radius || !rest[k].is_finite() {
+            if len > radius || !rest_k.is_finite() {
                 continue;
             }
             if len >= super::DUPLICATE_TOLERANCE && !self.map.segment_free(p, pk) {
                 continue;
             }
-            let join = self.straight_cost(p, pk, &peds);
-            let total = join + rest[k];
-            if total.is_finite() && best.is_none_or(|(_, _, t)| total < t) {
-                best = Some((k, join, total));
+            let total = self.straight_cost(p, pk, &peds) + rest_k;
+            if total.is_finite() && best.is_none_or(|(_, t)| total < t) {
+                best = Some((k, total));
             }
         }
-        let (k, _, total) = best?;
+        let (k, total) = best?;
         let mut waypoints = vec![p];
         waypoints.extend((k..nodes.len()).map(pos).filter(|q| (q - p).norm() > 0.0));
         Some(TreePath {
