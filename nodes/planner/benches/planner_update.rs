@@ -9,9 +9,13 @@
 //! replan every 7 updates from a wheelchair moving along its plan. Every update is counted,
 //! the first one (all pedestrians appearing at once) included.
 //!
+//! Per case it also prints the CPU time of growing the graph (where the wall clearance cost
+//! of every new edge is computed) and the p50 / max of the plans.
+//!
 //! `cargo bench -p folla_planner --no-default-features --bench planner_update`
 //! (`FOLLA_BENCH_CASE=10000/20` runs one case only and `FOLLA_BENCH_UPDATES=100` fewer
-//! updates, e.g. under a profiler).
+//! updates, e.g. under a profiler; `FOLLA_BENCH_WALL_COST_WEIGHT=0` turns the wall clearance
+//! cost off, to measure what it costs).
 
 use cpu_time::ThreadTime;
 use folla_planner::{PlanOutcome, Planner, PlannerParams};
@@ -72,11 +76,20 @@ fn walk(peds: &mut [Obstacle]) {
     }
 }
 
+/// `FOLLA_BENCH_WALL_COST_WEIGHT`, else the default.
+fn wall_cost_weight() -> f64 {
+    std::env::var("FOLLA_BENCH_WALL_COST_WEIGHT")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(PlannerParams::default().wall_cost_weight)
+}
+
 fn full_planner(nodes: u32) -> Planner {
     let world = World::new([0.0, 0.0, 10.0, 10.0], vec![]).expect("room");
     let grid = GridMap::from_world(&world, 0.05).expect("grid");
     let params = PlannerParams {
         max_nodes: nodes,
+        wall_cost_weight: wall_cost_weight(),
         ..PlannerParams::default()
     };
     let mut p = Planner::from_grid(params, &grid).expect("planner");
@@ -89,7 +102,10 @@ fn full_planner(nodes: u32) -> Planner {
 
 /// Update CPU times (ms) of one case.
 fn run_case(nodes: u32, pedestrians: u32, updates: usize) -> Vec<f64> {
+    let start = ThreadTime::now();
     let mut p = full_planner(nodes);
+    let grow_ms = start.elapsed().as_secs_f64() * 1e3;
+    let mut plan_ms = Vec::new();
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
     let mut peds = crowd(pedestrians, &mut rng);
     let mut robot = Vec2::new(0.5, 5.0);
@@ -97,7 +113,10 @@ fn run_case(nodes: u32, pedestrians: u32, updates: usize) -> Vec<f64> {
     for k in 0..updates {
         let t = k as f64 * DT;
         if k % REPLAN_EVERY == 0 {
-            if let Ok(PlanOutcome::Found(path)) = p.plan(t, robot, 0.3) {
+            let start = ThreadTime::now();
+            let plan = p.plan(t, robot, 0.3);
+            plan_ms.push(start.elapsed().as_secs_f64() * 1e3);
+            if let Ok(PlanOutcome::Found(path)) = plan {
                 robot = path
                     .trajectory
                     .sample(t + REPLAN_EVERY as f64 * DT)
@@ -109,6 +128,13 @@ fn run_case(nodes: u32, pedestrians: u32, updates: usize) -> Vec<f64> {
         p.update_obstacles(&peds).expect("update");
         times.push(start.elapsed().as_secs_f64() * 1e3);
     }
+    plan_ms.sort_by(f64::total_cmp);
+    println!(
+        "  {nodes}/{pedestrians}: growth {grow_ms:.1} ms, plans p50 {:.3} max {:.3} ms (n={})",
+        percentile(&plan_ms, 0.5),
+        percentile(&plan_ms, 1.0),
+        plan_ms.len()
+    );
     times
 }
 
