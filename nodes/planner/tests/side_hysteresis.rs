@@ -65,6 +65,7 @@ fn jitter(p: &mut Planner) -> (u32, Vec<bool>) {
 fn without_hysteresis_the_replans_flip_flop_around_a_jittering_person() {
     let mut p = planner(0.0);
     let (changes, sides) = jitter(&mut p);
+    eprintln!("without the margin: {changes} side changes in 10 plans: {sides:?}");
     // The cheapest side alternates with the jitter, and each replan takes it.
     assert!(changes >= 7, "{changes} side changes: {sides:?}");
     assert!(!sides[0], "south of a person north of the line");
