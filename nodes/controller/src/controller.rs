@@ -10,9 +10,9 @@ use crate::feedback_linearization::{point_c, point_p, unicycle_command, velocity
 use crate::mpc::{assemble, predict, shift_solution, MpcInputs, Prediction};
 use crate::params::ControllerParams;
 use crate::personal_space::PersonalSpace;
-use crate::qp::active_set::ActiveSetStatus;
+use crate::qp::active_set::{ActiveSetStats, ActiveSetStatus};
 use crate::qp::{
-    check_solution, MpcQpSolver, QpData, QpLayout, QpSolution, QpSolverKind, RowBuilder,
+    check_solution, MpcQpSolver, QpData, QpLayout, QpRole, QpSolution, QpSolverKind, RowBuilder,
 };
 use clarabel::solver::SolverStatus;
 use folla_ros::core::{LogEvent, LogThrottle};
@@ -112,6 +112,20 @@ pub struct QpRecord {
     pub status: SolverStatus,
 }
 
+/// One QP solved in a tick: the first, then the emergency QP when it was tried.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SolveRecord {
+    pub role: QpRole,
+    /// The solver that answered (None when the solve erred).
+    pub solver: Option<QpSolverKind>,
+    pub iterations: u32,
+    pub fallback: Option<ActiveSetStatus>,
+    /// The active-set solver's counts, when it ran.
+    pub active_set: Option<ActiveSetStats>,
+    /// The QP, when recording (see [`Controller::set_record_qp`]).
+    pub qp: Option<Box<QpData>>,
+}
+
 /// What the node publishes as diagnostics and markers.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct Diagnostics {
@@ -162,6 +176,8 @@ pub struct Diagnostics {
     pub personal_spaces: Vec<PersonalSpace>,
     /// The QP and its solution, when recording (see [`Controller::set_record_qp`]).
     pub qp: Option<Box<QpRecord>>,
+    /// Every QP solved this tick, in order.
+    pub solves: Vec<SolveRecord>,
 }
 
 /// The result of one step.
@@ -476,7 +492,7 @@ impl Controller {
         let replan_request = self.replan_trigger(t, tracking.error);
         let peds = self.select_pedestrians(t, &pose, obstacles, &mut diag);
         let mut problem = self.build_qp(&pose, &twist, &tracking, &peds);
-        let mut solved = self.solve(t, &problem.qp);
+        let mut solved = self.solve(t, &problem.qp, QpRole::First, &mut diag);
         if self.needs_emergency(&problem.qp, solved.as_ref()) {
             let v0 = velocity_of_p(pose.yaw, self.params.epsilon, &twist);
             let parts = (
@@ -486,7 +502,7 @@ impl Controller {
                 problem.layout,
             );
             let emergency = self.assemble_qp(&twist, &tracking, parts, v0, true);
-            let retry = self.solve(t, &emergency);
+            let retry = self.solve(t, &emergency, QpRole::Emergency, &mut diag);
             if better_emergency(&problem.qp, solved.as_ref(), &emergency, retry.as_ref()) {
                 (problem.qp, solved) = (emergency, retry);
                 diag.emergency_brake = true;
@@ -530,8 +546,24 @@ impl Controller {
     }
 
     /// Solves `problem` and classifies the solution; `None` when the solver errs (warned).
-    fn solve(&mut self, t: f64, qp: &QpData) -> Option<(QpSolution, MpcOutcome)> {
-        match self.solver.solve(qp) {
+    fn solve(
+        &mut self,
+        t: f64,
+        qp: &QpData,
+        role: QpRole,
+        diag: &mut Diagnostics,
+    ) -> Option<(QpSolution, MpcOutcome)> {
+        let result = self.solver.solve_as(qp, role);
+        let ok = result.as_ref().ok();
+        diag.solves.push(SolveRecord {
+            role,
+            solver: ok.map(|s| s.solver),
+            iterations: ok.map_or(0, |s| s.iterations),
+            fallback: ok.and_then(|s| s.fallback),
+            active_set: ok.and_then(|s| s.active_set),
+            qp: self.record_qp.then(|| Box::new(qp.clone())),
+        });
+        match result {
             Ok(sol) => {
                 let outcome = self.classify(t, qp, &sol);
                 Some((sol, outcome))

@@ -54,7 +54,7 @@ pub mod ros_convert;
 
 pub use controller::{
     brake_command, limit_wheel_speeds, ConstraintLine, Controller, Diagnostics, LineSource,
-    MpcOutcome, QpRecord, ReplanReason, ReplanRequest, StepOutput, StepStatus,
+    MpcOutcome, QpRecord, ReplanReason, ReplanRequest, SolveRecord, StepOutput, StepStatus,
 };
 pub use error::ControllerError;
 pub use node::{CmdVel, ControllerInput, ControllerNode, ControllerOutput};

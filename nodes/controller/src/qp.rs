@@ -39,7 +39,7 @@ pub mod mpc_solver;
 pub mod soft_rows;
 pub mod warm_start;
 
-pub use mpc_solver::{MpcQpSolver, QpSolverKind};
+pub use mpc_solver::{MpcQpSolver, QpRole, QpSolverKind};
 
 use active_set::ActiveSetStatus;
 use clarabel::algebra::CscMatrix;
@@ -371,6 +371,8 @@ pub struct QpSolution {
     pub solver: QpSolverKind,
     /// Why the active-set solver handed this QP to Clarabel, if it did.
     pub fallback: Option<ActiveSetStatus>,
+    /// The active-set solver's counts, when it ran (also before a fallback).
+    pub active_set: Option<active_set::ActiveSetStats>,
 }
 
 /// The sparsity pattern a built solver was made for.
@@ -488,6 +490,7 @@ impl QpSolver {
             rebuilt: !reuse,
             solver: QpSolverKind::Clarabel,
             fallback: None,
+            active_set: None,
         })
     }
 }

@@ -137,6 +137,39 @@ pub struct ActiveSetSolution {
     /// The final working set and saturated soft rows (original row numbers): the next tick's
     /// warm start.
     pub start: WarmStart,
+    /// What the iterations did (the bench's profile of the warm start).
+    pub stats: ActiveSetStats,
+}
+
+/// Counts of one solve: how good its warm start was and where its iterations went.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct ActiveSetStats {
+    /// Rows and columns after folding the slacks.
+    pub rows: u32,
+    pub columns: u32,
+    /// Rows of the guess found in this QP, as active and as saturated.
+    pub guessed_active: u32,
+    pub guessed_saturated: u32,
+    /// Rows of the guess still in W or saturated when the iterations begin.
+    pub kept: u32,
+    /// Violated rows that entered W, and saturated rows that re-entered it (met again).
+    pub entered: u32,
+    pub unsaturated: u32,
+    /// Rows that left W at λ = 0, and at λ̄ (saturated).
+    pub left: u32,
+    pub saturated: u32,
+    /// Null-space steps of rows dependent on W.
+    pub dependent: u32,
+    /// The final working set and saturated rows.
+    pub final_working: u32,
+    pub final_saturated: u32,
+}
+
+impl ActiveSetStats {
+    /// Rows of the guess not kept plus rows changed by the iterations: a warm start's miss.
+    pub fn changes(&self) -> u32 {
+        self.entered + self.unsaturated + self.left + self.saturated
+    }
 }
 
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -178,6 +211,7 @@ pub struct ActiveSetSolver {
     step: Vec<f64>,
     /// Set by a null-space step: v is recomputed from λ before the next step.
     resync_after_dependent: bool,
+    stats: ActiveSetStats,
 }
 
 impl ActiveSetSolver {
@@ -198,6 +232,13 @@ impl ActiveSetSolver {
             }
             Err(status) => status,
         };
+        self.stats.final_working = self.work.len() as u32;
+        self.stats.final_saturated = self
+            .state
+            .iter()
+            .filter(|s| **s == RowState::Saturated)
+            .count() as u32;
+        out.stats = self.stats;
         let status = if status == ActiveSetStatus::Solved && !self.x.iter().all(|v| v.is_finite()) {
             ActiveSetStatus::NumericalFailure
         } else {
@@ -235,12 +276,18 @@ impl ActiveSetSolver {
         self.lam.clear();
         self.gram.reset(n.max(1));
         self.resync_after_dependent = false;
+        self.stats = ActiveSetStats {
+            rows: m as u32,
+            columns: n as u32,
+            ..Default::default()
+        };
         self.v.clear();
         self.v.resize(n, 0.0);
         self.x.clear();
         self.x.resize(n, 0.0);
         self.update_x();
         self.cross.resize(n.max(1), 0.0);
+
         self.step.resize(n.max(1), 0.0);
         Ok(())
     }
@@ -330,20 +377,33 @@ impl ActiveSetSolver {
         )
     }
 
-    /// The guess: its independent rows (active and saturated ones alike) form W with λ = 0,
-    /// which is dual feasible whatever W is and keeps v = 0 (no 1e12-sized terms to cancel).
-    /// Then the rows whose multiplier on W would be negative are dropped all together, round
-    /// after round: at λ = 0 dropping costs no step, where the iteration would drop them one
-    /// per step (measured on the crowd bench: fewer iterations than starting cold, while
-    /// starting from the previous multipliers needed more).
+    /// The guess: its saturated soft rows start saturated (λ = λ̄, their pull in v), its
+    /// independent active rows form W with λ = 0, which is dual feasible whatever W is. Then
+    /// the rows whose multiplier on W would be negative are dropped all together, round after
+    /// round: at λ = 0 dropping costs no step, where the iteration would drop them one per
+    /// step.
+    ///
+    /// Starting a saturated row at λ = 0 in W instead (as this solver first did) costs an
+    /// iteration for each to climb back to λ̄ = s_c/k_c (1e12), and worse, while they sit in W
+    /// as equalities the subproblem is a different one, whose multipliers drop most of the
+    /// right rows: measured on the crowd bench, a QP restarted from its own solution needed
+    /// as many iterations as from scratch whenever a row was saturated, and one otherwise.
+    /// The 1e12-sized terms this puts in v are the ones the iteration reaches anyway; the
+    /// steps are computed from the residuals ([`Self::subproblem_step`]), and v is rebuilt
+    /// from λ before the final refinement ([`Self::resync`]).
     fn start_from(&mut self, warm: &WarmStart) {
-        for &orig in warm.active.iter().chain(&warm.saturated) {
-            let Some(r) = self.red.row_of.get(orig).copied() else {
+        let found = |rows: &[usize]| {
+            rows.iter()
+                .filter(|&&o| self.red.row_of.get(o).is_some_and(|&r| r != usize::MAX))
+                .count() as u32
+        };
+        self.stats.guessed_active = found(&warm.active);
+        self.stats.guessed_saturated = found(&warm.saturated);
+        let saturated = self.saturate_guess(&warm.saturated);
+        for &orig in &warm.active {
+            let Some(r) = self.guessed_row(orig) else {
                 continue;
             };
-            if r == usize::MAX || self.state[r] != RowState::Inactive {
-                continue;
-            }
             if self.work.len() == self.gram.capacity() {
                 break;
             }
@@ -354,6 +414,46 @@ impl ActiveSetSolver {
                 self.state[r] = RowState::Working;
             }
         }
+        self.drop_negative_multipliers();
+        self.stats.kept = self.work.len() as u32 + saturated;
+    }
+
+    /// Row of this QP for the guessed original row `orig`, when it exists and is not yet
+    /// placed.
+    fn guessed_row(&self, orig: usize) -> Option<usize> {
+        let r = self.red.row_of.get(orig).copied()?;
+        (r != usize::MAX && self.state[r] == RowState::Inactive).then_some(r)
+    }
+
+    /// The guessed saturated rows (soft rows only: a hard row cannot saturate) at λ̄, with
+    /// v and x moved accordingly. Returns how many.
+    fn saturate_guess(&mut self, rows: &[usize]) -> u32 {
+        let n = self.red.n();
+        let mut count = 0;
+        for &orig in rows {
+            let Some(r) = self.guessed_row(orig) else {
+                continue;
+            };
+            let upper = self.red.upper[r];
+            if !upper.is_finite() {
+                continue;
+            }
+            self.ensure_row(r);
+            for i in self.m_start[r]..n {
+                self.v[i] -= upper * self.m_rows[r * n + i];
+            }
+            self.state[r] = RowState::Saturated;
+            count += 1;
+        }
+        if count > 0 {
+            self.update_x();
+        }
+        count
+    }
+
+    /// Drops, round after round, the rows of W whose multiplier on W would be negative (at
+    /// λ = 0, dropping costs no step).
+    fn drop_negative_multipliers(&mut self) {
         while self.subproblem_step() {
             let before = self.work.len();
             for p in (0..before).rev() {
@@ -494,8 +594,10 @@ impl ActiveSetSolver {
         self.work.remove(p);
         self.lam.remove(p);
         self.state[r] = if to_upper {
+            self.stats.saturated += 1;
             RowState::Saturated
         } else {
+            self.stats.left += 1;
             RowState::Inactive
         };
     }
@@ -529,6 +631,10 @@ impl ActiveSetSolver {
     /// of W's rows (the primal stays) until a row leaves W or e itself reaches a bound.
     fn enter(&mut self, e: usize, how: Entering) -> Result<(), ActiveSetStatus> {
         self.ensure_row(e);
+        match how {
+            Entering::Violated => self.stats.entered += 1,
+            Entering::Unsaturated => self.stats.unsaturated += 1,
+        }
         let upper = self.red.upper[e];
         let (mut lam_e, sign) = match how {
             Entering::Violated => (0.0, 1.0),
@@ -543,6 +649,7 @@ impl ActiveSetSolver {
                 return Ok(());
             }
             let k = self.work.len();
+            self.stats.dependent += 1;
             self.gram.dependence(&mut self.cross[..k]);
             // Δλ_W = −sign c, Δλ_e = sign.
             let mut alpha = if sign > 0.0 { upper - lam_e } else { lam_e };
@@ -806,15 +913,11 @@ mod tests {
             };
             let cold = s.solve(form, &WarmStart::default());
             assert_eq!(cold.status, Some(ActiveSetStatus::Solved));
-            // Started from its own answer it stops at once; saturated rows start from λ = 0
-            // and need a few steps to regain their bound.
+            // Started from its own answer it stops at once, saturated rows included (they
+            // start at their bound).
             let warm = s.solve(form, &cold.start);
             assert_eq!(warm.status, Some(ActiveSetStatus::Solved));
-            if cold.start.saturated.is_empty() {
-                assert_eq!(warm.iterations, 1);
-            } else {
-                assert!(warm.iterations <= cold.iterations);
-            }
+            assert_eq!(warm.iterations, 1, "{:?}", cold.start);
             (cold_iters, warm_iters) = (cold_iters + cold.iterations, warm_iters + warm.iterations);
             saturated += usize::from(!cold.start.saturated.is_empty());
             let qp = super::super::QpData {

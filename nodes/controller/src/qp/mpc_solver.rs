@@ -19,13 +19,32 @@ pub enum QpSolverKind {
     Clarabel,
 }
 
-/// The chosen solver, its warm start and the Clarabel fallback.
+/// Which of a tick's QPs is being solved: the QP within the chair's limits, solved every
+/// tick, or the emergency QP solved after it when the first needs slack.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum QpRole {
+    #[default]
+    First,
+    Emergency,
+}
+
+/// The chosen solver, its warm starts and the Clarabel fallback.
+///
+/// The first QP of a tick starts from the previous tick's first QP (shifted by a step), the
+/// emergency QP from this tick's first QP (the same instants, and the same rows but for the
+/// braking ones). When one memory served both, a tick with an emergency solve started the
+/// next tick's first QP from the emergency QP's rows, and the emergency QP from the first
+/// QP's rows shifted by a step the chair had not moved; starting it from the previous tick's
+/// emergency QP instead needed more iterations than this (measured on the crowd bench, 20
+/// pedestrians: 141 a solve against 96).
 #[derive(Debug)]
 pub struct MpcQpSolver {
     kind: QpSolverKind,
     clarabel: QpSolver,
     active_set: ActiveSetSolver,
-    memory: WarmStartMemory,
+    /// The last first QP's final rows: shifted for the next tick's first QP, as they are for
+    /// this tick's emergency QP.
+    first: WarmStartMemory,
     solution_tolerance: f64,
     keys: Vec<RowKey>,
     warm: WarmStart,
@@ -41,7 +60,7 @@ impl MpcQpSolver {
             kind,
             clarabel: QpSolver::new(max_iterations),
             active_set: ActiveSetSolver::new(ActiveSetSettings::default()),
-            memory: WarmStartMemory::new(WarmStartMode::default()),
+            first: WarmStartMemory::new(WarmStartMode::default()),
             solution_tolerance,
             keys: Vec::new(),
             warm: WarmStart::default(),
@@ -53,26 +72,38 @@ impl MpcQpSolver {
         self.kind
     }
 
-    /// How the active-set solver is started from the previous tick (bench comparisons).
+    /// How the first QP starts from the previous tick (bench comparisons); the emergency QP
+    /// starts from this tick's first QP unless the mode is `Cold`.
     pub fn set_warm_start_mode(&mut self, mode: WarmStartMode) {
-        self.memory = WarmStartMemory::new(mode);
+        self.first = WarmStartMemory::new(mode);
     }
 
     /// Solves `qp` with the chosen solver; see [`QpSolution::solver`] and
     /// [`QpSolution::fallback`] for which one answered.
     pub fn solve(&mut self, qp: &QpData) -> Result<QpSolution, String> {
+        self.solve_as(qp, QpRole::First)
+    }
+
+    /// Solves `qp` in its role in the tick (which warm start it gets).
+    pub fn solve_as(&mut self, qp: &QpData, role: QpRole) -> Result<QpSolution, String> {
         if self.kind == QpSolverKind::Clarabel {
             return self.clarabel.solve(qp);
         }
         row_keys(qp, &mut self.keys);
-        self.memory
-            .guess(&self.keys, qp.layout.horizon, &mut self.warm);
+        let mode = match (role, self.first.mode) {
+            (QpRole::Emergency, m) if m != WarmStartMode::Cold => WarmStartMode::SameStep,
+            (_, m) => m,
+        };
+        self.first
+            .guess_as(mode, &self.keys, qp.layout.horizon, &mut self.warm);
         let sol = self.active_set.solve(qp.into(), &self.warm);
         let status = match sol.status {
             Some(ActiveSetStatus::Solved)
                 if check_solution(qp, &sol.y, self.solution_tolerance).is_empty() =>
             {
-                self.memory.remember(&self.keys, &sol.start);
+                if role == QpRole::First {
+                    self.first.remember(&self.keys, &sol.start);
+                }
                 return Ok(QpSolution {
                     status: ActiveSetStatus::Solved.solver_status(),
                     y: sol.y,
@@ -80,16 +111,20 @@ impl MpcQpSolver {
                     rebuilt: false,
                     solver: QpSolverKind::ActiveSet,
                     fallback: None,
+                    active_set: Some(sol.stats),
                 });
             }
             // A solution the row check refuses counts as a numerical failure.
             Some(ActiveSetStatus::Solved) | None => ActiveSetStatus::NumericalFailure,
             Some(s) => s,
         };
-        self.memory.clear();
+        if role == QpRole::First {
+            self.first.clear();
+        }
         self.fallbacks += 1;
         let mut out = self.clarabel.solve(qp)?;
         out.fallback = Some(status);
+        out.active_set = Some(sol.stats);
         Ok(out)
     }
 }

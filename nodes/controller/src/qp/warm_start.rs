@@ -166,13 +166,25 @@ impl WarmStartMemory {
 
     /// The rows of this tick (with `keys`) that were active or saturated a tick ago.
     pub fn guess(&self, keys: &[RowKey], horizon: usize, out: &mut WarmStart) {
+        self.guess_as(self.mode, keys, horizon, out);
+    }
+
+    /// [`Self::guess`] with the remembered rows mapped by `mode` (`SameStep` for another QP
+    /// of the same tick).
+    pub fn guess_as(
+        &self,
+        mode: WarmStartMode,
+        keys: &[RowKey],
+        horizon: usize,
+        out: &mut WarmStart,
+    ) {
         out.active.clear();
         out.saturated.clear();
-        if self.mode == WarmStartMode::Cold {
+        if mode == WarmStartMode::Cold {
             return;
         }
         for (r, &key) in keys.iter().enumerate() {
-            let before = match self.mode {
+            let before = match mode {
                 WarmStartMode::Shifted => one_tick_ago(key, horizon),
                 _ => key,
             };
