@@ -26,7 +26,7 @@
 //! computed only for rows that enter W.
 
 use super::banded_cholesky::BandedCholesky;
-use super::gram_ldl::{Append, GramLdl};
+use super::gram_ldl::{axpy_sub, dot, Append, GramLdl};
 use super::soft_rows::{PresolveError, ReducedQp};
 use clarabel::algebra::CscMatrix;
 
@@ -316,7 +316,7 @@ impl ActiveSetSolver {
     fn dot_rows(&self, r: usize, s: usize) -> f64 {
         let from = self.m_start[r].max(self.m_start[s]);
         let (a, b) = (self.m_row(r), self.m_row(s));
-        a[from..].iter().zip(&b[from..]).map(|(x, y)| x * y).sum()
+        dot(&a[from..], &b[from..])
     }
 
     /// `x = L⁻ᵀ (v − L⁻¹f)`.
@@ -336,16 +336,14 @@ impl ActiveSetSolver {
         self.v.fill(0.0);
         for (p, &r) in self.work.iter().enumerate() {
             let l = self.lam[p];
-            for i in self.m_start[r]..n {
-                self.v[i] -= l * self.m_rows[r * n + i];
-            }
+            let st = self.m_start[r];
+            axpy_sub(&mut self.v[st..], l, &self.m_rows[r * n + st..(r + 1) * n]);
         }
         for r in 0..self.red.m() {
             if self.state[r] == RowState::Saturated {
                 let l = self.red.upper[r];
-                for i in self.m_start[r]..n {
-                    self.v[i] -= l * self.m_rows[r * n + i];
-                }
+                let st = self.m_start[r];
+                axpy_sub(&mut self.v[st..], l, &self.m_rows[r * n + st..(r + 1) * n]);
             }
         }
         self.update_x();
@@ -356,9 +354,8 @@ impl ActiveSetSolver {
         let n = self.red.n();
         for (p, &dl) in delta.iter().enumerate() {
             let r = self.work[p];
-            for i in self.m_start[r]..n {
-                self.v[i] -= dl * self.m_rows[r * n + i];
-            }
+            let st = self.m_start[r];
+            axpy_sub(&mut self.v[st..], dl, &self.m_rows[r * n + st..(r + 1) * n]);
         }
         self.update_x();
     }
@@ -379,9 +376,8 @@ impl ActiveSetSolver {
 
     /// The guess: its saturated soft rows start saturated (λ = λ̄, their pull in v), its
     /// independent active rows form W with λ = 0, which is dual feasible whatever W is. Then
-    /// the rows whose multiplier on W would be negative are dropped all together, round after
-    /// round: at λ = 0 dropping costs no step, where the iteration would drop them one per
-    /// step.
+    /// the rows whose multiplier on W would be negative leave
+    /// ([`Self::drop_negative_multipliers`]).
     ///
     /// Starting a saturated row at λ = 0 in W instead (as this solver first did) costs an
     /// iteration for each to climb back to λ̄ = s_c/k_c (1e12), and worse, while they sit in W
@@ -439,9 +435,12 @@ impl ActiveSetSolver {
                 continue;
             }
             self.ensure_row(r);
-            for i in self.m_start[r]..n {
-                self.v[i] -= upper * self.m_rows[r * n + i];
-            }
+            let st = self.m_start[r];
+            axpy_sub(
+                &mut self.v[st..],
+                upper,
+                &self.m_rows[r * n + st..(r + 1) * n],
+            );
             self.state[r] = RowState::Saturated;
             count += 1;
         }
@@ -451,23 +450,26 @@ impl ActiveSetSolver {
         count
     }
 
-    /// Drops, round after round, the rows of W whose multiplier on W would be negative (at
-    /// λ = 0, dropping costs no step).
+    /// Drops from W, one at a time, the row whose multiplier on W would be the most negative,
+    /// until none is: at λ = 0 dropping costs no step, where the iteration would drop them one
+    /// per step. One at a time because a row's multiplier depends on the others in W: dropping
+    /// every negative one at once (as this solver first did) also dropped rows that the
+    /// optimum keeps (measured on the crowd bench, 20 pedestrians: 113 iterations a first QP
+    /// against 104, 100 an emergency QP against 82).
     fn drop_negative_multipliers(&mut self) {
         while self.subproblem_step() {
-            let before = self.work.len();
-            for p in (0..before).rev() {
-                if self.step[p] < 0.0 {
-                    let r = self.work[p];
-                    self.gram.remove(p);
-                    self.work.remove(p);
-                    self.lam.remove(p);
-                    self.state[r] = RowState::Inactive;
-                }
-            }
-            if self.work.len() == before {
+            let k = self.work.len();
+            let most_negative = (0..k)
+                .filter(|&p| self.step[p] < 0.0)
+                .min_by(|&a, &b| self.step[a].total_cmp(&self.step[b]));
+            let Some(p) = most_negative else {
                 break;
-            }
+            };
+            let r = self.work[p];
+            self.gram.remove(p);
+            self.work.remove(p);
+            self.lam.remove(p);
+            self.state[r] = RowState::Inactive;
         }
     }
 

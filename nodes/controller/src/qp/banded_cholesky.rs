@@ -16,6 +16,9 @@ pub struct BandedCholesky {
     b: usize,
     /// `band[i (b+1) + (j + b − i)] = L[i, j]` for `i − b ≤ j ≤ i`.
     band: Vec<f64>,
+    /// `1 / L[i, i]`: the solves multiply (a division per entry cost as much as the rest of
+    /// a narrow band's row).
+    inv_diag: Vec<f64>,
 }
 
 /// Why a matrix could not be factored.
@@ -45,6 +48,8 @@ impl BandedCholesky {
         self.b = b;
         self.band.clear();
         self.band.resize(n * (b + 1), 0.0);
+        self.inv_diag.clear();
+        self.inv_diag.resize(n, 0.0);
         for (r, c, v) in entries {
             let (i, j) = if r >= c { (r, c) } else { (c, r) };
             self.band[i * (b + 1) + j + b - i] += v;
@@ -66,6 +71,7 @@ impl BandedCholesky {
                         });
                     }
                     self.set(i, i, s.sqrt());
+                    self.inv_diag[i] = 1.0 / s.sqrt();
                 } else {
                     let v = s / self.at(j, j);
                     self.set(i, j, v);
@@ -105,7 +111,7 @@ impl BandedCholesky {
             for k in lo..i {
                 s -= self.at(i, k) * x[k];
             }
-            x[i] = s / self.at(i, i);
+            x[i] = s * self.inv_diag[i];
         }
         start
     }
@@ -118,7 +124,7 @@ impl BandedCholesky {
             for k in i + 1..=hi {
                 s -= self.at(k, i) * x[k];
             }
-            x[i] = s / self.at(i, i);
+            x[i] = s * self.inv_diag[i];
         }
     }
 }

@@ -9,6 +9,34 @@
 // The triangular solves and updates index rows and columns of the factor as the formulas do.
 #![allow(clippy::needless_range_loop)]
 
+/// `a · b` over the shorter length, in four interleaved partial sums: a single running sum
+/// is one dependent chain of additions (the compiler may not reorder floating-point sums),
+/// four chains keep the adder busy. These dot products (the Gram columns, the triangular
+/// solves) are most of the solver's time per iteration.
+#[inline]
+pub(super) fn dot(a: &[f64], b: &[f64]) -> f64 {
+    let n = a.len().min(b.len());
+    let (a, b) = (&a[..n], &b[..n]);
+    let mut acc = [0.0; 4];
+    let (ca, cb) = (a.chunks_exact(4), b.chunks_exact(4));
+    let (ra, rb) = (ca.remainder(), cb.remainder());
+    for (x, y) in ca.zip(cb) {
+        for i in 0..4 {
+            acc[i] += x[i] * y[i];
+        }
+    }
+    let tail: f64 = ra.iter().zip(rb).map(|(x, y)| x * y).sum();
+    (acc[0] + acc[2]) + (acc[1] + acc[3]) + tail
+}
+
+/// `y −= alpha x` over the shorter length.
+#[inline]
+pub(super) fn axpy_sub(y: &mut [f64], alpha: f64, x: &[f64]) {
+    for (y, x) in y.iter_mut().zip(x) {
+        *y -= alpha * x;
+    }
+}
+
 /// Unit lower triangular L (row-major, `cap × cap`, row i uses columns `0..i`) and diagonal D.
 #[derive(Debug, Clone, Default)]
 pub struct GramLdl {
@@ -54,11 +82,6 @@ impl GramLdl {
         self.cap
     }
 
-    #[inline]
-    fn l_at(&self, i: usize, j: usize) -> f64 {
-        self.l[i * self.cap + j]
-    }
-
     /// Appends the row m_e given `cross[i] = m_iᵀ m_e` (i < len) and `self_dot = ‖m_e‖²`,
     /// unless its new pivot `‖m_e‖² − Σ w_i²/D_i` is at most `dep_tol · ‖m_e‖²` (the squared
     /// sine of its angle to the working set's span).
@@ -67,11 +90,9 @@ impl GramLdl {
         debug_assert!(cross.len() == k);
         // L w = cross, then the new row of L is w / D.
         let mut pivot = self_dot;
+        let cap = self.cap;
         for i in 0..k {
-            let mut s = cross[i];
-            for j in 0..i {
-                s -= self.l_at(i, j) * self.w[j];
-            }
+            let s = cross[i] - dot(&self.l[i * cap..i * cap + i], &self.w[..i]);
             self.w[i] = s;
             pivot -= s * s / self.d[i];
         }
@@ -136,13 +157,9 @@ impl GramLdl {
 
     /// `x ← G⁻¹ x` (len entries).
     pub fn solve(&self, x: &mut [f64]) {
-        let k = self.k;
+        let (k, cap) = (self.k, self.cap);
         for i in 0..k {
-            let mut s = x[i];
-            for j in 0..i {
-                s -= self.l_at(i, j) * x[j];
-            }
-            x[i] = s;
+            x[i] -= dot(&self.l[i * cap..i * cap + i], &x[..i]);
         }
         for i in 0..k {
             x[i] /= self.d[i];
@@ -150,14 +167,13 @@ impl GramLdl {
         self.solve_lt(x);
     }
 
-    /// `x ← L⁻ᵀ x`.
+    /// `x ← L⁻ᵀ x`, by rows of L (contiguous): once x_i is final, its multiple of row i
+    /// leaves the entries before it.
     fn solve_lt(&self, x: &mut [f64]) {
-        for i in (0..self.k).rev() {
-            let mut s = x[i];
-            for r in i + 1..self.k {
-                s -= self.l_at(r, i) * x[r];
-            }
-            x[i] = s;
+        let cap = self.cap;
+        for i in (1..self.k).rev() {
+            let (head, tail) = x.split_at_mut(i);
+            axpy_sub(head, tail[0], &self.l[i * cap..i * cap + i]);
         }
     }
 }
