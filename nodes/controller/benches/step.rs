@@ -7,8 +7,9 @@
 //! recorded QPs (with each warm start), then criterion measures one step on a fixed state.
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
+use folla_controller::qp::active_set::ActiveSetStats;
 use folla_controller::qp::warm_start::WarmStartMode;
-use folla_controller::qp::{MpcQpSolver, QpData, QpSolver, QpSolverKind};
+use folla_controller::qp::{MpcQpSolver, QpData, QpRole, QpSolver, QpSolverKind};
 use folla_controller::{Controller, ControllerParams, MpcOutcome, StepStatus};
 use folla_types::{Obstacle, Pose2, Twist2, World};
 use std::time::Instant;
@@ -64,6 +65,9 @@ fn closed_loop_figures() -> Vec<Case> {
                 solver_name(solver),
                 f.line()
             );
+            if solver == QpSolverKind::ActiveSet {
+                println!("           QPs: {}", f.solves.line());
+            }
             p99.insert((n, solver_name(solver)), (f.cpu_p50, f.cpu_p99, f.cpu_max));
             cases.push(f.case(format!("{}/{n}", solver_name(solver))));
         }
@@ -132,6 +136,69 @@ struct Figures {
     soft_wall: usize,
     braking: usize,
     statuses: std::collections::BTreeMap<String, usize>,
+    solves: SolveFigures,
+}
+
+/// Iterations of the first and the emergency QPs and what the active-set solver's
+/// iterations did (sums over the solves it ran, fallbacks included).
+#[derive(Default)]
+struct SolveFigures {
+    iterations: [Vec<f64>; 2],
+    stats: ActiveSetStats,
+    active_set_solves: u32,
+}
+
+impl SolveFigures {
+    fn add(&mut self, d: &folla_controller::Diagnostics) {
+        for s in &d.solves {
+            self.iterations[usize::from(s.role == QpRole::Emergency)].push(f64::from(s.iterations));
+            let Some(a) = s.active_set else { continue };
+            self.active_set_solves += 1;
+            let t = &mut self.stats;
+            t.guessed_active += a.guessed_active;
+            t.guessed_saturated += a.guessed_saturated;
+            t.kept += a.kept;
+            t.entered += a.entered;
+            t.unsaturated += a.unsaturated;
+            t.left += a.left;
+            t.saturated += a.saturated;
+            t.dependent += a.dependent;
+            t.final_working += a.final_working;
+            t.final_saturated += a.final_saturated;
+            t.final_kept += a.final_kept;
+            t.final_dropped += a.final_dropped;
+        }
+    }
+
+    fn line(&self) -> String {
+        let per = |v: u32| f64::from(v) / f64::from(self.active_set_solves.max(1));
+        let t = &self.stats;
+        let role = |i: usize| {
+            let v = &self.iterations[i];
+            let mean = v.iter().sum::<f64>() / v.len().max(1) as f64;
+            let max = v.iter().copied().fold(0.0, f64::max);
+            format!("{} iterations mean {mean:.1} max {max}", v.len()).replace("-0.0", "0.0")
+        };
+        format!(
+            "first {} | emergency {} | a solve: guessed {:.1} (saturated {:.1}), kept {:.1}, \
+             entered {:.1}, unsaturated {:.1}, left {:.1}, saturated {:.1}, dependent {:.1}; \
+             final working {:.1}, saturated {:.1}, of them kept {:.1}, dropped {:.1}",
+            role(0),
+            role(1),
+            per(t.guessed_active),
+            per(t.guessed_saturated),
+            per(t.kept),
+            per(t.entered),
+            per(t.unsaturated),
+            per(t.left),
+            per(t.saturated),
+            per(t.dependent),
+            per(t.final_working),
+            per(t.final_saturated),
+            per(t.final_kept),
+            per(t.final_dropped),
+        )
+    }
 }
 
 impl Figures {
@@ -210,6 +277,7 @@ fn closed_loop(n: usize, params: ControllerParams) -> Figures {
     let mut fallbacks = 0;
     let (mut iters, mut rows) = (Vec::new(), Vec::new());
     let mut statuses = std::collections::BTreeMap::<String, usize>::new();
+    let mut solves = SolveFigures::default();
     for k in 0..150 {
         let t = k as f64 * 0.2;
         let peds = crowd_at(&peds0, t);
@@ -219,6 +287,7 @@ fn closed_loop(n: usize, params: ControllerParams) -> Figures {
         cpu.push((thread_cpu_time() - c0) * 1e3);
         ms.push(t0.elapsed().as_secs_f64() * 1e3);
         let d = &out.diagnostics;
+        solves.add(d);
         braking += usize::from(out.status.is_braking());
         relaxed += usize::from(out.status == StepStatus::Mpc(MpcOutcome::Relaxed));
         rebuilt += usize::from(d.solver_rebuilt);
@@ -257,42 +326,56 @@ fn closed_loop(n: usize, params: ControllerParams) -> Figures {
         soft_wall,
         braking,
         statuses,
+        solves,
     }
 }
 
-/// The QPs of one closed loop driven by the fast path, in tick order.
-fn recorded_qps(n: usize) -> Vec<QpData> {
+/// The QPs of each tick (the first, and the emergency QP when it was solved) of one closed
+/// loop driven by the fast path, in tick order.
+fn recorded_qps(n: usize) -> Vec<Vec<(QpRole, QpData)>> {
     let mut c = controller_with(params_for(QpSolverKind::ActiveSet));
     c.set_record_qp(true);
     let peds0 = crowd(n);
     let mut pose = Pose2::new(0.5, 4.0, 0.0);
     let mut tw = Twist2::new(0.0, 0.0);
-    let mut out_qps = Vec::new();
+    let mut ticks = Vec::new();
     for k in 0..150 {
         let t = k as f64 * 0.2;
         let out = c.step(t, pose, tw, t, &crowd_at(&peds0, t));
-        if let Some(rec) = out.diagnostics.qp {
-            out_qps.push(rec.qp);
-        }
+        let solves = out.diagnostics.solves.into_iter();
+        ticks.push(solves.filter_map(|s| Some((s.role, *s.qp?))).collect());
         tw = out.cmd;
         drive(&mut pose, &tw);
     }
-    out_qps
+    ticks
 }
 
-/// The solvers alone on the same recorded QPs: Clarabel (reused while its pattern stays, as in
-/// the controller) and the active-set solver with each warm start.
+/// The solvers alone on the same recorded QPs, a tick's QPs in order and timed together:
+/// Clarabel (reused while its pattern stays, as in the controller) and the active-set solver
+/// with each warm start of the first QP (the emergency QP starts from the tick's first).
 fn replay_figures() {
-    println!("solvers alone on the QPs of the fast closed loop, in tick order, per-thread CPU ms:");
+    println!(
+        "solvers alone on the QPs of the fast closed loop, in tick order, per-thread CPU ms a \
+         tick (its first QP, and its emergency QP when solved):"
+    );
     for &n in &[10usize, 20] {
-        let qps = recorded_qps(n);
+        let ticks = recorded_qps(n);
+        let count: [usize; 2] = [QpRole::First, QpRole::Emergency].map(|r| {
+            ticks
+                .iter()
+                .flatten()
+                .filter(|(role, _)| *role == r)
+                .count()
+        });
         let mut clarabel = QpSolver::new(ControllerParams::default().max_iterations);
-        let (times, iters) = time_each(&qps, |qp| {
+        let (times, iters) = time_each(&ticks, |qp, _| {
             clarabel.solve(qp).map(|s| s.iterations).unwrap_or(0)
         });
         println!(
-            "  {n:2} pedestrians, {} QPs: clarabel {}",
-            qps.len(),
+            "  {n:2} pedestrians, {} ticks, {} first and {} emergency QPs: clarabel {}",
+            ticks.len(),
+            count[0],
+            count[1],
             summary(&times, &iters)
         );
         for mode in [
@@ -307,8 +390,9 @@ fn replay_figures() {
                 p.solution_tolerance,
             );
             s.set_warm_start_mode(mode);
-            let (times, iters) =
-                time_each(&qps, |qp| s.solve(qp).map(|s| s.iterations).unwrap_or(0));
+            let (times, iters) = time_each(&ticks, |qp, role| {
+                s.solve_as(qp, role).map(|s| s.iterations).unwrap_or(0)
+            });
             println!(
                 "      active set, warm start {mode:?}: {} | fallbacks {}",
                 summary(&times, &iters),
@@ -318,27 +402,38 @@ fn replay_figures() {
     }
 }
 
-fn time_each(qps: &[QpData], mut solve: impl FnMut(&QpData) -> u32) -> (Vec<f64>, Vec<f64>) {
-    let (mut times, mut iters) = (Vec::new(), Vec::new());
-    for qp in qps {
+/// CPU time of each tick's solves together, and the iterations of each role's QPs.
+fn time_each(
+    ticks: &[Vec<(QpRole, QpData)>],
+    mut solve: impl FnMut(&QpData, QpRole) -> u32,
+) -> (Vec<f64>, [Vec<f64>; 2]) {
+    let (mut times, mut iters) = (Vec::new(), [Vec::new(), Vec::new()]);
+    for tick in ticks {
         let c0 = thread_cpu_time();
-        let it = solve(qp);
+        for (role, qp) in tick {
+            let it = solve(qp, *role);
+            iters[usize::from(*role == QpRole::Emergency)].push(f64::from(it));
+        }
         times.push((thread_cpu_time() - c0) * 1e3);
-        iters.push(f64::from(it));
     }
     (times, iters)
 }
 
-fn summary(times: &[f64], iters: &[f64]) -> String {
+fn summary(times: &[f64], iters: &[Vec<f64>; 2]) -> String {
     let mut t = times.to_vec();
     t.sort_by(f64::total_cmp);
-    let mean = iters.iter().sum::<f64>() / iters.len().max(1) as f64;
-    let max = iters.iter().copied().fold(0.0, f64::max);
+    let stats = |v: &[f64]| {
+        let mean = v.iter().sum::<f64>() / v.len().max(1) as f64;
+        let max = v.iter().copied().fold(0.0, f64::max);
+        format!("mean {mean:.1} max {max}").replace("-0.0", "0.0")
+    };
     format!(
-        "p50 {:.3} p99 {:.3} max {:.3} | iterations mean {mean:.1} max {max}",
+        "p50 {:.3} p99 {:.3} max {:.3} | iterations first {} emergency {}",
         percentile(&t, 0.5),
         percentile(&t, 0.99),
-        t[t.len() - 1]
+        t[t.len() - 1],
+        stats(&iters[0]),
+        stats(&iters[1])
     )
 }
 

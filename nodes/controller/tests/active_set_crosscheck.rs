@@ -15,7 +15,8 @@ use common::*;
 use folla_controller::qp::active_set::{
     ActiveSetSettings, ActiveSetSolver, ActiveSetStatus, WarmStart,
 };
-use folla_controller::qp::{QpData, QpSolver, QpSolverKind, RowKind};
+use folla_controller::qp::warm_start::WarmStartMode;
+use folla_controller::qp::{MpcQpSolver, QpData, QpRole, QpSolver, QpSolverKind, RowKind};
 use folla_controller::{Controller, ControllerParams, MpcOutcome, StepStatus};
 use folla_types::{Obstacle, Pose2, Trajectory, Vec2, World};
 use nalgebra::{DMatrix, DVector};
@@ -560,4 +561,62 @@ fn record_one() -> (Vec<Instance>, usize, usize) {
         })
         .collect();
     (instances, 0, 0)
+}
+
+#[test]
+fn the_emergency_qp_starts_from_the_first_and_leaves_its_memory() {
+    // Every tick of the 20-pedestrian room that solved an emergency QP, replayed alone: the
+    // emergency QP must start from the same tick's first QP (all of its final rows guessed),
+    // and solving it must not change what the next first QP starts from (the first QP solved
+    // again after it, warm-started at the same step, stops at once).
+    let s = room_crowd(20);
+    let params = ControllerParams::default();
+    let mut c = Controller::new(params.clone()).unwrap();
+    c.set_record_qp(true);
+    if let Some(w) = &s.world {
+        c.set_world(w, 0.05).unwrap();
+    }
+    c.set_trajectory(s.trajectory.clone());
+    let log = run(&mut c, s.start, &s.pedestrians, s.duration, 0.01);
+    let mut ticks = 0;
+    for l in &log {
+        let solves = &l.out.diagnostics.solves;
+        let [first, emergency] = &solves[..] else {
+            continue;
+        };
+        assert_eq!(
+            (first.role, emergency.role),
+            (QpRole::First, QpRole::Emergency)
+        );
+        let (Some(fq), Some(eq)) = (&first.qp, &emergency.qp) else {
+            panic!("recording is on");
+        };
+        let mut solver = MpcQpSolver::new(
+            QpSolverKind::ActiveSet,
+            params.max_iterations,
+            params.solution_tolerance,
+        );
+        solver.set_warm_start_mode(WarmStartMode::SameStep);
+        let f = solver.solve_as(fq, QpRole::First).unwrap();
+        if f.solver != QpSolverKind::ActiveSet {
+            continue;
+        }
+        let e = solver.solve_as(eq, QpRole::Emergency).unwrap();
+        let again = solver.solve_as(fq, QpRole::First).unwrap();
+        let (fs, es) = (f.active_set.unwrap(), e.active_set.unwrap());
+        assert_eq!(
+            es.guessed_active + es.guessed_saturated,
+            fs.final_working + fs.final_saturated,
+            "t = {}: the emergency QP's guess is not the first QP's final rows",
+            l.t
+        );
+        assert_eq!(
+            again.iterations, 1,
+            "t = {}: the first QP restarted after the emergency QP",
+            l.t
+        );
+        ticks += 1;
+    }
+    println!("{ticks} ticks with an emergency QP replayed");
+    assert!(ticks >= 3, "only {ticks} ticks with an emergency QP");
 }

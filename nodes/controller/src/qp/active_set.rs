@@ -163,6 +163,10 @@ pub struct ActiveSetStats {
     /// The final working set and saturated rows.
     pub final_working: u32,
     pub final_saturated: u32,
+    /// Rows of the final working set or saturated that the guess had, kept by the warm start
+    /// or dropped by it.
+    pub final_kept: u32,
+    pub final_dropped: u32,
 }
 
 impl ActiveSetStats {
@@ -212,6 +216,16 @@ pub struct ActiveSetSolver {
     /// Set by a null-space step: v is recomputed from λ before the next step.
     resync_after_dependent: bool,
     stats: ActiveSetStats,
+    /// What the warm start did with each row (the final sets are compared with it).
+    start_state: Vec<StartState>,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+enum StartState {
+    #[default]
+    NotGuessed,
+    Kept,
+    Dropped,
 }
 
 impl ActiveSetSolver {
@@ -232,12 +246,7 @@ impl ActiveSetSolver {
             }
             Err(status) => status,
         };
-        self.stats.final_working = self.work.len() as u32;
-        self.stats.final_saturated = self
-            .state
-            .iter()
-            .filter(|s| **s == RowState::Saturated)
-            .count() as u32;
+        self.count_final_rows();
         out.stats = self.stats;
         let status = if status == ActiveSetStatus::Solved && !self.x.iter().all(|v| v.is_finite()) {
             ActiveSetStatus::NumericalFailure
@@ -249,6 +258,19 @@ impl ActiveSetSolver {
             self.write_solution(qp, &mut out);
         }
         out
+    }
+
+    /// The final sets' sizes and how many of their rows the guess had.
+    fn count_final_rows(&mut self) {
+        let t = &mut self.stats;
+        t.final_working = self.work.len() as u32;
+        for (st, start) in self.state.iter().zip(&self.start_state) {
+            t.final_saturated += u32::from(*st == RowState::Saturated);
+            if *st != RowState::Inactive {
+                t.final_kept += u32::from(*start == StartState::Kept);
+                t.final_dropped += u32::from(*start == StartState::Dropped);
+            }
+        }
     }
 
     /// Presolve, factor H, and the unconstrained optimum as the starting point.
@@ -412,6 +434,18 @@ impl ActiveSetSolver {
         }
         self.drop_negative_multipliers();
         self.stats.kept = self.work.len() as u32 + saturated;
+        self.start_state.clear();
+        self.start_state
+            .resize(self.red.m(), StartState::NotGuessed);
+        for &orig in warm.active.iter().chain(&warm.saturated) {
+            if let Some(&r) = self.red.row_of.get(orig).filter(|&&r| r != usize::MAX) {
+                self.start_state[r] = if self.state[r] == RowState::Inactive {
+                    StartState::Dropped
+                } else {
+                    StartState::Kept
+                };
+            }
+        }
     }
 
     /// Row of this QP for the guessed original row `orig`, when it exists and is not yet
