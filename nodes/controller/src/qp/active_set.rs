@@ -19,11 +19,14 @@
 //! infeasible (Goldfarb–Idnani's certificate).
 //!
 //! **Why this method** (measured on the controller's own instances, see the crate's bench):
-//! the MPC's QPs of consecutive ticks share most of their active rows, which a warm-started
-//! active-set method turns into a handful of iterations, while an interior-point method
-//! always needs its ~20 and a new KKT factorisation whenever rows appear or vanish. The rows
-//! are never formed densely: the feasibility scan uses the sparse `g_r·x`, and `m_r` is
-//! computed only for rows that enter W.
+//! an iteration changes W by one row and costs a few microseconds, while an interior-point
+//! method needs its ~20 iterations and a new KKT factorisation whenever rows appear or
+//! vanish. Without pedestrians consecutive ticks share their active rows and a warm-started
+//! solve takes one or two iterations; in a crowd the optimum's rows change by about half
+//! from tick to tick (20 pedestrians: of the ~37 final rows, ~14 were in the kept guess),
+//! and a solve takes ~90 iterations, still 4 times faster than Clarabel at p50. The rows are
+//! never formed densely: the feasibility scan uses the sparse `g_r·x`, and `m_r` is computed
+//! only for rows that enter W.
 
 use super::banded_cholesky::BandedCholesky;
 use super::gram_ldl::{axpy_sub, dot, Append, GramLdl};
@@ -167,13 +170,6 @@ pub struct ActiveSetStats {
     /// or dropped by it.
     pub final_kept: u32,
     pub final_dropped: u32,
-}
-
-impl ActiveSetStats {
-    /// Rows of the guess not kept plus rows changed by the iterations: a warm start's miss.
-    pub fn changes(&self) -> u32 {
-        self.entered + self.unsaturated + self.left + self.saturated
-    }
 }
 
 #[derive(Debug, Clone, Copy, PartialEq)]
