@@ -11,9 +11,9 @@ use crate::feedback_linearization::{point_c, point_p, unicycle_command, velocity
 use crate::mpc::{assemble, predict, shift_solution, MpcInputs, Prediction};
 use crate::params::ControllerParams;
 use crate::personal_space::PersonalSpace;
-use crate::qp::active_set::ActiveSetStatus;
+use crate::qp::active_set::{ActiveSetStats, ActiveSetStatus};
 use crate::qp::{
-    check_solution, MpcQpSolver, QpData, QpLayout, QpSolution, QpSolverKind, RowBuilder,
+    check_solution, MpcQpSolver, QpData, QpLayout, QpRole, QpSolution, QpSolverKind, RowBuilder,
 };
 use crate::yielding::{self, Yield};
 use clarabel::solver::SolverStatus;
@@ -114,6 +114,20 @@ pub struct QpRecord {
     pub status: SolverStatus,
 }
 
+/// One QP solved in a tick: the first, then the emergency QP when it was tried.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SolveRecord {
+    pub role: QpRole,
+    /// The solver that answered (None when the solve erred).
+    pub solver: Option<QpSolverKind>,
+    pub iterations: u32,
+    pub fallback: Option<ActiveSetStatus>,
+    /// The active-set solver's counts, when it ran.
+    pub active_set: Option<ActiveSetStats>,
+    /// The QP, when recording (see [`Controller::set_record_qp`]).
+    pub qp: Option<Box<QpData>>,
+}
+
 /// What the node publishes as diagnostics and markers.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct Diagnostics {
@@ -167,6 +181,8 @@ pub struct Diagnostics {
     pub personal_spaces: Vec<PersonalSpace>,
     /// The QP and its solution, when recording (see [`Controller::set_record_qp`]).
     pub qp: Option<Box<QpRecord>>,
+    /// Every QP solved this tick, in order.
+    pub solves: Vec<SolveRecord>,
 }
 
 /// The result of one step.
@@ -513,7 +529,7 @@ impl Controller {
         diag.p = Some(tracking.xi);
         let peds = self.select_pedestrians(t, &pose, obstacles, &mut diag);
         let mut problem = self.build_qp(&pose, &twist, &tracking, &peds, None);
-        let mut solved = self.solve(t, &problem.qp);
+        let mut solved = self.solve(t, &problem.qp, QpRole::First, &mut diag);
         // Whether any of the tick's solves built a new Clarabel solver.
         let mut rebuilt = solved.as_ref().is_some_and(|s| s.0.rebuilt);
         // Re-linearisation: the rows and the steering cost are built at headings predicted
@@ -533,7 +549,7 @@ impl Controller {
                 .map(|(u, old)| Vec2::new(u[0], u[1]) * w + old * (1.0 - w))
                 .collect();
             let again = self.build_qp(&pose, &twist, &tracking, &peds, Some(&u));
-            let retry = self.solve(t, &again.qp);
+            let retry = self.solve(t, &again.qp, QpRole::Relinearized, &mut diag);
             rebuilt |= retry.as_ref().is_some_and(|s| s.0.rebuilt);
             if let Some((_, MpcOutcome::Solved | MpcOutcome::Relaxed)) = &retry {
                 (problem, solved) = (again, retry);
@@ -550,7 +566,7 @@ impl Controller {
                 problem.layout,
             );
             let emergency = self.assemble_qp(&twist, &tracking, parts, v0, true);
-            let retry = self.solve(t, &emergency);
+            let retry = self.solve(t, &emergency, QpRole::Emergency, &mut diag);
             rebuilt |= retry.as_ref().is_some_and(|s| s.0.rebuilt);
             if better_emergency(&problem.qp, solved.as_ref(), &emergency, retry.as_ref()) {
                 (problem.qp, solved) = (emergency, retry);
@@ -595,8 +611,24 @@ impl Controller {
     }
 
     /// Solves `problem` and classifies the solution; `None` when the solver errs (warned).
-    fn solve(&mut self, t: f64, qp: &QpData) -> Option<(QpSolution, MpcOutcome)> {
-        match self.solver.solve(qp) {
+    fn solve(
+        &mut self,
+        t: f64,
+        qp: &QpData,
+        role: QpRole,
+        diag: &mut Diagnostics,
+    ) -> Option<(QpSolution, MpcOutcome)> {
+        let result = self.solver.solve_as(qp, role);
+        let ok = result.as_ref().ok();
+        diag.solves.push(SolveRecord {
+            role,
+            solver: ok.map(|s| s.solver),
+            iterations: ok.map_or(0, |s| s.iterations),
+            fallback: ok.and_then(|s| s.fallback),
+            active_set: ok.and_then(|s| s.active_set),
+            qp: self.record_qp.then(|| Box::new(qp.clone())),
+        });
+        match result {
             Ok(sol) => {
                 let outcome = self.classify(t, qp, &sol);
                 Some((sol, outcome))

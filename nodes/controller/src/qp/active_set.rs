@@ -19,14 +19,17 @@
 //! infeasible (Goldfarb–Idnani's certificate).
 //!
 //! **Why this method** (measured on the controller's own instances, see the crate's bench):
-//! the MPC's QPs of consecutive ticks share most of their active rows, which a warm-started
-//! active-set method turns into a handful of iterations, while an interior-point method
-//! always needs its ~20 and a new KKT factorisation whenever rows appear or vanish. The rows
-//! are never formed densely: the feasibility scan uses the sparse `g_r·x`, and `m_r` is
-//! computed only for rows that enter W.
+//! an iteration changes W by one row and costs a few microseconds, while an interior-point
+//! method needs its ~20 iterations and a new KKT factorisation whenever rows appear or
+//! vanish. Without pedestrians consecutive ticks share their active rows and a warm-started
+//! solve takes one or two iterations; in a crowd the optimum's rows change by about half
+//! from tick to tick (20 pedestrians: of the ~37 final rows, ~14 were in the kept guess),
+//! and a solve takes ~90 iterations, still 4 times faster than Clarabel at p50. The rows are
+//! never formed densely: the feasibility scan uses the sparse `g_r·x`, and `m_r` is computed
+//! only for rows that enter W.
 
 use super::banded_cholesky::BandedCholesky;
-use super::gram_ldl::{Append, GramLdl};
+use super::gram_ldl::{axpy_sub, dot, Append, GramLdl};
 use super::soft_rows::{PresolveError, ReducedQp};
 use clarabel::algebra::CscMatrix;
 
@@ -137,6 +140,36 @@ pub struct ActiveSetSolution {
     /// The final working set and saturated soft rows (original row numbers): the next tick's
     /// warm start.
     pub start: WarmStart,
+    /// What the iterations did (the bench's profile of the warm start).
+    pub stats: ActiveSetStats,
+}
+
+/// Counts of one solve: how good its warm start was and where its iterations went.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct ActiveSetStats {
+    /// Rows and columns after folding the slacks.
+    pub rows: u32,
+    pub columns: u32,
+    /// Rows of the guess found in this QP, as active and as saturated.
+    pub guessed_active: u32,
+    pub guessed_saturated: u32,
+    /// Rows of the guess still in W or saturated when the iterations begin.
+    pub kept: u32,
+    /// Violated rows that entered W, and saturated rows that re-entered it (met again).
+    pub entered: u32,
+    pub unsaturated: u32,
+    /// Rows that left W at λ = 0, and at λ̄ (saturated).
+    pub left: u32,
+    pub saturated: u32,
+    /// Null-space steps of rows dependent on W.
+    pub dependent: u32,
+    /// The final working set and saturated rows.
+    pub final_working: u32,
+    pub final_saturated: u32,
+    /// Rows of the final working set or saturated that the guess had, kept by the warm start
+    /// or dropped by it.
+    pub final_kept: u32,
+    pub final_dropped: u32,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -178,6 +211,17 @@ pub struct ActiveSetSolver {
     step: Vec<f64>,
     /// Set by a null-space step: v is recomputed from λ before the next step.
     resync_after_dependent: bool,
+    stats: ActiveSetStats,
+    /// What the warm start did with each row (the final sets are compared with it).
+    start_state: Vec<StartState>,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+enum StartState {
+    #[default]
+    NotGuessed,
+    Kept,
+    Dropped,
 }
 
 impl ActiveSetSolver {
@@ -198,6 +242,8 @@ impl ActiveSetSolver {
             }
             Err(status) => status,
         };
+        self.count_final_rows();
+        out.stats = self.stats;
         let status = if status == ActiveSetStatus::Solved && !self.x.iter().all(|v| v.is_finite()) {
             ActiveSetStatus::NumericalFailure
         } else {
@@ -208,6 +254,19 @@ impl ActiveSetSolver {
             self.write_solution(qp, &mut out);
         }
         out
+    }
+
+    /// The final sets' sizes and how many of their rows the guess had.
+    fn count_final_rows(&mut self) {
+        let t = &mut self.stats;
+        t.final_working = self.work.len() as u32;
+        for (st, start) in self.state.iter().zip(&self.start_state) {
+            t.final_saturated += u32::from(*st == RowState::Saturated);
+            if *st != RowState::Inactive {
+                t.final_kept += u32::from(*start == StartState::Kept);
+                t.final_dropped += u32::from(*start == StartState::Dropped);
+            }
+        }
     }
 
     /// Presolve, factor H, and the unconstrained optimum as the starting point.
@@ -235,12 +294,18 @@ impl ActiveSetSolver {
         self.lam.clear();
         self.gram.reset(n.max(1));
         self.resync_after_dependent = false;
+        self.stats = ActiveSetStats {
+            rows: m as u32,
+            columns: n as u32,
+            ..Default::default()
+        };
         self.v.clear();
         self.v.resize(n, 0.0);
         self.x.clear();
         self.x.resize(n, 0.0);
         self.update_x();
         self.cross.resize(n.max(1), 0.0);
+
         self.step.resize(n.max(1), 0.0);
         Ok(())
     }
@@ -269,7 +334,7 @@ impl ActiveSetSolver {
     fn dot_rows(&self, r: usize, s: usize) -> f64 {
         let from = self.m_start[r].max(self.m_start[s]);
         let (a, b) = (self.m_row(r), self.m_row(s));
-        a[from..].iter().zip(&b[from..]).map(|(x, y)| x * y).sum()
+        dot(&a[from..], &b[from..])
     }
 
     /// `x = L⁻ᵀ (v − L⁻¹f)`.
@@ -289,16 +354,14 @@ impl ActiveSetSolver {
         self.v.fill(0.0);
         for (p, &r) in self.work.iter().enumerate() {
             let l = self.lam[p];
-            for i in self.m_start[r]..n {
-                self.v[i] -= l * self.m_rows[r * n + i];
-            }
+            let st = self.m_start[r];
+            axpy_sub(&mut self.v[st..], l, &self.m_rows[r * n + st..(r + 1) * n]);
         }
         for r in 0..self.red.m() {
             if self.state[r] == RowState::Saturated {
                 let l = self.red.upper[r];
-                for i in self.m_start[r]..n {
-                    self.v[i] -= l * self.m_rows[r * n + i];
-                }
+                let st = self.m_start[r];
+                axpy_sub(&mut self.v[st..], l, &self.m_rows[r * n + st..(r + 1) * n]);
             }
         }
         self.update_x();
@@ -309,9 +372,8 @@ impl ActiveSetSolver {
         let n = self.red.n();
         for (p, &dl) in delta.iter().enumerate() {
             let r = self.work[p];
-            for i in self.m_start[r]..n {
-                self.v[i] -= dl * self.m_rows[r * n + i];
-            }
+            let st = self.m_start[r];
+            axpy_sub(&mut self.v[st..], dl, &self.m_rows[r * n + st..(r + 1) * n]);
         }
         self.update_x();
     }
@@ -330,20 +392,32 @@ impl ActiveSetSolver {
         )
     }
 
-    /// The guess: its independent rows (active and saturated ones alike) form W with λ = 0,
-    /// which is dual feasible whatever W is and keeps v = 0 (no 1e12-sized terms to cancel).
-    /// Then the rows whose multiplier on W would be negative are dropped all together, round
-    /// after round: at λ = 0 dropping costs no step, where the iteration would drop them one
-    /// per step (measured on the crowd bench: fewer iterations than starting cold, while
-    /// starting from the previous multipliers needed more).
+    /// The guess: its saturated soft rows start saturated (λ = λ̄, their pull in v), its
+    /// independent active rows form W with λ = 0, which is dual feasible whatever W is. Then
+    /// the rows whose multiplier on W would be negative leave
+    /// ([`Self::drop_negative_multipliers`]).
+    ///
+    /// Starting a saturated row at λ = 0 in W instead (as this solver first did) costs an
+    /// iteration for each to climb back to λ̄ = s_c/k_c (1e12), and worse, while they sit in W
+    /// as equalities the subproblem is a different one, whose multipliers drop most of the
+    /// right rows: measured on the crowd bench, a QP restarted from its own solution needed
+    /// as many iterations as from scratch whenever a row was saturated, and one otherwise.
+    /// The 1e12-sized terms this puts in v are the ones the iteration reaches anyway; the
+    /// steps are computed from the residuals ([`Self::subproblem_step`]), and v is rebuilt
+    /// from λ before the final refinement ([`Self::resync`]).
     fn start_from(&mut self, warm: &WarmStart) {
-        for &orig in warm.active.iter().chain(&warm.saturated) {
-            let Some(r) = self.red.row_of.get(orig).copied() else {
+        let found = |rows: &[usize]| {
+            rows.iter()
+                .filter(|&&o| self.red.row_of.get(o).is_some_and(|&r| r != usize::MAX))
+                .count() as u32
+        };
+        self.stats.guessed_active = found(&warm.active);
+        self.stats.guessed_saturated = found(&warm.saturated);
+        let saturated = self.saturate_guess(&warm.saturated);
+        for &orig in &warm.active {
+            let Some(r) = self.guessed_row(orig) else {
                 continue;
             };
-            if r == usize::MAX || self.state[r] != RowState::Inactive {
-                continue;
-            }
             if self.work.len() == self.gram.capacity() {
                 break;
             }
@@ -354,20 +428,78 @@ impl ActiveSetSolver {
                 self.state[r] = RowState::Working;
             }
         }
+        self.drop_negative_multipliers();
+        self.stats.kept = self.work.len() as u32 + saturated;
+        self.start_state.clear();
+        self.start_state
+            .resize(self.red.m(), StartState::NotGuessed);
+        for &orig in warm.active.iter().chain(&warm.saturated) {
+            if let Some(&r) = self.red.row_of.get(orig).filter(|&&r| r != usize::MAX) {
+                self.start_state[r] = if self.state[r] == RowState::Inactive {
+                    StartState::Dropped
+                } else {
+                    StartState::Kept
+                };
+            }
+        }
+    }
+
+    /// Row of this QP for the guessed original row `orig`, when it exists and is not yet
+    /// placed.
+    fn guessed_row(&self, orig: usize) -> Option<usize> {
+        let r = self.red.row_of.get(orig).copied()?;
+        (r != usize::MAX && self.state[r] == RowState::Inactive).then_some(r)
+    }
+
+    /// The guessed saturated rows (soft rows only: a hard row cannot saturate) at λ̄, with
+    /// v and x moved accordingly. Returns how many.
+    fn saturate_guess(&mut self, rows: &[usize]) -> u32 {
+        let n = self.red.n();
+        let mut count = 0;
+        for &orig in rows {
+            let Some(r) = self.guessed_row(orig) else {
+                continue;
+            };
+            let upper = self.red.upper[r];
+            if !upper.is_finite() {
+                continue;
+            }
+            self.ensure_row(r);
+            let st = self.m_start[r];
+            axpy_sub(
+                &mut self.v[st..],
+                upper,
+                &self.m_rows[r * n + st..(r + 1) * n],
+            );
+            self.state[r] = RowState::Saturated;
+            count += 1;
+        }
+        if count > 0 {
+            self.update_x();
+        }
+        count
+    }
+
+    /// Drops from W, one at a time, the row whose multiplier on W would be the most negative,
+    /// until none is: at λ = 0 dropping costs no step, where the iteration would drop them one
+    /// per step. One at a time because a row's multiplier depends on the others in W: dropping
+    /// every negative one at once (as this solver first did) also dropped rows that the
+    /// optimum keeps (measured on the crowd bench, 20 pedestrians: 113 iterations a first QP
+    /// against 104, 100 an emergency QP against 82).
+    fn drop_negative_multipliers(&mut self) {
         while self.subproblem_step() {
-            let before = self.work.len();
-            for p in (0..before).rev() {
-                if self.step[p] < 0.0 {
-                    let r = self.work[p];
-                    self.gram.remove(p);
-                    self.work.remove(p);
-                    self.lam.remove(p);
-                    self.state[r] = RowState::Inactive;
-                }
-            }
-            if self.work.len() == before {
+            let k = self.work.len();
+            let most_negative = (0..k)
+                .filter(|&p| self.step[p] < 0.0)
+                .min_by(|&a, &b| self.step[a].total_cmp(&self.step[b]));
+            let Some(p) = most_negative else {
                 break;
-            }
+            };
+            let r = self.work[p];
+            self.gram.remove(p);
+            self.work.remove(p);
+            self.lam.remove(p);
+            self.state[r] = RowState::Inactive;
         }
     }
 
@@ -494,8 +626,10 @@ impl ActiveSetSolver {
         self.work.remove(p);
         self.lam.remove(p);
         self.state[r] = if to_upper {
+            self.stats.saturated += 1;
             RowState::Saturated
         } else {
+            self.stats.left += 1;
             RowState::Inactive
         };
     }
@@ -529,6 +663,10 @@ impl ActiveSetSolver {
     /// of W's rows (the primal stays) until a row leaves W or e itself reaches a bound.
     fn enter(&mut self, e: usize, how: Entering) -> Result<(), ActiveSetStatus> {
         self.ensure_row(e);
+        match how {
+            Entering::Violated => self.stats.entered += 1,
+            Entering::Unsaturated => self.stats.unsaturated += 1,
+        }
         let upper = self.red.upper[e];
         let (mut lam_e, sign) = match how {
             Entering::Violated => (0.0, 1.0),
@@ -543,6 +681,7 @@ impl ActiveSetSolver {
                 return Ok(());
             }
             let k = self.work.len();
+            self.stats.dependent += 1;
             self.gram.dependence(&mut self.cross[..k]);
             // Δλ_W = −sign c, Δλ_e = sign.
             let mut alpha = if sign > 0.0 { upper - lam_e } else { lam_e };
@@ -806,15 +945,11 @@ mod tests {
             };
             let cold = s.solve(form, &WarmStart::default());
             assert_eq!(cold.status, Some(ActiveSetStatus::Solved));
-            // Started from its own answer it stops at once; saturated rows start from λ = 0
-            // and need a few steps to regain their bound.
+            // Started from its own answer it stops at once, saturated rows included (they
+            // start at their bound).
             let warm = s.solve(form, &cold.start);
             assert_eq!(warm.status, Some(ActiveSetStatus::Solved));
-            if cold.start.saturated.is_empty() {
-                assert_eq!(warm.iterations, 1);
-            } else {
-                assert!(warm.iterations <= cold.iterations);
-            }
+            assert_eq!(warm.iterations, 1, "{:?}", cold.start);
             (cold_iters, warm_iters) = (cold_iters + cold.iterations, warm_iters + warm.iterations);
             saturated += usize::from(!cold.start.saturated.is_empty());
             let qp = super::super::QpData {
