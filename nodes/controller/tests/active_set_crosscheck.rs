@@ -566,7 +566,8 @@ fn record_one() -> (Vec<Instance>, usize, usize) {
 #[test]
 fn the_emergency_qp_starts_from_the_first_and_leaves_its_memory() {
     // Every tick of the 20-pedestrian room that solved an emergency QP, replayed alone: the
-    // emergency QP must start from the same tick's first QP (all of its final rows guessed),
+    // emergency QP must start from the same tick's QP solved before it (the first QP or its
+    // re-linearisation; all of its final rows guessed),
     // and solving it must not change what the next first QP starts from (the first QP solved
     // again after it, warm-started at the same step, stops at once).
     let s = room_crowd(20);
@@ -580,14 +581,15 @@ fn the_emergency_qp_starts_from_the_first_and_leaves_its_memory() {
     let log = run(&mut c, s.start, &s.pedestrians, s.duration, 0.01);
     let mut ticks = 0;
     for l in &log {
+        // The tick's solves: the first QP, its re-linearisation, then the emergency QP, which
+        // starts from the one solved just before it.
         let solves = &l.out.diagnostics.solves;
-        let [first, emergency] = &solves[..] else {
+        let Some(k) = solves.iter().position(|s| s.role == QpRole::Emergency) else {
             continue;
         };
-        assert_eq!(
-            (first.role, emergency.role),
-            (QpRole::First, QpRole::Emergency)
-        );
+        assert!(k >= 1, "an emergency QP without a first one");
+        let (first, emergency) = (&solves[k - 1], &solves[k]);
+        assert_ne!(first.role, QpRole::Emergency);
         let (Some(fq), Some(eq)) = (&first.qp, &emergency.qp) else {
             panic!("recording is on");
         };

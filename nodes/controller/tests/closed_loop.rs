@@ -412,8 +412,10 @@ fn a_waiting_chair_gives_way_to_someone_walking_into_it() {
     ] {
         let (min_d, back) = walked_into_at_the_goal(&params, from, speed);
         println!("from {from:?} at {speed} m/s: least distance {min_d:.3} m, {back:.3} m from the goal at the end");
+        // What the controller promises (as in the corridor test): r_c, less what its rows,
+        // linearised at predicted headings, cannot see.
         assert!(
-            min_d >= r_c,
+            min_d >= r_c - LINEARISATION_ALLOWANCE,
             "from {from:?}: least distance {min_d} < r_c {r_c}"
         );
         // Once the person has passed, it is back where it waited.
@@ -428,5 +430,8 @@ fn a_waiting_chair_gives_way_to_someone_walking_into_it() {
         ..params.clone()
     };
     let (min_d, _) = walked_into_at_the_goal(&standing, Vec2::new(6.0, 0.0), 0.5);
-    assert!(min_d < r_c, "standing still, least distance {min_d}");
+    assert!(
+        min_d < r_c - LINEARISATION_ALLOWANCE,
+        "standing still, least distance {min_d}"
+    );
 }
