@@ -103,7 +103,13 @@ impl Scenario {
     fn node_params(self) -> &'static [&'static str] {
         match self {
             Scenario::Track | Scenario::Crossing => &[],
-            Scenario::Replan => &["epsilon_max:=0.4", "replan_cooldown:=0.5"],
+            // The peer measures P against its plan to the end: P's reference as planned, not
+            // shifted for C's arrival.
+            Scenario::Replan => &[
+                "epsilon_max:=0.4",
+                "replan_cooldown:=0.5",
+                "arrival_blend:=0.0",
+            ],
             Scenario::PlannerDies => &["epsilon_max:=0.3", "replan_timeout:=1.5"],
         }
     }

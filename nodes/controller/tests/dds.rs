@@ -606,16 +606,12 @@ fn without_a_planner_keeps_its_trajectory_to_the_end() {
         .expect("replan_pending cleared");
     assert!(end - start > 1.2, "pending only {} s", end - start);
 
-    // It follows the only trajectory it has to the end and stops there.
+    // It follows the only trajectory it has to the end and stops with its centre C there.
     let goal = (r.event("plan_end_x"), r.event("plan_end_y"));
     let states = r.states();
     let last = states.last().copied().expect("states");
-    let p = (
-        last.1 + EPSILON * last.3.cos(),
-        last.2 + EPSILON * last.3.sin(),
-    );
-    let miss = (p.0 - goal.0).hypot(p.1 - goal.1);
-    assert!(miss < 0.15, "P stopped {miss} m from the trajectory's end");
+    let miss = (last.1 - goal.0).hypot(last.2 - goal.1);
+    assert!(miss < 0.15, "C stopped {miss} m from the trajectory's end");
     assert!(diags
         .iter()
         .any(|d| d.1.get(keys::STATUS).and_then(Value::as_str) == Some("GoalReached")));

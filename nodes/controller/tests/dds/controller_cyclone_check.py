@@ -215,9 +215,9 @@ def run(proc, log):
         worst = max(window, default=1.0)
         check("P tracks the plan within 5 cm (2 s to 6 s)", len(window) > 100 and worst < 0.05,
               f"{len(window)} samples, worst {worst * 100:.2f} cm")
-        px = x + EPS * math.cos(yaw)
-        check("the goal is reached (P within 0.15 m of the plan's end)", abs(px - pts[-1][1]) < 0.15 and abs(y) < 0.05,
-              f"P at ({px:.3f}, {y:.3f}), end {pts[-1][1]:.3f}")
+        # The chair's centre C, not P, arrives at the plan's end.
+        check("the goal is reached (C within 0.15 m of the plan's end)", abs(x - pts[-1][1]) < 0.15 and abs(y) < 0.05,
+              f"C at ({x:.3f}, {y:.3f}), end {pts[-1][1]:.3f}")
     mpc = [s for _, s in diags if s.name == "mpc"]
     keys = {"status", "tracking_error", "slack_personal_space_max", "slack_acceleration", "solve_time_ms",
             "solver_status", "solver_iterations", "active_pedestrian_rows", "active_wall_rows",
