@@ -71,7 +71,7 @@ from ros_types import (  # noqa: E402
 from peer_checks import check, finish, quat, results, secs, stamp  # noqa: E402
 
 
-PLAN_KEYS = ["event", "reason", "success", "plan_ms", "nodes", "path_length_m", "message"]
+PLAN_KEYS = ["event", "reason", "success", "plan_ms", "nodes", "path_length_m", "message", "route", "side_changes"]
 RES = 0.05
 N = 200  # cells per side: 10 m
 WALL = (4.5, 5.5, 0.0, 6.5)  # x0 x1 y0 y1
@@ -253,9 +253,13 @@ def check_trajectory(name, path, t_call, goal, occ, v0=0.0):
         return
     ts = [secs(p.header.stamp) for p in poses]
     inc = all(b > a for a, b in zip(ts, ts[1:]))
-    steps_ok = all(abs((b - a) - TAU) < 1e-3 for a, b in zip(ts[:-2], ts[1:-1]))
-    check(f"{name}: stamps strictly increasing every τ = 0.2 s (the time law)", inc and steps_ok,
-          f"{ts[0]:.3f} … {ts[-1]:.3f}")
+    # A pose every τ from the first, plus one at every corner of the path (at the time the
+    # profile reaches it): no gap over τ, and every multiple of τ present.
+    gaps_ok = all(b - a <= TAU + 1e-3 for a, b in zip(ts, ts[1:]))
+    grid = [round((t - ts[0]) / TAU) for t in ts if abs((t - ts[0]) / TAU - round((t - ts[0]) / TAU)) < 1e-3]
+    steps_ok = gaps_ok and sorted(set(grid)) == list(range(max(grid) + 1))
+    check(f"{name}: stamps strictly increasing, a pose every τ = 0.2 s and at the corners (the time law)",
+          inc and steps_ok, f"{ts[0]:.3f} … {ts[-1]:.3f}, {len(ts)} poses, {len(set(grid))} on the τ grid")
     check(f"{name}: time law starts at the node's sim clock", abs(ts[0] - t_call) < 1.0,
           f"first stamp {ts[0]:.3f}, clock at call {t_call:.3f}")
     x0, y0 = poses[0].pose.position.x, poses[0].pose.position.y
