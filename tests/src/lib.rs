@@ -12,8 +12,10 @@
 //! `tests/params.rs` (parameter files, overrides and the three refusals). Further end-to-end
 //! tests go into more files under `tests/`.
 //!
-//! [`bench_report`] is the benches' shared report (table and `folla-bench/<name>.json`).
+//! [`bench_report`] is the benches' shared report (table and `folla-bench/<name>.json`),
+//! [`bench_crowd`] their reference crowd.
 
+pub mod bench_crowd;
 pub mod bench_report;
 
 use std::{

@@ -8,6 +8,7 @@
 
 use crate::log::RunLog;
 use anyhow::{anyhow, Context as _};
+use plotters::coord::types::RangedCoordf64;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::collections::BTreeMap;
@@ -64,6 +65,61 @@ pub fn write_all(log: &RunLog, dir: &Path) -> anyhow::Result<Vec<PathBuf>> {
         out.push(path);
     }
     Ok(out)
+}
+
+/// A chart over time (or the map's metres).
+type Chart<'a, 'b> =
+    ChartContext<'a, BitMapBackend<'b>, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
+
+/// A 2-px line with its legend entry.
+fn labelled_line(
+    chart: &mut Chart,
+    pts: Vec<(f64, f64)>,
+    color: RGBColor,
+    label: impl Into<String>,
+) -> anyhow::Result<()> {
+    chart
+        .draw_series(LineSeries::new(pts, color.stroke_width(2)))
+        .map_err(e)?
+        .label(label)
+        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color));
+    Ok(())
+}
+
+/// A dashed limit at `y` over [0, `t_end`], `width` px, with a legend entry when labelled.
+fn limit_line(
+    chart: &mut Chart,
+    y: f64,
+    t_end: f64,
+    color: RGBColor,
+    width: u32,
+    label: Option<String>,
+) -> anyhow::Result<()> {
+    let series = chart
+        .draw_series(DashedLineSeries::new(
+            vec![(0.0, y), (t_end, y)],
+            8,
+            5,
+            color.stroke_width(width),
+        ))
+        .map_err(e)?;
+    if let Some(label) = label {
+        series
+            .label(label)
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color));
+    }
+    Ok(())
+}
+
+/// The legend box, in the plots' style.
+fn legend<'b>(chart: &mut Chart<'b, 'b>, font_size: u32) -> anyhow::Result<()> {
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .label_font(("sans-serif", font_size))
+        .draw()
+        .map_err(e)
 }
 
 fn e<E: std::fmt::Display>(err: E) -> anyhow::Error {
@@ -199,13 +255,7 @@ fn draw_map(log: &RunLog, root: &DrawingArea<BitMapBackend, Shift>) -> anyhow::R
             TriangleMarker::new((g.x, g.y), 8, RED.filled()),
         ])
         .map_err(e)?;
-    chart
-        .configure_series_labels()
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .label_font(("sans-serif", 14))
-        .draw()
-        .map_err(e)?;
+    legend(&mut chart, 14)?;
     Ok(())
 }
 
@@ -252,23 +302,15 @@ fn draw_distances(log: &RunLog, root: &DrawingArea<BitMapBackend, Shift>) -> any
             .label(format!("pedestrian {id}"))
             .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color));
     }
-    chart
-        .draw_series(DashedLineSeries::new(
-            vec![(0.0, r_c), (t_end, r_c)],
-            8,
-            5,
-            RED.stroke_width(2),
-        ))
-        .map_err(e)?
-        .label(format!("r_c = {r_c:.2} m"))
-        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], RED));
-    chart
-        .configure_series_labels()
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .label_font(("sans-serif", 14))
-        .draw()
-        .map_err(e)?;
+    limit_line(
+        &mut chart,
+        r_c,
+        t_end,
+        RED,
+        2,
+        Some(format!("r_c = {r_c:.2} m")),
+    )?;
+    legend(&mut chart, 14)?;
     Ok(())
 }
 
@@ -296,33 +338,17 @@ fn draw_velocity(log: &RunLog, root: &DrawingArea<BitMapBackend, Shift>) -> anyh
         .y_desc("v [m/s], ω [rad/s]")
         .draw()
         .map_err(e)?;
-    chart
-        .draw_series(LineSeries::new(v, BLUE.stroke_width(2)))
-        .map_err(e)?
-        .label("v")
-        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLUE));
-    chart
-        .draw_series(LineSeries::new(w, GREEN.stroke_width(2)))
-        .map_err(e)?
-        .label("ω")
-        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], GREEN));
-    chart
-        .draw_series(DashedLineSeries::new(
-            vec![(0.0, vm), (t_end, vm)],
-            8,
-            5,
-            RED.stroke_width(1),
-        ))
-        .map_err(e)?
-        .label(format!("v_max = {vm:.2} m/s"))
-        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], RED));
-    chart
-        .configure_series_labels()
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .label_font(("sans-serif", 13))
-        .draw()
-        .map_err(e)?;
+    labelled_line(&mut chart, v, BLUE, "v")?;
+    labelled_line(&mut chart, w, GREEN, "ω")?;
+    limit_line(
+        &mut chart,
+        vm,
+        t_end,
+        RED,
+        1,
+        Some(format!("v_max = {vm:.2} m/s")),
+    )?;
+    legend(&mut chart, 13)?;
 
     let lim = log.limits.wheel_speed_max;
     let r: Vec<(f64, f64)> = log.samples.iter().map(|s| (s.t, s.wheels[0])).collect();
@@ -340,33 +366,12 @@ fn draw_velocity(log: &RunLog, root: &DrawingArea<BitMapBackend, Shift>) -> anyh
         .y_desc("ω_R, ω_L [rad/s]")
         .draw()
         .map_err(e)?;
-    chart
-        .draw_series(LineSeries::new(r, BLUE.stroke_width(2)))
-        .map_err(e)?
-        .label("ω_R")
-        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLUE));
-    chart
-        .draw_series(LineSeries::new(l, MAGENTA.stroke_width(2)))
-        .map_err(e)?
-        .label("ω_L")
-        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], MAGENTA));
+    labelled_line(&mut chart, r, BLUE, "ω_R")?;
+    labelled_line(&mut chart, l, MAGENTA, "ω_L")?;
     for y in [lim, -lim] {
-        chart
-            .draw_series(DashedLineSeries::new(
-                vec![(0.0, y), (t_end, y)],
-                8,
-                5,
-                RED.stroke_width(1),
-            ))
-            .map_err(e)?;
+        limit_line(&mut chart, y, t_end, RED, 1, None)?;
     }
-    chart
-        .configure_series_labels()
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .label_font(("sans-serif", 13))
-        .draw()
-        .map_err(e)?;
+    legend(&mut chart, 13)?;
     Ok(())
 }
 
@@ -405,16 +410,8 @@ fn draw_acceleration(log: &RunLog, area: &DrawingArea<BitMapBackend, Shift>) -> 
         .y_desc("a [m/s²], α [rad/s²]")
         .draw()
         .map_err(e)?;
-    chart
-        .draw_series(LineSeries::new(a, BLUE.stroke_width(2)))
-        .map_err(e)?
-        .label("a")
-        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLUE));
-    chart
-        .draw_series(LineSeries::new(alpha, GREEN.stroke_width(2)))
-        .map_err(e)?
-        .label("α")
-        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], GREEN));
+    labelled_line(&mut chart, a, BLUE, "a")?;
+    labelled_line(&mut chart, alpha, GREEN, "α")?;
     let dashed = [
         (lim.a_max, RED, format!("±a_max = {:.2} m/s²", lim.a_max)),
         (
@@ -424,21 +421,8 @@ fn draw_acceleration(log: &RunLog, area: &DrawingArea<BitMapBackend, Shift>) -> 
         ),
     ];
     for (y, color, label) in dashed {
-        for (k, y) in [y, -y].into_iter().enumerate() {
-            let series = chart
-                .draw_series(DashedLineSeries::new(
-                    vec![(0.0, y), (t_end, y)],
-                    8,
-                    5,
-                    color.stroke_width(1),
-                ))
-                .map_err(e)?;
-            if k == 0 {
-                series
-                    .label(label.clone())
-                    .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color));
-            }
-        }
+        limit_line(&mut chart, y, t_end, color, 1, Some(label))?;
+        limit_line(&mut chart, -y, t_end, color, 1, None)?;
     }
     chart
         .draw_series(DashedLineSeries::new(
@@ -450,13 +434,7 @@ fn draw_acceleration(log: &RunLog, area: &DrawingArea<BitMapBackend, Shift>) -> 
         .map_err(e)?
         .label(format!("a_brake = {:.2} m/s² (emergency)", lim.a_brake))
         .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK));
-    chart
-        .configure_series_labels()
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .label_font(("sans-serif", 13))
-        .draw()
-        .map_err(e)?;
+    legend(&mut chart, 13)?;
     Ok(())
 }
 
@@ -492,21 +470,8 @@ fn draw_tracking_error(
         .y_desc("ε_tr = |P − P_ref(t)| [m]")
         .draw()
         .map_err(e)?;
-    chart
-        .draw_series(LineSeries::new(pts, BLUE.stroke_width(2)))
-        .map_err(e)?
-        .label("ε_tr")
-        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLUE));
-    chart
-        .draw_series(DashedLineSeries::new(
-            vec![(0.0, em), (t_end, em)],
-            8,
-            5,
-            RED.stroke_width(2),
-        ))
-        .map_err(e)?
-        .label("ε_max")
-        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], RED));
+    labelled_line(&mut chart, pts, BLUE, "ε_tr")?;
+    limit_line(&mut chart, em, t_end, RED, 2, Some("ε_max".into()))?;
     for &t in &log.replan_times {
         chart
             .draw_series(std::iter::once(PathElement::new(
@@ -522,12 +487,6 @@ fn draw_tracking_error(
             .label("replan")
             .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK));
     }
-    chart
-        .configure_series_labels()
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .label_font(("sans-serif", 14))
-        .draw()
-        .map_err(e)?;
+    legend(&mut chart, 14)?;
     Ok(())
 }

@@ -156,8 +156,8 @@ pub struct Diagnostics {
     /// Clarabel's status of this tick's solve.
     pub solver_status: Option<SolverStatus>,
     pub solver_iterations: u32,
-    /// True when the solve needed a new solver (a new sparsity pattern) instead of a data
-    /// update.
+    /// True when one of the tick's solves needed a new solver (a new sparsity pattern)
+    /// instead of a data update.
     pub solver_rebuilt: bool,
     /// The solver whose solution this tick used.
     pub qp_solver: Option<QpSolverKind>,
@@ -530,8 +530,6 @@ impl Controller {
         let peds = self.select_pedestrians(t, &pose, obstacles, &mut diag);
         let mut problem = self.build_qp(&pose, &twist, &tracking, &peds, None);
         let mut solved = self.solve(t, &problem.qp, QpRole::First, &mut diag);
-        // Whether any of the tick's solves built a new Clarabel solver.
-        let mut rebuilt = solved.as_ref().is_some_and(|s| s.0.rebuilt);
         // Re-linearisation: the rows and the steering cost are built at headings predicted
         // from the previous tick's solution; solved again at the headings of a step towards
         // this one's, they hold at the headings the chair will have. A full step makes the
@@ -550,7 +548,6 @@ impl Controller {
                 .collect();
             let again = self.build_qp(&pose, &twist, &tracking, &peds, Some(&u));
             let retry = self.solve(t, &again.qp, QpRole::Relinearized, &mut diag);
-            rebuilt |= retry.as_ref().is_some_and(|s| s.0.rebuilt);
             if let Some((_, MpcOutcome::Solved | MpcOutcome::Relaxed)) = &retry {
                 (problem, solved) = (again, retry);
             } else {
@@ -567,7 +564,6 @@ impl Controller {
             );
             let emergency = self.assemble_qp(&twist, &tracking, parts, v0, true);
             let retry = self.solve(t, &emergency, QpRole::Emergency, &mut diag);
-            rebuilt |= retry.as_ref().is_some_and(|s| s.0.rebuilt);
             if better_emergency(&problem.qp, solved.as_ref(), &emergency, retry.as_ref()) {
                 (problem.qp, solved) = (emergency, retry);
                 diag.emergency_brake = true;
@@ -580,7 +576,6 @@ impl Controller {
         };
         diag.solver_status = Some(sol.status);
         diag.solver_iterations = sol.iterations;
-        diag.solver_rebuilt = rebuilt;
         diag.qp_solver = Some(sol.solver);
         diag.solver_fallback = sol.fallback;
         if self.record_qp {
@@ -620,6 +615,7 @@ impl Controller {
     ) -> Option<(QpSolution, MpcOutcome)> {
         let result = self.solver.solve_as(qp, role);
         let ok = result.as_ref().ok();
+        diag.solver_rebuilt |= ok.is_some_and(|s| s.rebuilt);
         diag.solves.push(SolveRecord {
             role,
             solver: ok.map(|s| s.solver),

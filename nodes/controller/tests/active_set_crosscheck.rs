@@ -71,6 +71,17 @@ fn random_crowd(seed: u64, n: usize) -> Scenario {
     }
 }
 
+/// A scenario's closed loop with every QP recorded.
+fn recorded_run(s: &Scenario, params: &ControllerParams) -> Vec<Logged> {
+    let mut c = Controller::new(params.clone()).unwrap();
+    c.set_record_qp(true);
+    if let Some(w) = &s.world {
+        c.set_world(w, 0.05).unwrap();
+    }
+    c.set_trajectory(s.trajectory.clone());
+    run(&mut c, s.start, &s.pedestrians, s.duration, 0.01)
+}
+
 fn scenarios() -> Vec<Scenario> {
     let mut s = vec![
         Scenario {
@@ -275,13 +286,7 @@ fn record() -> (Vec<Instance>, usize, usize) {
     };
     let (mut out, mut fallbacks, mut solved) = (Vec::new(), 0, 0);
     for s in scenarios() {
-        let mut c = Controller::new(params.clone()).unwrap();
-        c.set_record_qp(true);
-        if let Some(w) = &s.world {
-            c.set_world(w, 0.05).unwrap();
-        }
-        c.set_trajectory(s.trajectory.clone());
-        let log = run(&mut c, s.start, &s.pedestrians, s.duration, 0.01);
+        let log = recorded_run(&s, &params);
         for l in log {
             let d = &l.out.diagnostics;
             fallbacks += usize::from(d.solver_fallback.is_some());
@@ -539,13 +544,7 @@ fn the_comparison_sees_a_wrong_solution() {
 /// The 10-pedestrian room alone (the negative control needs only a few instances).
 fn record_one() -> (Vec<Instance>, usize, usize) {
     let s = room_crowd(10);
-    let mut c = Controller::new(ControllerParams::default()).unwrap();
-    c.set_record_qp(true);
-    if let Some(w) = &s.world {
-        c.set_world(w, 0.05).unwrap();
-    }
-    c.set_trajectory(s.trajectory.clone());
-    let log = run(&mut c, s.start, &s.pedestrians, s.duration, 0.01);
+    let log = recorded_run(&s, &ControllerParams::default());
     let instances = log
         .into_iter()
         .filter_map(|l| {
@@ -572,13 +571,7 @@ fn the_emergency_qp_starts_from_the_first_and_leaves_its_memory() {
     // again after it, warm-started at the same step, stops at once).
     let s = room_crowd(20);
     let params = ControllerParams::default();
-    let mut c = Controller::new(params.clone()).unwrap();
-    c.set_record_qp(true);
-    if let Some(w) = &s.world {
-        c.set_world(w, 0.05).unwrap();
-    }
-    c.set_trajectory(s.trajectory.clone());
-    let log = run(&mut c, s.start, &s.pedestrians, s.duration, 0.01);
+    let log = recorded_run(&s, &params);
     let mut ticks = 0;
     for l in &log {
         // The tick's solves: the first QP, its re-linearisation, then the emergency QP, which

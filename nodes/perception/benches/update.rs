@@ -23,6 +23,7 @@ use folla_perception::{
     scan_to_sweep, Perception, PerceptionInput, PerceptionNode, PerceptionParams, Sweep,
 };
 use folla_ros::convert::{occupancy::occupancy_grid, tf::tf_message};
+use folla_system_tests::bench_crowd::reference_crowd;
 use folla_system_tests::bench_report::BenchReport;
 use folla_types::{GridMap, Pose2, Segment, Vec2, World};
 use rand::SeedableRng;
@@ -42,20 +43,9 @@ struct Scene {
 
 /// The reference scene: 20 pedestrians on a 5 × 4 grid around the wheelchair at (5, 5).
 fn reference_scene() -> Scene {
-    let mut peds = Vec::new();
-    for i in 0..5 {
-        for j in 0..4 {
-            let p = Vec2::new(
-                1.2 + 1.9 * i as f64,
-                1.3 + 2.45 * j as f64 + 0.3 * (i % 2) as f64,
-            );
-            let v = Vec2::new(0.3 * ((i + j) % 3) as f64 - 0.3, 0.2 * (j % 2) as f64 - 0.1);
-            peds.push((p, v));
-        }
-    }
     Scene {
         world: World::new([0.0, 0.0, 10.0, 10.0], vec![]).unwrap(),
-        peds,
+        peds: reference_crowd(),
         base: Pose2::new(5.0, 5.0, 0.3),
     }
 }
@@ -290,23 +280,7 @@ fn node_core(scene: &Scene, report: &mut BenchReport) {
 /// Part 2: scans + update against the number of pedestrians.
 fn people_scaling(report: &mut BenchReport) {
     for n in [0, 5, 10, 20, 40] {
-        let scene = crowd_scene(n);
-        let (mut perception, ranges, mut stamp) = scene.warmed_up(BEAMS);
-        perception.update(stamp, &scene.sweeps(&ranges)).unwrap();
-        let s = *perception.stats();
-        let samples = per_call(CALLS, || {
-            stamp += 1e-6;
-            let sweeps = scene.sweeps(&ranges);
-            black_box(perception.update(stamp, black_box(&sweeps)).unwrap());
-        });
-        let case = format!(
-            "people {n:>2}: {} points, {} candidates, {} clusters, {} tracks",
-            s.input_points,
-            s.candidate_points,
-            s.clusters,
-            perception.tracks().len()
-        );
-        report.add(&case, &samples);
+        scaling_case(report, &crowd_scene(n), BEAMS, &format!("people {n:>2}"));
     }
 }
 
@@ -314,23 +288,29 @@ fn people_scaling(report: &mut BenchReport) {
 fn point_scaling(report: &mut BenchReport) {
     let scene = reference_scene();
     for beams in [203, 406, 811, 1622, 3244] {
-        let (mut perception, ranges, mut stamp) = scene.warmed_up(beams);
-        perception.update(stamp, &scene.sweeps(&ranges)).unwrap();
-        let s = *perception.stats();
-        let samples = per_call(CALLS, || {
-            stamp += 1e-6;
-            let sweeps = scene.sweeps(&ranges);
-            black_box(perception.update(stamp, black_box(&sweeps)).unwrap());
-        });
-        let case = format!(
-            "beams 2 × {beams:>4}: {} points, {} candidates, {} clusters, {} tracks",
-            s.input_points,
-            s.candidate_points,
-            s.clusters,
-            perception.tracks().len()
-        );
-        report.add(&case, &samples);
+        scaling_case(report, &scene, beams, &format!("beams 2 × {beams:>4}"));
     }
+}
+
+/// One scaling case: scans + update of `scene` with `beams` per scan, named `what` and the
+/// cycle's sizes.
+fn scaling_case(report: &mut BenchReport, scene: &Scene, beams: usize, what: &str) {
+    let (mut perception, ranges, mut stamp) = scene.warmed_up(beams);
+    perception.update(stamp, &scene.sweeps(&ranges)).unwrap();
+    let s = *perception.stats();
+    let samples = per_call(CALLS, || {
+        stamp += 1e-6;
+        let sweeps = scene.sweeps(&ranges);
+        black_box(perception.update(stamp, black_box(&sweeps)).unwrap());
+    });
+    let case = format!(
+        "{what}: {} points, {} candidates, {} clusters, {} tracks",
+        s.input_points,
+        s.candidate_points,
+        s.clusters,
+        perception.tracks().len()
+    );
+    report.add(&case, &samples);
 }
 
 fn main() {

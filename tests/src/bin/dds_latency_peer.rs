@@ -38,6 +38,7 @@ use folla_ros::clock::wall_nanos;
 use folla_ros::convert::occupancy::occupancy_grid;
 use folla_ros::ros2_client::qos::{History, QosProfile};
 use folla_ros::{qos, run_node_with_args, NodeRuntime};
+use folla_system_tests::bench_crowd::reference_crowd;
 use folla_system_tests::TestParams;
 use folla_types::{GridMap, Pose2, Vec2, World};
 use futures::StreamExt;
@@ -165,22 +166,14 @@ fn scan_msg(stamp: Time, frame: &str, ranges: Vec<f32>) -> LaserScan {
     }
 }
 
-/// 20 people on a 5 × 4 grid around the wheelchair at (5, 5), walking slowly.
+/// The reference crowd (`folla_system_tests::bench_crowd`) at `t`, walking back and forth
+/// over 4 s so that it stays in the room.
 fn crowd(t: f64) -> Vec<Vec2> {
-    let mut people = Vec::new();
-    for i in 0..5 {
-        for j in 0..4 {
-            let p = Vec2::new(
-                1.2 + 1.9 * i as f64,
-                1.3 + 2.45 * j as f64 + 0.3 * (i % 2) as f64,
-            );
-            let v = Vec2::new(0.3 * ((i + j) % 3) as f64 - 0.3, 0.2 * (j % 2) as f64 - 0.1);
-            // Back and forth over 4 s, so they stay in the room.
-            let phase = (t % 8.0 - 4.0).abs() - 2.0;
-            people.push(p + v * phase);
-        }
-    }
-    people
+    let phase = (t % 8.0 - 4.0).abs() - 2.0;
+    reference_crowd()
+        .into_iter()
+        .map(|(p, v)| p + v * phase)
+        .collect()
 }
 
 /// Errors sending are the bench's failure, not a sample: said once and the mode ends.
