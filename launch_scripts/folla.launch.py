@@ -5,8 +5,9 @@
         scenario:=scenarios/thesis_sim1.yaml                          # with the simulator
     ros2 launch launch_scripts/folla.launch.py record:=run.mcap       # and record everything
 
-Starts folla_perception (/perception), folla_planner (/global_planner) and
-folla_controller (/mpc_controller) from target/release (build them first:
+Starts folla_perception (/perception), folla_planner (/global_planner),
+folla_controller (/mpc_controller, publishing /cmd_vel_nav) and folla_safety
+(/collision_monitor, turning /cmd_vel_nav into /cmd_vel) from target/release (build them first:
 ``cargo build --release``), each with its file from params/ and ``use_sim_time``; with
 ``scenario:=FILE`` also the simulated driver folla_sim (/wheelchair_sim), and with
 ``record:=FILE.mcap`` the recorder folla_record (/recorder). The same as
@@ -60,6 +61,12 @@ def generate_launch_description():
             name="mpc_controller",
             output="screen",
             parameters=params_file("controller.yaml", "mpc_controller.yaml") + [sim_time],
+        ),
+        Node(
+            executable=exe("folla_safety"),
+            name="collision_monitor",
+            output="screen",
+            parameters=params_file("collision_monitor.yaml") + [sim_time],
         ),
         Node(
             executable=exe("folla_sim"),

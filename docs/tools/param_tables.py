@@ -35,6 +35,7 @@ NODES = {
     "global_planner": ("nodes/planner/src/params.rs", "PlannerParams", "params/global_planner.yaml"),
     "mpc_controller": ("nodes/controller/src/params.rs", "ControllerParams", "params/mpc_controller.yaml"),
     "wheelchair_sim": ("sim_bridge/src/params.rs", "SimParams", "params/wheelchair_sim.yaml"),
+    "collision_monitor": ("nodes/safety/src/params.rs", "MonitorParams", "params/collision_monitor.yaml"),
 }
 
 ROS_TYPES = {

@@ -21,12 +21,14 @@ SOURCES = {
     "perception": ROOT / "nodes/perception/src/params.rs",
     "global_planner": ROOT / "nodes/planner/src/params.rs",
     "mpc_controller": ROOT / "nodes/controller/src/params.rs",
+    "collision_monitor": ROOT / "nodes/safety/src/params.rs",
 }
 TITLES = {
     "wheelchair_sim": "the simulated driver (folla_sim, /wheelchair_sim)",
     "perception": "perception (folla_perception, /perception)",
     "global_planner": "the global planner (folla_planner, /global_planner)",
     "mpc_controller": "the MPC controller (folla_controller, /mpc_controller)",
+    "collision_monitor": "the collision monitor (folla_safety, /collision_monitor)",
 }
 
 

@@ -6,7 +6,7 @@
 //! | case | from | to | target p99 |
 //! | --- | --- | --- | --- |
 //! | perception | `/scan_front` publication (the scan that runs a cycle) | that cycle's `/obstacles` received | 2 ms |
-//! | controller | the tick (the stamp of the `TwistStamped` command, node wall clock) | `/cmd_vel` received | 2 ms |
+//! | controller | the tick (the stamp of the `TwistStamped` command, node wall clock) | `/cmd_vel_nav` received | 2 ms |
 //! | planner | `/replan` call | reply received | 5 ms |
 //!
 //! The "to" end is the peer's reception, so each figure holds the DDS delivery too: an upper
@@ -53,7 +53,7 @@ const CASES: [Case; 3] = [
         binary: "folla_controller",
         params_file: "params/mpc_controller.yaml",
         overrides: &["stamped_cmd_vel:=true"],
-        case: "controller: tick (command stamp) → /cmd_vel received",
+        case: "controller: tick (command stamp) → /cmd_vel_nav received",
         target_ms: 2.0,
     },
     Case {

@@ -56,6 +56,10 @@ pub struct Common {
     /// the value read as YAML (e.g. mpc_controller.epsilon_max=0.5); repeatable.
     #[arg(long = "set", value_name = "NODE.NAME=VALUE", value_parser = parse_set)]
     pub sets: Vec<SetOverride>,
+    /// Without the collision monitor: the controller's command goes straight to the base
+    /// (for comparisons; never on a chair with a person in it).
+    #[arg(long)]
+    pub no_collision_monitor: bool,
 }
 
 /// `folla_run scenario`.

@@ -54,6 +54,8 @@ pub enum Role {
     Perception,
     Planner,
     Controller,
+    /// The collision monitor (unless the run has none).
+    Monitor,
     Recorder,
     Sim,
 }
@@ -65,6 +67,7 @@ impl Role {
             Role::Perception => "folla_perception",
             Role::Planner => "folla_planner",
             Role::Controller => "folla_controller",
+            Role::Monitor => "folla_safety",
             Role::Recorder => "folla_record",
             Role::Sim => "folla_sim",
         }
@@ -76,6 +79,7 @@ impl Role {
             Role::Perception => node_params::PERCEPTION_NODE.0,
             Role::Planner => node_params::PLANNER_NODE.0,
             Role::Controller => node_params::CONTROLLER_NODE.0,
+            Role::Monitor => node_params::MONITOR_NODE.0,
             Role::Recorder => "recorder",
             Role::Sim => node_params::SIM_NODE.0,
         }
@@ -86,6 +90,7 @@ impl Role {
             Role::Perception => Some(node_params::PERCEPTION_NODE.1),
             Role::Planner => Some(node_params::PLANNER_NODE.1),
             Role::Controller => Some(node_params::CONTROLLER_NODE.1),
+            Role::Monitor => Some(node_params::MONITOR_NODE.1),
             Role::Sim => Some(node_params::SIM_NODE.1),
             Role::Recorder => None,
         }
@@ -319,7 +324,13 @@ impl Proc {
 /// `parameters:` (with `--set` applied) for every node, in the ROS 2 parameter file format.
 fn write_overrides(scenario: &Scenario, path: &Path, record: bool) -> anyhow::Result<()> {
     let mut doc = serde_yaml_ng::Mapping::new();
-    for role in [Role::Perception, Role::Planner, Role::Controller, Role::Sim] {
+    for role in [
+        Role::Perception,
+        Role::Planner,
+        Role::Controller,
+        Role::Monitor,
+        Role::Sim,
+    ] {
         let mut params = serde_yaml_ng::Mapping::new();
         if role != Role::Sim {
             params.insert("use_sim_time".into(), true.into());
@@ -347,6 +358,7 @@ fn command_line(
     scenario_file: &Path,
     opts: &DdsOptions,
     overrides: &Path,
+    collision_monitor: bool,
 ) -> Vec<OsString> {
     let mut argv: Vec<OsString> = vec![opts.bin_dir.join(role.binary()).into()];
     match role {
@@ -378,6 +390,11 @@ fn command_line(
         argv.push("--params-file".into());
         argv.push(overrides.into());
     }
+    if role == Role::Controller && !collision_monitor {
+        // Without the monitor the controller's command goes straight to the base.
+        argv.push("-r".into());
+        argv.push("/cmd_vel_nav:=/cmd_vel".into());
+    }
     argv
 }
 
@@ -386,6 +403,7 @@ enum Heard {
     Plan(Box<PathMsg>),
     ControllerDiag(DiagnosticArray),
     PlannerDiag(DiagnosticArray),
+    MonitorState(DiagnosticArray),
     Odom(Box<Odometry>),
     Pedestrians(ObstacleArray),
 }
@@ -431,18 +449,23 @@ pub fn run(
     params: &RunParams,
     opts: &DdsOptions,
 ) -> anyhow::Result<DdsRun> {
+    let monitor = params.collision_monitor.is_some().then_some(Role::Monitor);
     for role in [
         Role::Perception,
         Role::Planner,
         Role::Controller,
         Role::Sim,
         Role::Recorder,
-    ] {
+    ]
+    .into_iter()
+    .chain(monitor)
+    {
         let bin = opts.bin_dir.join(role.binary());
         if !bin.is_file() {
             bail!(
                 "{} not found: build it (cargo build --release -p folla_perception -p \
-                 folla_planner -p folla_controller -p folla_sim -p folla_tools) or pass --bin-dir",
+                 folla_planner -p folla_controller -p folla_safety -p folla_sim -p folla_tools) \
+                 or pass --bin-dir",
                 bin.display()
             );
         }
@@ -475,10 +498,14 @@ async fn run_async(
     let setup =
         NodeSetup::<RunnerParams>::from_args(NODE, ["--ros-args", "-p", "use_sim_time:=true"])?;
     let node = NodeRuntime::start(setup)?;
-    let io = RunnerIo::new(node, opts.record)?;
-    let mut procs = Processes::new(opts, scenario_file, &overrides);
+    let collision_monitor = params.collision_monitor.is_some();
+    let io = RunnerIo::new(node, opts.record, collision_monitor)?;
+    let mut procs = Processes::new(opts, scenario_file, &overrides, collision_monitor);
     let mut events: Vec<(f64, String)> = Vec::new();
     let mut order = vec![Role::Perception, Role::Planner, Role::Controller];
+    if collision_monitor {
+        order.push(Role::Monitor);
+    }
     if opts.record {
         order.insert(0, Role::Recorder);
     }
@@ -584,6 +611,8 @@ struct RunnerIo {
     plan_sub: Subscription<PathMsg>,
     ctrl_sub: Subscription<DiagnosticArray>,
     plan_diag_sub: Subscription<DiagnosticArray>,
+    /// The collision monitor's `~/state` (its counts), when the run has one.
+    monitor_sub: Option<Subscription<DiagnosticArray>>,
     odom_sub: Subscription<Odometry>,
     peds_sub: Subscription<ObstacleArray>,
     /// Only to see perception on the graph.
@@ -593,8 +622,18 @@ struct RunnerIo {
 }
 
 impl RunnerIo {
-    fn new(mut node: NodeRuntime<RunnerParams>, record: bool) -> anyhow::Result<Self> {
+    fn new(
+        mut node: NodeRuntime<RunnerParams>,
+        record: bool,
+        collision_monitor: bool,
+    ) -> anyhow::Result<Self> {
+        let monitor_sub = if collision_monitor {
+            Some(node.subscription("/collision_monitor/state", qos::diagnostics_reader())?)
+        } else {
+            None
+        };
         Ok(Self {
+            monitor_sub,
             goal_pub: node.publisher::<PoseStamped>("/goal_pose", qos::command())?,
             // What the nodes report: reliable readers, deep enough not to lose a step.
             plan_sub: node.subscription::<PathMsg>("/plan", qos::latched())?,
@@ -631,13 +670,21 @@ impl RunnerIo {
     }
 
     fn heard(&self) -> futures::stream::SelectAll<futures::stream::BoxStream<'_, Heard>> {
-        futures::stream::select_all([
-            tagged(&self.plan_sub, |p| Heard::Plan(Box::new(p))),
-            tagged(&self.ctrl_sub, Heard::ControllerDiag),
-            tagged(&self.plan_diag_sub, Heard::PlannerDiag),
-            tagged(&self.odom_sub, |o| Heard::Odom(Box::new(o))),
-            tagged(&self.peds_sub, Heard::Pedestrians),
-        ])
+        let monitor = self
+            .monitor_sub
+            .as_ref()
+            .map(|s| tagged(s, Heard::MonitorState));
+        futures::stream::select_all(
+            [
+                tagged(&self.plan_sub, |p| Heard::Plan(Box::new(p))),
+                tagged(&self.ctrl_sub, Heard::ControllerDiag),
+                tagged(&self.plan_diag_sub, Heard::PlannerDiag),
+                tagged(&self.odom_sub, |o| Heard::Odom(Box::new(o))),
+                tagged(&self.peds_sub, Heard::Pedestrians),
+            ]
+            .into_iter()
+            .chain(monitor),
+        )
     }
 }
 
@@ -672,15 +719,22 @@ struct Processes<'a> {
     opts: &'a DdsOptions,
     scenario_file: &'a Path,
     overrides: &'a Path,
+    collision_monitor: bool,
     procs: Vec<Proc>,
 }
 
 impl<'a> Processes<'a> {
-    fn new(opts: &'a DdsOptions, scenario_file: &'a Path, overrides: &'a Path) -> Self {
+    fn new(
+        opts: &'a DdsOptions,
+        scenario_file: &'a Path,
+        overrides: &'a Path,
+        collision_monitor: bool,
+    ) -> Self {
         Self {
             opts,
             scenario_file,
             overrides,
+            collision_monitor,
             procs: Vec::new(),
         }
     }
@@ -693,7 +747,13 @@ impl<'a> Processes<'a> {
     }
 
     fn spawn(&mut self, role: Role) -> anyhow::Result<()> {
-        let argv = command_line(role, self.scenario_file, self.opts, self.overrides);
+        let argv = command_line(
+            role,
+            self.scenario_file,
+            self.opts,
+            self.overrides,
+            self.collision_monitor,
+        );
         self.procs.push(Proc::spawn(role, argv, self.log_of(role))?);
         Ok(())
     }
@@ -726,6 +786,7 @@ impl<'a> Processes<'a> {
         for role in [
             Role::Sim,
             Role::Controller,
+            Role::Monitor,
             Role::Planner,
             Role::Perception,
             Role::Recorder,
@@ -836,6 +897,11 @@ impl Listener {
             }
             Heard::ControllerDiag(d) => self.log.on_controller_diagnostics(&d),
             Heard::PlannerDiag(d) => self.log.on_planner_diagnostics(&d),
+            Heard::MonitorState(d) => {
+                if let Some(c) = folla_safety::ros_convert::counts_of(&d) {
+                    self.log.collision_monitor = Some(c);
+                }
+            }
             Heard::Odom(o) => {
                 // map → odom is the identity in the simulator.
                 let p = &o.pose.pose.position;

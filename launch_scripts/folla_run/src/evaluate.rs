@@ -6,6 +6,7 @@ use crate::log::RunLog;
 use crate::node_params::RunParams;
 use anyhow::Context as _;
 use folla_controller::constraints::walls::{wall_constraints, WallBand, WallMap, WallSelection};
+use folla_safety::MonitorCounts;
 use folla_sim::comfort::Comfort;
 use folla_sim::record::Contact;
 use folla_sim::scenario::{parse_random_spec, random_scenarios, Scenario};
@@ -85,6 +86,35 @@ pub struct VariantSummary {
     /// (nearest rank) of every figure.
     pub comfort_p50: Comfort,
     pub comfort_p95: Comfort,
+    /// The collision monitor (`None` when the runs had none): runs in which it changed at
+    /// least one command, and its activations (passing → changing) per run, mean and max.
+    pub collision_monitor: Option<MonitorSummary>,
+}
+
+/// The collision monitor's activity over one variant's runs.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct MonitorSummary {
+    pub runs_active: usize,
+    pub mean_activations: f64,
+    pub max_activations: u64,
+    /// Commands it changed, over all commands, across the runs.
+    pub limited_fraction: f64,
+}
+
+fn monitor_summary(runs: &[&RunEntry]) -> Option<MonitorSummary> {
+    let counts: Vec<MonitorCounts> = runs.iter().filter_map(|r| r.collision_monitor).collect();
+    if counts.is_empty() {
+        return None;
+    }
+    let total: u64 = counts.iter().map(|c| c.commands).sum();
+    let limited: u64 = counts.iter().map(|c| c.limited).sum();
+    Some(MonitorSummary {
+        runs_active: counts.iter().filter(|c| c.activations > 0).count(),
+        mean_activations: counts.iter().map(|c| c.activations as f64).sum::<f64>()
+            / counts.len() as f64,
+        max_activations: counts.iter().map(|c| c.activations).max().unwrap_or(0),
+        limited_fraction: limited as f64 / total.max(1) as f64,
+    })
 }
 
 /// The `q`-quantile across runs of each figure of their `comfort`.
@@ -115,6 +145,9 @@ pub struct RunEntry {
     pub incidents: Vec<Incident>,
     /// Controller steps per status (`Mpc(Solved)`, `Mpc(Infeasible)`, `GoalReached`, …).
     pub controller_statuses: BTreeMap<String, usize>,
+    /// What the collision monitor counted in the run (`None` without one); also in the run's
+    /// report.json.
+    pub collision_monitor: Option<MonitorCounts>,
 }
 
 /// Why a contact happened, as far as the run's log tells.
@@ -247,12 +280,14 @@ pub struct Summary {
     pub runs: Vec<RunEntry>,
 }
 
-/// Runs every source through every variant, `jobs` runs at a time.
+/// Runs every source through every variant, `jobs` runs at a time, with or without the
+/// collision monitor.
 pub fn evaluate(
     sources: &[Source],
     variants: &[Variant],
     params_dir: &Path,
     jobs: usize,
+    collision_monitor: bool,
 ) -> anyhow::Result<Summary> {
     let work: Vec<(usize, Variant)> = (0..sources.len())
         .flat_map(|i| variants.iter().map(move |v| (i, *v)))
@@ -269,10 +304,12 @@ pub fn evaluate(
                 let src = &sources[i];
                 let r = RunParams::load(params_dir, &src.scenario, &src.origin)
                     .and_then(|p| {
+                        let p = p.with_collision_monitor(collision_monitor);
                         let log = headless::run(&src.scenario, &p, variant)?;
                         let inc = incidents(&log, &p);
                         let statuses = tally(log.steps.iter().map(|st| st.status.clone()));
-                        Ok(log.report.map(|r| (r, inc, statuses)))
+                        let monitor = log.collision_monitor;
+                        Ok(log.report.map(|r| (r, inc, statuses, monitor)))
                     })
                     .map_err(|e| format!("{}: {e:#}", src.origin));
                 if let Ok(mut g) = results.lock() {
@@ -286,7 +323,7 @@ pub fn evaluate(
         .map_err(|_| anyhow::anyhow!("a worker panicked"))?;
     let mut runs = Vec::new();
     for ((i, variant), r) in work.iter().zip(results) {
-        let (report, incidents, controller_statuses) = r
+        let (report, incidents, controller_statuses, collision_monitor) = r
             .ok_or_else(|| anyhow::anyhow!("run {i} missing"))?
             .map_err(anyhow::Error::msg)?
             .ok_or_else(|| anyhow::anyhow!("run {i} has no report"))?;
@@ -296,6 +333,7 @@ pub fn evaluate(
             report,
             incidents,
             controller_statuses,
+            collision_monitor,
         });
     }
     let variants = variants.iter().map(|v| summarize(*v, &runs)).collect();
@@ -360,6 +398,7 @@ fn summarize(variant: Variant, runs: &[RunEntry]) -> VariantSummary {
         .unwrap_or(0.0),
         comfort_p50: comfort_quantile(&rs, 0.5),
         comfort_p95: comfort_quantile(&rs, 0.95),
+        collision_monitor: monitor_summary(&runs),
     }
 }
 
@@ -417,6 +456,23 @@ pub fn table(summary: &Summary) -> String {
             a.emergency_stops,
             b.emergency_stops,
         );
+    }
+    s += "\nCollision monitor (runs in which it changed a command; activations per run, mean / \
+          max; commands changed):\n\n\
+          | variant | runs active | activations | commands changed |\n|---|---|---|---|\n";
+    for v in &summary.variants {
+        s += &match v.collision_monitor {
+            Some(m) => format!(
+                "| {} | {} of {} | {:.2} / {} | {:.2} % |\n",
+                v.variant.name(),
+                m.runs_active,
+                v.runs,
+                m.mean_activations,
+                m.max_activations,
+                100.0 * m.limited_fraction
+            ),
+            None => format!("| {} | off | — | — |\n", v.variant.name()),
+        };
     }
     s += &format!(
         "\nNotes: `collisions` as docs/interfaces.md defines it (runs with a centre distance below \
@@ -578,6 +634,7 @@ mod tests {
             report: log.report.clone().unwrap(),
             incidents: inc,
             controller_statuses: BTreeMap::new(),
+            collision_monitor: None,
         }];
         let s = summarize(Variant::Full, &runs);
         assert_eq!(s.collision_rate_by_wheelchair, 1.0);

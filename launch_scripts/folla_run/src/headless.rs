@@ -1,5 +1,5 @@
-//! The headless run: the four node cores — [`SimNode`], [`PerceptionNode`], [`PlannerNode`],
-//! [`ControllerNode`] — in one process, in lockstep, exchanging the messages they exchange over
+//! The headless run: the node cores — [`SimNode`], [`PerceptionNode`], [`PlannerNode`],
+//! [`ControllerNode`] and, unless turned off, [`MonitorNode`] — in one process, in lockstep, exchanging the messages they exchange over
 //! DDS. The cores are the nodes' whole behaviour (their binaries only wire topics to them), so
 //! what is evaluated here is what runs over DDS; `launch_scripts/replay` proves it for a
 //! recorded DDS run.
@@ -9,8 +9,10 @@
 //! that time, to every core subscribed to its topic, and so on through the cores' outputs
 //! (first in, first out) until nothing is left: perception's `/obstacles` to planner and
 //! controller, the planner's `/plan` to the controller, a `/replan` call answered by the
-//! planner, `/cmd_vel` to the simulator. Then the timers that are due fire: the planner's cycle
-//! tick every `cycle_period` and the controller's step when [`ControllerNode::tick_due`]. The
+//! planner, `/cmd_vel_nav` to the collision monitor (and its `/cmd_vel` to the simulator;
+//! without the monitor the controller's command goes to the simulator). Then the timers that are due fire: the planner's cycle
+//! tick every `cycle_period`, the controller's step when [`ControllerNode::tick_due`] and the
+//! monitor's stale-scan check at every step. The
 //! goal is given at [`GOAL_TIME`], as the DDS runner does. Deterministic for a seed: nothing
 //! reads a clock except the CPU-time figures.
 //!
@@ -19,6 +21,10 @@
 //!
 //! The variants of `evaluate` are parameters the nodes honour too:
 //! `global_planner.planner: straight_line` and `mpc_controller.pedestrian_constraints: false`.
+//!
+//! [`Faults`] are the headless counterpart of the DDS runner's `--fault` for the safety tests:
+//! perception dead from a time on (no more `/obstacles`; the controller keeps the last ones),
+//! and a faulty controller whose every command is one constant twist.
 
 use crate::log::{Limits, RunLog};
 use crate::node_params::RunParams;
@@ -28,7 +34,9 @@ use folla_msgs::Time;
 use folla_perception::{PerceptionInput, PerceptionNode, PerceptionOutput};
 use folla_planner::{PlannerInput, PlannerKind, PlannerNode, PlannerOutput};
 use folla_ros::core::{Level, LogEvent};
+use folla_safety::{Command, MonitorInput, MonitorNode, MonitorOutput};
 use folla_sim::{scenario::Scenario, SimInput, SimNode, SimOutput};
+use folla_types::Twist2;
 use std::collections::VecDeque;
 
 /// CPU time consumed by the calling thread so far, s (0 if the clock is unavailable). Robust
@@ -90,6 +98,8 @@ pub struct PhaseTimes {
     pub planner: f64,
     /// Controller steps.
     pub controller: f64,
+    /// The collision monitor.
+    pub monitor: f64,
     /// The runner's own work: routing messages, the log, the final report.
     pub runner: f64,
 }
@@ -97,8 +107,24 @@ pub struct PhaseTimes {
 impl PhaseTimes {
     /// The phases' sum: the run's whole CPU time.
     pub fn total(&self) -> f64 {
-        self.setup + self.sim + self.perception + self.planner + self.controller + self.runner
+        self.setup
+            + self.sim
+            + self.perception
+            + self.planner
+            + self.controller
+            + self.monitor
+            + self.runner
     }
+}
+
+/// Faults injected into a headless run (none by default).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Faults {
+    /// From this sim time on perception receives nothing (its process died): no more
+    /// `/obstacles`.
+    pub perception_dies_at: Option<f64>,
+    /// A faulty controller: every command it sends is replaced by this one.
+    pub constant_command: Option<Twist2>,
 }
 
 /// Runs one scenario to its end (goal reached or duration elapsed) and returns its log.
@@ -112,9 +138,20 @@ pub fn run_timed(
     params: &RunParams,
     variant: Variant,
 ) -> anyhow::Result<(RunLog, PhaseTimes)> {
+    run_with_faults(scenario, params, variant, Faults::default())
+}
+
+/// [`run_timed`] with faults injected.
+pub fn run_with_faults(
+    scenario: &Scenario,
+    params: &RunParams,
+    variant: Variant,
+    faults: Faults,
+) -> anyhow::Result<(RunLog, PhaseTimes)> {
     let started = thread_cpu_s();
     let params = variant.apply(params);
     let mut cores = Cores::new(scenario, &params, variant)?;
+    cores.faults = faults;
     cores.times.setup = thread_cpu_s() - started;
     let step = nanos(1.0 / params.sim.odom_rate_hz);
     let cycle = nanos(params.planner.cycle_period);
@@ -145,27 +182,33 @@ pub fn run_timed(
         if cores.controller.tick_due(now) {
             queue.push_back(Msg::Controller(ControllerInput::Tick));
         }
+        if cores.monitor.as_ref().is_some_and(|m| m.tick_due(now)) {
+            queue.push_back(Msg::Monitor(MonitorInput::Tick));
+        }
         cores.deliver(now, &mut queue);
         k += 1;
     }
     let c = thread_cpu_s();
     cores.log.finish(cores.sim.simulation());
+    cores.log.collision_monitor = cores.monitor.as_ref().map(MonitorNode::counts);
     cores.times.runner += thread_cpu_s() - c;
     let times = cores.times;
-    let cores_total = times.sim + times.perception + times.planner + times.controller;
+    let cores_total =
+        times.sim + times.perception + times.planner + times.controller + times.monitor;
     let times = PhaseTimes {
         runner: (thread_cpu_s() - started - times.setup - cores_total).max(0.0),
         ..times
     };
     tracing::info!(
         "headless CPU s: total {:.3}, setup {:.3}, sim {:.3}, perception {:.3}, planner {:.3}, \
-         controller {:.3}, runner {:.3}",
+         controller {:.3}, monitor {:.3}, runner {:.3}",
         times.total(),
         times.setup,
         times.sim,
         times.perception,
         times.planner,
         times.controller,
+        times.monitor,
         times.runner
     );
     Ok((cores.log, times))
@@ -187,16 +230,21 @@ enum Msg {
     Perception(PerceptionInput),
     Planner(PlannerInput),
     Controller(ControllerInput),
+    Monitor(MonitorInput),
 }
 
-/// The four cores, the run log and the CPU-time figures.
+/// The cores, the run log and the CPU-time figures.
 struct Cores {
     sim: SimNode,
     perception: PerceptionNode,
     planner: PlannerNode,
     controller: ControllerNode,
+    monitor: Option<MonitorNode>,
     /// Whether perception subscribes `/cloud`.
     cloud: bool,
+    /// Whether the monitor subscribes `/cloud`.
+    monitor_cloud: bool,
+    faults: Faults,
     frame: String,
     log: RunLog,
     times: PhaseTimes,
@@ -206,14 +254,29 @@ struct Cores {
 impl Cores {
     fn new(scenario: &Scenario, params: &RunParams, variant: Variant) -> anyhow::Result<Self> {
         let cloud = params.perception.cloud_topics.iter().any(|t| t == "/cloud");
+        let monitor_cloud = params
+            .collision_monitor
+            .as_ref()
+            .is_some_and(|m| m.cloud_topics.iter().any(|t| t == "/cloud"));
         let sim =
             SimNode::with_seed(scenario, params.sim.clone(), scenario.seed).context("simulator")?;
+        let monitor = match &params.collision_monitor {
+            Some(p) => Some(MonitorNode::new(p.clone()).context("collision monitor")?),
+            None => None,
+        };
         Ok(Self {
-            sim: if cloud { sim } else { sim.without_cloud() },
+            sim: if cloud || monitor_cloud {
+                sim
+            } else {
+                sim.without_cloud()
+            },
             perception: PerceptionNode::new(params.perception.clone()).context("perception")?,
             planner: PlannerNode::new(params.planner.clone()),
             controller: ControllerNode::new(params.controller.clone()).context("controller")?,
+            monitor,
             cloud,
+            monitor_cloud,
+            faults: Faults::default(),
             frame: params.controller.global_frame.clone(),
             log: RunLog::new(scenario, variant, Limits::of(params)),
             times: PhaseTimes::default(),
@@ -232,6 +295,7 @@ impl Cores {
                     self.times.sim += thread_cpu_s() - c;
                     out.into_iter().for_each(|o| self.route_sim(o, queue));
                 }
+                Msg::Perception(_) if self.perception_dead(now) => {}
                 Msg::Perception(i) => {
                     let out = self.perception.handle(Some(now), i);
                     self.times.perception += thread_cpu_s() - c;
@@ -250,7 +314,28 @@ impl Cores {
                     out.into_iter()
                         .for_each(|o| self.route_controller(now, o, queue));
                 }
+                Msg::Monitor(i) => {
+                    let Some(monitor) = self.monitor.as_mut() else {
+                        continue;
+                    };
+                    let out = monitor.handle(Some(now), i);
+                    self.times.monitor += thread_cpu_s() - c;
+                    out.into_iter().for_each(|o| route_monitor(now, o, queue));
+                }
             }
+        }
+    }
+
+    fn perception_dead(&self, now: Time) -> bool {
+        self.faults
+            .perception_dies_at
+            .is_some_and(|t| now.as_seconds() >= t)
+    }
+
+    /// A message of the simulator to the monitor, when there is one.
+    fn to_monitor(&self, q: &mut VecDeque<Msg>, input: MonitorInput) {
+        if self.monitor.is_some() {
+            q.push_back(Msg::Monitor(input));
         }
     }
 
@@ -261,6 +346,7 @@ impl Cores {
         use PlannerInput as G;
         match out {
             SimOutput::Odom(m) => {
+                self.to_monitor(q, MonitorInput::Odom(m.clone()));
                 q.push_back(Msg::Planner(G::Odom(m.clone())));
                 q.push_back(Msg::Controller(C::Odom(m)));
             }
@@ -270,6 +356,7 @@ impl Cores {
                 q.push_back(Msg::Controller(C::Tf(m)));
             }
             SimOutput::TfStatic(m) => {
+                self.to_monitor(q, MonitorInput::TfStatic(m.clone()));
                 q.push_back(Msg::Perception(P::TfStatic(m.clone())));
                 q.push_back(Msg::Planner(G::TfStatic(m.clone())));
                 q.push_back(Msg::Controller(C::TfStatic(m)));
@@ -279,14 +366,32 @@ impl Cores {
                 q.push_back(Msg::Planner(G::Map(m.clone())));
                 q.push_back(Msg::Controller(C::Map(m)));
             }
-            SimOutput::Scan { topic, msg } => q.push_back(Msg::Perception(P::Scan {
-                topic: topic.to_string(),
-                msg,
-            })),
-            SimOutput::Cloud(msg) if self.cloud => q.push_back(Msg::Perception(P::Cloud {
-                topic: "/cloud".to_string(),
-                msg,
-            })),
+            SimOutput::Scan { topic, msg } => {
+                let topic = topic.to_string();
+                self.to_monitor(
+                    q,
+                    MonitorInput::Scan {
+                        topic: topic.clone(),
+                        msg: msg.clone(),
+                    },
+                );
+                q.push_back(Msg::Perception(P::Scan { topic, msg }));
+            }
+            SimOutput::Cloud(msg) if self.cloud || self.monitor_cloud => {
+                let topic = "/cloud".to_string();
+                if self.monitor_cloud {
+                    self.to_monitor(
+                        q,
+                        MonitorInput::Cloud {
+                            topic: topic.clone(),
+                            msg: msg.clone(),
+                        },
+                    );
+                }
+                if self.cloud {
+                    q.push_back(Msg::Perception(P::Cloud { topic, msg }));
+                }
+            }
             SimOutput::Ended { .. } => self.ended = true,
             SimOutput::Log(e) => node_log("wheelchair_sim", None, &e),
             // The clock is `now`; ground truth and the report are read from the simulation.
@@ -319,13 +424,29 @@ impl Cores {
         }
     }
 
-    /// The controller's outputs: `/cmd_vel` to the simulator, a `/replan` call to the planner,
-    /// its diagnostics to the log.
+    /// The controller's outputs: `/cmd_vel_nav` to the monitor (to the simulator without
+    /// one), a `/replan` call to the planner, its diagnostics to the log.
     fn route_controller(&mut self, now: Time, out: ControllerOutput, q: &mut VecDeque<Msg>) {
         match out {
-            ControllerOutput::Cmd(CmdVel::Plain(m)) => q.push_back(Msg::Sim(SimInput::CmdVel(m))),
-            ControllerOutput::Cmd(CmdVel::Stamped(m)) => {
-                q.push_back(Msg::Sim(SimInput::CmdVelStamped(m)))
+            ControllerOutput::Cmd(cmd) => {
+                let cmd = match (cmd, self.faults.constant_command) {
+                    (CmdVel::Plain(_), Some(c)) => {
+                        CmdVel::Plain(folla_ros::convert::twist::twist(&c))
+                    }
+                    (CmdVel::Stamped(m), Some(c)) => CmdVel::Stamped(
+                        folla_ros::convert::twist::twist_stamped(m.header.stamp, &c),
+                    ),
+                    (cmd, None) => cmd,
+                };
+                let cmd = match cmd {
+                    CmdVel::Plain(m) => Command::Plain(m),
+                    CmdVel::Stamped(m) => Command::Stamped(m),
+                };
+                if self.monitor.is_some() {
+                    q.push_back(Msg::Monitor(MonitorInput::Cmd(cmd)));
+                } else {
+                    q.push_back(Msg::Sim(to_sim(cmd)));
+                }
             }
             ControllerOutput::ReplanCall { call_id, request } => {
                 q.push_back(Msg::Planner(PlannerInput::Replan { call_id, request }))
@@ -350,6 +471,23 @@ fn node_log(node: &str, now: Option<Time>, e: &LogEvent) {
         Level::Info => tracing::info!(target: NODE_LOG_TARGET, "{node}{t}: {}", e.message),
         Level::Warn => tracing::warn!(target: NODE_LOG_TARGET, "{node}{t}: {}", e.message),
         Level::Error => tracing::error!(target: NODE_LOG_TARGET, "{node}{t}: {}", e.message),
+    }
+}
+
+/// A command on `/cmd_vel` as the simulator's input.
+fn to_sim(cmd: Command) -> SimInput {
+    match cmd {
+        Command::Plain(m) => SimInput::CmdVel(m),
+        Command::Stamped(m) => SimInput::CmdVelStamped(m),
+    }
+}
+
+/// The monitor's `/cmd_vel` to the simulator.
+fn route_monitor(now: Time, out: MonitorOutput, q: &mut VecDeque<Msg>) {
+    match out {
+        MonitorOutput::Cmd(cmd) => q.push_back(Msg::Sim(to_sim(cmd))),
+        MonitorOutput::Log(e) => node_log("collision_monitor", Some(now), &e),
+        MonitorOutput::State(_) | MonitorOutput::Markers(_) => {}
     }
 }
 

@@ -87,6 +87,9 @@ pub struct RunLog {
     pub samples: Vec<Sample>,
     /// The report, filled by [`RunLog::finish`].
     pub report: Option<RunReport>,
+    /// What the collision monitor counted (`None`: the run had none, or its counts are
+    /// unknown).
+    pub collision_monitor: Option<folla_safety::MonitorCounts>,
 }
 
 impl RunLog {
@@ -103,6 +106,7 @@ impl RunLog {
             side_changes: None,
             samples: Vec::new(),
             report: None,
+            collision_monitor: None,
         }
     }
 

@@ -3,9 +3,9 @@
 //! ```text
 //! folla_run scenario FILE --out DIR [--headless] [--params-dir DIR] [--set node.name=value]...
 //!                    [--variant NAME] [--bin-dir DIR] [--no-record] [--no-progress]
-//!                    [--fault NODE@T[:T2]]...
+//!                    [--fault NODE@T[:T2]]... [--no-collision-monitor]
 //! folla_run evaluate SPEC... --out DIR [--params-dir DIR] [--jobs N] [--variants A,B,...]
-//!                    [--set node.name=value]...
+//!                    [--set node.name=value]... [--no-collision-monitor]
 //! folla_run replay RUN.mcap --out DIR
 //! folla_run defaults
 //! ```
@@ -34,7 +34,8 @@ fn scenario_cmd(o: ScenarioArgs) -> anyhow::Result<()> {
         None => Scenario::load(file.as_ref())?,
     };
     apply_sets(&mut scenario, &o.common.sets);
-    let params = RunParams::load(&o.common.params_dir, &scenario, file)?;
+    let params = RunParams::load(&o.common.params_dir, &scenario, file)?
+        .with_collision_monitor(!o.common.no_collision_monitor);
     if !o.headless {
         return dds_scenario(file.as_ref(), &scenario, &params, &o, &out);
     }
@@ -159,7 +160,13 @@ fn evaluate_cmd(o: EvaluateArgs) -> anyhow::Result<()> {
         variants.len(),
         o.jobs
     );
-    let summary = evaluate::evaluate(&sources, &variants, &o.common.params_dir, o.jobs)?;
+    let summary = evaluate::evaluate(
+        &sources,
+        &variants,
+        &o.common.params_dir,
+        o.jobs,
+        !o.common.no_collision_monitor,
+    )?;
     std::fs::create_dir_all(&out).with_context(|| format!("creating {}", out.display()))?;
     let path = out.join("summary.json");
     std::fs::write(&path, serde_json::to_string_pretty(&summary)? + "\n")
@@ -210,6 +217,7 @@ fn defaults_cmd() -> anyhow::Result<()> {
         "perception": folla_perception::PerceptionParams::default(),
         "global_planner": folla_planner::PlannerParams::default(),
         "mpc_controller": folla_controller::ControllerParams::default(),
+        "collision_monitor": folla_safety::MonitorParams::default(),
     });
     println!("{}", serde_json::to_string_pretty(&all)?);
     Ok(())

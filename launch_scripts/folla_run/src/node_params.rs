@@ -6,6 +6,7 @@ use folla_controller::ControllerParams;
 use folla_perception::PerceptionParams;
 use folla_planner::PlannerParams;
 use folla_ros::{merge_parameters, Origin, ParamDoc, ParamOverride};
+use folla_safety::MonitorParams;
 use folla_sim::{scenario::Scenario, SimParams};
 use folla_types::NodeParameters;
 use std::path::Path;
@@ -15,14 +16,18 @@ pub const SIM_NODE: (&str, &str) = ("wheelchair_sim", "wheelchair_sim.yaml");
 pub const PERCEPTION_NODE: (&str, &str) = ("perception", "perception.yaml");
 pub const PLANNER_NODE: (&str, &str) = ("global_planner", "global_planner.yaml");
 pub const CONTROLLER_NODE: (&str, &str) = ("mpc_controller", "mpc_controller.yaml");
+pub const MONITOR_NODE: (&str, &str) = ("collision_monitor", "collision_monitor.yaml");
 
-/// The four nodes' parameters for one run.
+/// The nodes' parameters for one run.
 #[derive(Debug, Clone)]
 pub struct RunParams {
     pub sim: SimParams,
     pub perception: PerceptionParams,
     pub planner: PlannerParams,
     pub controller: ControllerParams,
+    /// The collision monitor's, or `None` to run without it (the controller's command goes
+    /// straight to the base).
+    pub collision_monitor: Option<MonitorParams>,
 }
 
 impl RunParams {
@@ -33,7 +38,16 @@ impl RunParams {
             perception: load(PERCEPTION_NODE, params_dir, scenario, origin)?,
             planner: load(PLANNER_NODE, params_dir, scenario, origin)?,
             controller: load(CONTROLLER_NODE, params_dir, scenario, origin)?,
+            collision_monitor: Some(load(MONITOR_NODE, params_dir, scenario, origin)?),
         })
+    }
+
+    /// The same parameters, with or without the collision monitor.
+    pub fn with_collision_monitor(mut self, on: bool) -> Self {
+        if !on {
+            self.collision_monitor = None;
+        }
+        self
     }
 }
 

@@ -5,7 +5,8 @@
 //! `~/inputs` records: parameters, messages, ticks, service requests and replies, each with the
 //! node clock; see `folla_ros::input_record`) next to the topics. For each node, each run of
 //! the node (a restarted node is a new run) is rebuilt from its parameters record and fed its
-//! inputs in order; its `/obstacles`, `/plan` and `/cmd_vel` are compared, message by message
+//! inputs in order; its `/obstacles`, `/plan`, `/cmd_vel_nav` (the controller's) and
+//! `/cmd_vel` (the collision monitor's) are compared, message by message
 //! in publication order, with the recorded ones, byte for byte (the CDR the node published).
 //! Since a core is deterministic, every message must be identical: a difference means some
 //! behaviour of the node is not in its core, or the recording is incomplete.
@@ -22,6 +23,7 @@ use folla_perception::{PerceptionNode, PerceptionOutput, PerceptionParams};
 use folla_planner::{PlannerNode, PlannerOutput, PlannerParams};
 use folla_ros::core::NodeCore;
 use folla_ros::input_record::{split_runs, Payload, RecordedInput, RecordedRun};
+use folla_safety::{Command, MonitorNode, MonitorOutput, MonitorParams};
 use folla_tools::McapRecorder;
 use serde::Serialize;
 use std::collections::BTreeMap;
@@ -30,6 +32,7 @@ use std::path::{Path, PathBuf};
 /// The compared output topics.
 pub const OBSTACLES: &str = "/obstacles";
 pub const PLAN: &str = "/plan";
+pub const CMD_VEL_NAV: &str = "/cmd_vel_nav";
 pub const CMD_VEL: &str = "/cmd_vel";
 
 /// One compared topic.
@@ -116,8 +119,25 @@ impl ReplayCore for ControllerNode {
 
     fn compared(out: ControllerOutput) -> anyhow::Result<Option<(&'static str, Vec<u8>)>> {
         Ok(match out {
-            ControllerOutput::Cmd(CmdVel::Plain(m)) => Some((CMD_VEL, cdr::to_vec(&m)?)),
-            ControllerOutput::Cmd(CmdVel::Stamped(m)) => Some((CMD_VEL, cdr::to_vec(&m)?)),
+            ControllerOutput::Cmd(CmdVel::Plain(m)) => Some((CMD_VEL_NAV, cdr::to_vec(&m)?)),
+            ControllerOutput::Cmd(CmdVel::Stamped(m)) => Some((CMD_VEL_NAV, cdr::to_vec(&m)?)),
+            _ => None,
+        })
+    }
+}
+
+impl ReplayCore for MonitorNode {
+    const NODE: &'static str = "collision_monitor";
+
+    fn start(run: &RecordedRun) -> anyhow::Result<Self> {
+        let params: MonitorParams = run.parameters_as()?;
+        Ok(MonitorNode::new(params)?)
+    }
+
+    fn compared(out: MonitorOutput) -> anyhow::Result<Option<(&'static str, Vec<u8>)>> {
+        Ok(match out {
+            MonitorOutput::Cmd(Command::Plain(m)) => Some((CMD_VEL, cdr::to_vec(&m)?)),
+            MonitorOutput::Cmd(Command::Stamped(m)) => Some((CMD_VEL, cdr::to_vec(&m)?)),
             _ => None,
         })
     }
@@ -184,11 +204,15 @@ fn read_recording(path: &Path) -> anyhow::Result<Recording> {
         let key = match topic {
             OBSTACLES => OBSTACLES,
             PLAN => PLAN,
-            CMD_VEL => {
+            CMD_VEL | CMD_VEL_NAV => {
                 if let Some(s) = &m.channel.schema {
                     rec.cmd_vel_type = Some(s.name.clone());
                 }
-                CMD_VEL
+                if topic == CMD_VEL {
+                    CMD_VEL
+                } else {
+                    CMD_VEL_NAV
+                }
             }
             _ => continue,
         };
@@ -245,7 +269,8 @@ pub fn replay(mcap: &Path, out: &Path) -> anyhow::Result<ReplayReport> {
     nodes.extend(replay_node::<PerceptionNode>(&rec, &mut outputs)?);
     nodes.extend(replay_node::<PlannerNode>(&rec, &mut outputs)?);
     nodes.extend(replay_node::<ControllerNode>(&rec, &mut outputs)?);
-    let topics = [OBSTACLES, PLAN, CMD_VEL]
+    nodes.extend(replay_node::<MonitorNode>(&rec, &mut outputs)?);
+    let topics = [OBSTACLES, PLAN, CMD_VEL_NAV, CMD_VEL]
         .into_iter()
         .filter(|t| rec.outputs.contains_key(t) || outputs.contains_key(t))
         .map(|t| {
@@ -280,6 +305,7 @@ fn write_mcap(path: &Path, rec: &Recording, outputs: &Replayed) -> anyhow::Resul
     let types = [
         (OBSTACLES, "folla_msgs/msg/ObstacleArray".to_string()),
         (PLAN, "nav_msgs/msg/Path".to_string()),
+        (CMD_VEL_NAV, cmd_type.clone()),
         (CMD_VEL, cmd_type),
     ];
     let file =
@@ -324,7 +350,7 @@ fn compare(topic: &str, a: &[&[u8]], b: &[&[u8]]) -> TopicComparison {
 /// [`TopicComparison::largest_difference`]).
 fn difference(topic: &str, a: &[u8], b: &[u8]) -> f64 {
     let d = match topic {
-        CMD_VEL => twist_difference(a, b),
+        CMD_VEL | CMD_VEL_NAV => twist_difference(a, b),
         PLAN => path_difference(a, b),
         OBSTACLES => obstacles_difference(a, b),
         _ => None,

@@ -33,6 +33,7 @@ fn bin_dir() -> PathBuf {
         "folla_perception",
         "folla_planner",
         "folla_controller",
+        "folla_safety",
         "folla_record",
     ] {
         assert!(
@@ -160,15 +161,23 @@ fn thesis(name: &str, epsilon_max: f64) -> Run {
     run
 }
 
-/// `folla_run replay` of the run's recording: every recorded `/obstacles`, `/plan` and
-/// `/cmd_vel` message comes out of the cores again with the same bytes.
+/// `folla_run replay` of the run's recording: every recorded `/obstacles`, `/plan`,
+/// `/cmd_vel_nav` and `/cmd_vel` message comes out of the cores again with the same bytes.
 fn assert_replay_identical(run: &Run) {
     let mcap = run.dir.join("run.mcap");
     let report = folla_run::replay::replay(&mcap, &run.dir.join("replay"))
         .unwrap_or_else(|e| panic!("replay of {}: {e:#}", mcap.display()));
     let nodes: Vec<&str> = report.nodes.iter().map(|n| n.node.as_str()).collect();
-    assert_eq!(nodes, ["perception", "global_planner", "mpc_controller"]);
-    for topic in ["/obstacles", "/plan", "/cmd_vel"] {
+    assert_eq!(
+        nodes,
+        [
+            "perception",
+            "global_planner",
+            "mpc_controller",
+            "collision_monitor"
+        ]
+    );
+    for topic in ["/obstacles", "/plan", "/cmd_vel_nav", "/cmd_vel"] {
         let t = report
             .topic(topic)
             .unwrap_or_else(|| panic!("{topic}: not compared: {report:?}"));
@@ -220,6 +229,7 @@ fn thesis_sim1_eps_1_over_dds_with_mcap() {
         "/tf_static",
         "/clock",
         "/map",
+        "/cmd_vel_nav",
         "/cmd_vel",
         "/goal_pose",
         "/obstacles",
@@ -227,6 +237,7 @@ fn thesis_sim1_eps_1_over_dds_with_mcap() {
         "/sim/pedestrians",
         "/mpc_controller/diagnostics",
         "/global_planner/diagnostics",
+        "/collision_monitor/state",
         "/rosout",
     ] {
         let n = topics.get(t).and_then(|v| v["count"].as_u64()).unwrap_or(0);

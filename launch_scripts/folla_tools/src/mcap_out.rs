@@ -240,9 +240,10 @@ mod tests {
         let stats = summary.stats.expect("statistics");
         assert_eq!(stats.message_count, 3);
         assert_eq!(stats.channel_count as usize, CONTRACT_TOPICS.len());
-        // 22 topics of 14 types (LaserScan, TFMessage, ObstacleArray and DiagnosticArray
-        // twice, MarkerArray and InputRecord three times): one schema per type.
-        assert_eq!(CONTRACT_TOPICS.len(), 22);
+        // 26 topics of 14 types (Twist, LaserScan, TFMessage and ObstacleArray twice,
+        // DiagnosticArray three times, MarkerArray and InputRecord four times): one schema per
+        // type.
+        assert_eq!(CONTRACT_TOPICS.len(), 26);
         assert_eq!(stats.schema_count, 14);
         let mut n = 0;
         for m in mcap::MessageStream::new(&buf).unwrap() {

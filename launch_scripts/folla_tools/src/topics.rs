@@ -57,6 +57,7 @@ pub const CONTRACT_TOPICS: &[TopicSpec] = &[
     t("/tf_static", "tf2_msgs/msg/TFMessage", QosKind::Latched),
     t("/clock", "rosgraph_msgs/msg/Clock", QosKind::BestEffort),
     t("/map", "nav_msgs/msg/OccupancyGrid", QosKind::Latched),
+    t("/cmd_vel_nav", "geometry_msgs/msg/Twist", QosKind::Reliable),
     t("/cmd_vel", "geometry_msgs/msg/Twist", QosKind::Reliable),
     t(
         "/goal_pose",
@@ -90,6 +91,16 @@ pub const CONTRACT_TOPICS: &[TopicSpec] = &[
         QosKind::Reliable,
     ),
     t(
+        "/collision_monitor/markers",
+        "visualization_msgs/msg/MarkerArray",
+        QosKind::Reliable,
+    ),
+    t(
+        "/collision_monitor/state",
+        "diagnostic_msgs/msg/DiagnosticArray",
+        QosKind::Reliable,
+    ),
+    t(
         "/mpc_controller/diagnostics",
         "diagnostic_msgs/msg/DiagnosticArray",
         QosKind::Reliable,
@@ -115,19 +126,24 @@ pub const CONTRACT_TOPICS: &[TopicSpec] = &[
         QosKind::InputLog,
     ),
     t(
+        "/collision_monitor/inputs",
+        "folla_msgs/msg/InputRecord",
+        QosKind::InputLog,
+    ),
+    t(
         "/mpc_controller/inputs",
         "folla_msgs/msg/InputRecord",
         QosKind::InputLog,
     ),
 ];
 
-/// These topics with `/cmd_vel` as `geometry_msgs/msg/TwistStamped` (the
-/// controller's `stamped_cmd_vel: true`).
+/// These topics with `/cmd_vel_nav` and `/cmd_vel` as `geometry_msgs/msg/TwistStamped` (the
+/// controller's and the collision monitor's `stamped_cmd_vel: true`).
 pub fn with_stamped_cmd_vel(stamped: bool) -> Vec<TopicSpec> {
     CONTRACT_TOPICS
         .iter()
         .map(|s| match (s.name, stamped) {
-            ("/cmd_vel", true) => TopicSpec {
+            ("/cmd_vel" | "/cmd_vel_nav", true) => TopicSpec {
                 ros_type: "geometry_msgs/msg/TwistStamped",
                 ..*s
             },
@@ -147,7 +163,7 @@ mod tests {
         sorted.sort_unstable();
         sorted.dedup();
         assert_eq!(sorted.len(), names.len(), "duplicate topic");
-        assert_eq!(names.len(), 22);
+        assert_eq!(names.len(), 26);
         for s in CONTRACT_TOPICS {
             let latched = matches!(s.name, "/tf_static" | "/map" | "/plan");
             assert_eq!(s.qos == QosKind::Latched, latched, "{}", s.name);
@@ -160,7 +176,8 @@ mod tests {
         let b = with_stamped_cmd_vel(false);
         for (x, y) in a.iter().zip(&b) {
             assert_eq!(x.name, y.name);
-            assert_eq!(x.ros_type == y.ros_type, x.name != "/cmd_vel");
+            let command = matches!(x.name, "/cmd_vel" | "/cmd_vel_nav");
+            assert_eq!(x.ros_type == y.ros_type, !command);
         }
         assert_eq!(b.as_slice(), CONTRACT_TOPICS);
     }

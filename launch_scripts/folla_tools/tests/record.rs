@@ -81,8 +81,8 @@ fn recorded_mcap_decodes_completely_with_the_python_reader() {
     assert_eq!(j["profile"], "ros2");
     assert!(j["chunks"].as_u64().unwrap() >= 1, "{j}");
     let channels = j["channels"].as_object().unwrap();
-    // The 19 topics of docs/interfaces.md and the three nodes' ~/inputs records.
-    assert_eq!(channels.len(), 22, "{j}");
+    // The 22 topics of docs/interfaces.md and the four nodes' ~/inputs records.
+    assert_eq!(channels.len(), 26, "{j}");
     for (topic, c) in channels {
         assert_eq!(c["schema_encoding"], "ros2msg", "{topic}");
         assert_eq!(c["message_encoding"], "cdr", "{topic}");

@@ -31,7 +31,12 @@ fn navigation_passes_params_and_ros_args_and_forwards_sigterm() {
     let out = dir.join("out");
     std::fs::create_dir_all(&bin).unwrap();
     std::fs::create_dir_all(&out).unwrap();
-    let nodes = ["folla_perception", "folla_planner", "folla_controller"];
+    let nodes = [
+        "folla_perception",
+        "folla_planner",
+        "folla_controller",
+        "folla_safety",
+    ];
     for n in nodes {
         let p = bin.join(n);
         std::fs::write(&p, STUB).unwrap();
@@ -48,7 +53,7 @@ fn navigation_passes_params_and_ros_args_and_forwards_sigterm() {
         .spawn()
         .unwrap();
     let args_of = |n: &str| std::fs::read_to_string(out.join(format!("{n}.args")));
-    wait_until("the three nodes", Duration::from_secs(20), || {
+    wait_until("the four nodes", Duration::from_secs(20), || {
         nodes.iter().all(|n| args_of(n).is_ok())
     });
     let tail = format!(
@@ -59,6 +64,7 @@ fn navigation_passes_params_and_ros_args_and_forwards_sigterm() {
         let files: &[&str] = match n {
             "folla_perception" => &["perception.yaml"],
             "folla_planner" => &["planner.yaml", "global_planner.yaml"],
+            "folla_safety" => &["collision_monitor.yaml"],
             _ => &["controller.yaml", "mpc_controller.yaml"],
         };
         files

@@ -7,7 +7,7 @@
 //! Starts `NODE_EXE --ros-args --params-file PARAMS_FILE -p use_sim_time:=true ...` (its log
 //! in `OUT_DIR/node.log`),
 //! publishes `/clock` (sim time = 100 s + wall time since start, 100 Hz), `/tf_static`
-//! map → odom (identity), and from a unicycle that integrates the received `/cmd_vel`
+//! map → odom (identity), and from a unicycle that integrates the received `/cmd_vel_nav`
 //! exactly, `/tf` odom → base_link and `/odom` at 50 Hz. Once the node's first command
 //! arrives it publishes a `/plan` (straight line, trapezoidal time law 0.3 m/s, 0.3 m/s²,
 //! one pose every 0.2 s). Then, by SCENARIO:
@@ -343,7 +343,7 @@ fn main() -> std::process::ExitCode {
             let map_pub = rt.publisher::<OccupancyGrid>("/map", qos::latched())?;
             // Readers deeper than the writers' keep-last 1, so the record is complete.
             let cmd_sub =
-                rt.subscription::<Twist>("/cmd_vel", deep(qos::command_subscriber(), 200))?;
+                rt.subscription::<Twist>("/cmd_vel_nav", deep(qos::command_subscriber(), 200))?;
             let diag_sub = rt.subscription::<DiagnosticArray>(
                 "/mpc_controller/diagnostics",
                 deep(qos::command_subscriber(), 200),
@@ -597,7 +597,7 @@ fn main() -> std::process::ExitCode {
                             plan = Some(pl);
                         }
                         if node_up.is_none() && start.elapsed() > Duration::from_secs(40) {
-                            error = Some("no /cmd_vel from the node within 40 s".into());
+                            error = Some("no /cmd_vel_nav from the node within 40 s".into());
                             sigint_at.get_or_insert_with(Instant::now);
                         }
                         let rel = t - plan_t0; // NaN before the plan: no comparison holds

@@ -1,12 +1,12 @@
 //! The `folla_controller` node over DDS, in a real closed loop: the example
-//! `controller_dds_peer` (a unicycle integrating `/cmd_vel`, `/clock`, `/tf`, `/tf_static`,
+//! `controller_dds_peer` (a unicycle integrating `/cmd_vel_nav`, `/clock`, `/tf`, `/tf_static`,
 //! `/odom`, `/map`, `/plan`, `/obstacles` and, in one scenario, the `/replan` server) starts
 //! the node as the launch scripts do (`--params-file params/mpc_controller.yaml`, then
 //! `-p use_sim_time:=true` and the scenario's overrides), all inside one private network
 //! namespace, and records what it sees; these tests make the assertions on that record and
 //! on the node's log.
 //!
-//! - `tracks_a_plan_refuses_bad_input_and_brakes_on_stale_odometry`: `/cmd_vel` with v > 0,
+//! - `tracks_a_plan_refuses_bad_input_and_brakes_on_stale_odometry`: `/cmd_vel_nav` with v > 0,
 //!   the plan followed within 5 cm in a corridor from `/map` (wall rows active), diagnostics
 //!   keys present and parseable, obstacles with NaN or a negative radius skipped, a plan with
 //!   a repeated stamp and a plan (and obstacles) in a wrong frame refused while the old plan
@@ -118,7 +118,7 @@ impl Run {
             .unwrap_or_else(|| panic!("no event `{name}`\n{}", self.dump()))
     }
 
-    /// `(t, v, ω)` of every `/cmd_vel` received (NaN where the value was not a number).
+    /// `(t, v, ω)` of every `/cmd_vel_nav` received (NaN where the value was not a number).
     fn cmds(&self) -> Vec<(f64, f64, f64)> {
         let num = |v: &Value| v.as_f64().unwrap_or(f64::NAN);
         self.result["cmds"]

@@ -13,7 +13,7 @@
 //!   monotonic clock.
 //! - `controller` (started with `stamped_cmd_vel:=true`): `/tf_static`, `/tf` and `/odom` at
 //!   50 Hz from a unicycle driven by the commands, a straight `/plan` at 0.3 m/s and four
-//!   people on `/obstacles` at 15 Hz. A sample: the received `/cmd_vel`'s stamp (the node
+//!   people on `/obstacles` at 15 Hz. A sample: the received `/cmd_vel_nav`'s stamp (the node
 //!   clock, the wall clock, when its tick ran) to its reception (the same wall clock).
 //! - `planner`: `/map`, `/tf_static`, `/tf`, `/odom`, a `/goal_pose` across the room, then
 //!   `/replan` calls one at a time, 0.2 s apart. A sample: call to reply, monotonic clock.
@@ -307,7 +307,8 @@ async fn controller(rt: &mut NodeRuntime<TestParams>, samples: usize) -> anyhow:
     let odom = rt.publisher::<Odometry>("/odom", qos::odom())?;
     let plan = rt.publisher::<Path>("/plan", qos::latched())?;
     let obstacles = rt.publisher::<ObstacleArray>("/obstacles", qos::command())?;
-    let cmd = rt.subscription::<TwistStamped>("/cmd_vel", deep(qos::command_subscriber(), 50))?;
+    let cmd =
+        rt.subscription::<TwistStamped>("/cmd_vel_nav", deep(qos::command_subscriber(), 50))?;
     let t0 = now_stamp();
     sent(
         "/tf_static",
@@ -339,7 +340,7 @@ async fn controller(rt: &mut NodeRuntime<TestParams>, samples: usize) -> anyhow:
             }
             _ = interval.tick() => {
                 if seen == 0 && start.elapsed().as_secs_f64() > FIRST_ANSWER_TIMEOUT {
-                    bail!("no /cmd_vel within {FIRST_ANSWER_TIMEOUT} s");
+                    bail!("no /cmd_vel_nav within {FIRST_ANSWER_TIMEOUT} s");
                 }
                 chair.advance(last.elapsed().as_secs_f64());
                 last = Instant::now();

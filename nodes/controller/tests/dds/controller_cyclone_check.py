@@ -6,11 +6,11 @@ private network namespace:
 
 The Cyclone peer starts the node (`--params-file`, `-p use_sim_time:=true`) and plays the
 wheelchair: /clock (sim time from 100 s, 1:1 with wall time, 100 Hz), /tf_static map→odom
-(identity), and from a unicycle integrating the received /cmd_vel, /tf odom→base_link and
-/odom at 50 Hz. Once the node's first /cmd_vel arrives it publishes /plan (nav_msgs/Path,
+(identity), and from a unicycle integrating the received /cmd_vel_nav, /tf odom→base_link and
+/odom at 50 Hz. Once the node's first /cmd_vel_nav arrives it publishes /plan (nav_msgs/Path,
 transient local, a straight 2.5 m line along x, trapezoidal time law 0.3 m/s, 0.3 m/s²).
 Checks: every message type matches (Cyclone matches on type names: silence otherwise),
-/cmd_vel drives at the plan's speed, point P tracks the plan within 5 cm from 2 s to 6 s,
+/cmd_vel_nav drives at the plan's speed, point P tracks the plan within 5 cm from 2 s to 6 s,
 ~/diagnostics carry the "mpc" status with parseable keys, the goal is reached and the
 commands are zero, SIGINT ends the node with exit 0 after a zero command.
 Prints one line per check and a closing 'N passed, M failed'; exit code 1 on any failure.
@@ -136,7 +136,7 @@ def run(proc, log):
     tf_w = DataWriter(dp, Topic(dp, "rt/tf", TFMessage), qos=volatile(100))
     odom_w = DataWriter(dp, Topic(dp, "rt/odom", Odometry), qos=volatile(10))
     plan_w = DataWriter(dp, Topic(dp, "rt/plan", Path), qos=latched)
-    cmd_r = DataReader(dp, Topic(dp, "rt/cmd_vel", Twist), qos=volatile(100))
+    cmd_r = DataReader(dp, Topic(dp, "rt/cmd_vel_nav", Twist), qos=volatile(100))
     diag_r = DataReader(dp, Topic(dp, "rt/mpc_controller/diagnostics", DiagnosticArray), qos=volatile(100))
 
     tfs_w.write(TFMessage([TransformStamped(Header(stamp(T0), "map"), "odom",
@@ -206,7 +206,7 @@ def run(proc, log):
             break
         time.sleep(0.01)
 
-    check("/cmd_vel (geometry_msgs/Twist) from the node reaches Cyclone", len(cmds) > 20, f"{len(cmds)} commands")
+    check("/cmd_vel_nav (geometry_msgs/Twist) from the node reaches Cyclone", len(cmds) > 20, f"{len(cmds)} commands")
     check("the plan (nav_msgs/Path from Cyclone) is followed: v reaches the plan's 0.3 m/s",
           any(c[1] > 0.25 for c in cmds), f"max v {max((c[1] for c in cmds), default=0):.3f}")
     check("every command finite", all(math.isfinite(c[1]) and math.isfinite(c[2]) for c in cmds))

@@ -5,7 +5,8 @@
 //! folla_controller --help
 //! ```
 //! Subscribes `/odom`, `/obstacles`, `/plan`, `/map`, `/tf`, `/tf_static`; publishes
-//! `/cmd_vel` (Twist, or TwistStamped with `stamped_cmd_vel`), `~/diagnostics`, `~/markers`
+//! `/cmd_vel_nav` (Twist, or TwistStamped with `stamped_cmd_vel`; the collision monitor
+//! turns it into `/cmd_vel`), `~/diagnostics`, `~/markers`
 //! and, with `record_inputs`, `~/inputs`; calls `/replan`. The behaviour is
 //! [`folla_controller::ControllerNode`]'s: this file only maps topics, the service client and
 //! a 5 ms timer onto it and publishes what it returns.
@@ -32,7 +33,7 @@ const POLL: Duration = Duration::from_millis(5);
 
 /// The MPC controller of folla (node /mpc_controller): tracks /plan around pedestrians.
 ///
-/// Subscribes /odom, /obstacles, /plan, /map, /tf and /tf_static; publishes /cmd_vel (Twist,
+/// Subscribes /odom, /obstacles, /plan, /map, /tf and /tf_static; publishes /cmd_vel_nav (Twist,
 /// or TwistStamped with `stamped_cmd_vel`), ~/diagnostics and ~/markers; calls /replan when
 /// the tracking error grows. Parameters: params/mpc_controller.yaml.
 #[derive(clap::Parser)]
@@ -43,7 +44,7 @@ fn main() -> ExitCode {
     run_node_with_args::<ControllerParams, Cli, _, _, anyhow::Error>(NODE, |rt, Cli {}| run(rt))
 }
 
-/// `/cmd_vel` in the type the parameters ask for.
+/// `/cmd_vel_nav` in the type the parameters ask for.
 enum CmdPublisher {
     Plain(Publisher<Twist>),
     Stamped(Publisher<TwistStamped>),
@@ -66,9 +67,9 @@ async fn run(mut rt: NodeRuntime<ControllerParams>) -> anyhow::Result<()> {
     // Publishers reliable, keep last 1: only the newest command / state counts.
     let outputs = Outputs {
         cmd: if params.stamped_cmd_vel {
-            CmdPublisher::Stamped(rt.publisher("/cmd_vel", qos::command())?)
+            CmdPublisher::Stamped(rt.publisher("/cmd_vel_nav", qos::command())?)
         } else {
-            CmdPublisher::Plain(rt.publisher("/cmd_vel", qos::command())?)
+            CmdPublisher::Plain(rt.publisher("/cmd_vel_nav", qos::command())?)
         },
         diagnostics: rt.publisher("~/diagnostics", qos::command())?,
         markers: rt.publisher("~/markers", qos::command())?,
@@ -141,12 +142,12 @@ async fn run(mut rt: NodeRuntime<ControllerParams>) -> anyhow::Result<()> {
 fn publish(o: &Outputs, out: ControllerOutput) {
     let result = match out {
         ControllerOutput::Cmd(CmdVel::Plain(m)) => match &o.cmd {
-            CmdPublisher::Plain(p) => p.publish(m).map_err(|e| format!("/cmd_vel: {e:?}")),
-            CmdPublisher::Stamped(_) => Err("/cmd_vel: publisher type mismatch".into()),
+            CmdPublisher::Plain(p) => p.publish(m).map_err(|e| format!("/cmd_vel_nav: {e:?}")),
+            CmdPublisher::Stamped(_) => Err("/cmd_vel_nav: publisher type mismatch".into()),
         },
         ControllerOutput::Cmd(CmdVel::Stamped(m)) => match &o.cmd {
-            CmdPublisher::Stamped(p) => p.publish(m).map_err(|e| format!("/cmd_vel: {e:?}")),
-            CmdPublisher::Plain(_) => Err("/cmd_vel: publisher type mismatch".into()),
+            CmdPublisher::Stamped(p) => p.publish(m).map_err(|e| format!("/cmd_vel_nav: {e:?}")),
+            CmdPublisher::Plain(_) => Err("/cmd_vel_nav: publisher type mismatch".into()),
         },
         ControllerOutput::Diagnostics(m) => o
             .diagnostics
