@@ -142,6 +142,11 @@ impl SimNode {
         &self.sim
     }
 
+    /// The simulation for the runner's own changes between steps (a soak's next goal).
+    pub fn simulation_mut(&mut self) -> &mut Simulation {
+        &mut self.sim
+    }
+
     pub fn params(&self) -> &SimParams {
         self.sim.params()
     }

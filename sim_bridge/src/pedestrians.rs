@@ -63,6 +63,8 @@ struct SocialForce {
     v_cap: f64,
     goal_tol: f64,
     cutoff: f64,
+    /// v0 of a pedestrian given a goal without a speed of its own, m/s.
+    default_speed: f64,
 }
 
 /// All pedestrians of a run.
@@ -126,6 +128,7 @@ impl Crowd {
                 v_cap: params.sf_max_speed,
                 goal_tol: params.sf_goal_tolerance,
                 cutoff: params.sf_interaction_cutoff,
+                default_speed: params.sf_default_speed,
             },
             walls: world.segments(),
         }
@@ -142,6 +145,20 @@ impl Crowd {
     /// Ground truth as obstacles (id, position, velocity, body radius).
     pub fn obstacles(&self) -> Vec<Obstacle> {
         self.peds.iter().map(Pedestrian::obstacle).collect()
+    }
+
+    /// Sets pedestrian `id`'s social-force goal; false when there is no such pedestrian.
+    pub fn set_goal(&mut self, id: u32, goal: Vec2) -> bool {
+        match self.peds.iter_mut().find(|p| p.id == id) {
+            Some(p) => {
+                p.goal = Some(goal);
+                if p.desired_speed <= 0.0 {
+                    p.desired_speed = self.sf.default_speed;
+                }
+                true
+            }
+            None => false,
+        }
     }
 
     /// Advances every pedestrian by `dt` seconds.

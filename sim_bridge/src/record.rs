@@ -222,6 +222,17 @@ impl RunRecord {
         }
     }
 
+    /// A fresh record for the next leg of a continuing run (see
+    /// [`crate::Simulation::begin_leg`]): same scenario, seed and rules, a new goal.
+    pub fn next_leg(&self, goal: Vec2) -> Self {
+        Self::new(&self.scenario, self.seed, goal, self.rules)
+    }
+
+    /// The goal this record counts arrival at.
+    pub fn goal(&self) -> Vec2 {
+        self.goal
+    }
+
     /// Point P = C + ε (cos θ, sin θ) (section 4.1.2).
     pub fn point_p(&self, pose: &Pose2) -> Vec2 {
         pose.position() + pose.heading() * self.rules.epsilon

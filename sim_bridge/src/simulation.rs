@@ -13,7 +13,9 @@ use crate::pedestrians::{Crowd, RobotDisc};
 use crate::record::{EndReason, RecordRules, RunRecord, RunReport};
 use crate::scenario::Scenario;
 use crate::wheelchair::{CommandOutcome, Wheelchair};
-use folla_types::{GridError, GridMap, NodeParameters, Obstacle, ParamError, Pose2, Twist2, World};
+use folla_types::{
+    GridError, GridMap, NodeParameters, Obstacle, ParamError, Pose2, Twist2, Vec2, World,
+};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use thiserror::Error;
@@ -191,6 +193,21 @@ impl Simulation {
     /// report.json as far as the simulator knows it.
     pub fn report(&self) -> RunReport {
         self.record.report()
+    }
+
+    /// Ends the current leg of a continuing run (a soak: one goal after another) and starts
+    /// the next, towards `goal`, at the current time: the world, the chair and the crowd go
+    /// on, the record starts afresh. Returns the finished leg's report (its times are the
+    /// run's). Keeps memory bounded by the longest leg, whatever the run's length.
+    pub fn begin_leg(&mut self, goal: Vec2) -> RunReport {
+        let next = self.record.next_leg(goal);
+        std::mem::replace(&mut self.record, next).report()
+    }
+
+    /// Gives pedestrian `id` a new goal (social force walks to it; a constant-velocity
+    /// pedestrian ignores goals). False when there is no such pedestrian.
+    pub fn set_pedestrian_goal(&mut self, id: u32, goal: Vec2) -> bool {
+        self.crowd.set_goal(id, goal)
     }
 
     /// Why the run ended, if it did.
@@ -397,6 +414,48 @@ seed: 4
         assert!(sim.advance_to(1.0).is_empty());
         assert_eq!(sim.static_transforms().len(), 3);
         assert_eq!(sim.map().resolution(), 0.05);
+    }
+
+    #[test]
+    fn a_new_leg_starts_a_fresh_record_and_people_take_new_goals() {
+        let text = HALL.replace("goal: [8.0, 2.5]", "goal: [3.0, 2.5]");
+        let mut s = Scenario::from_yaml_str(&text, "hall.yaml").unwrap();
+        s.hold_s = 1e9;
+        s.pedestrian_model = crate::scenario::PedestrianModel::SocialForce;
+        s.pedestrians = vec![crate::scenario::PedestrianSpec {
+            position: Vec2::new(8.0, 4.0),
+            velocity: Vec2::zeros(),
+            radius: 0.3,
+            goal: None,
+        }];
+        let mut sim = Simulation::new(&s, SimParams::default()).unwrap();
+        let mut t = 0.0;
+        while !sim.report().reached_goal && t < 10.0 {
+            sim.set_command(t, Twist2::new(0.5, 0.0));
+            t += 0.1;
+            sim.advance_to(t);
+        }
+        let first = sim.begin_leg(Vec2::new(6.0, 2.5));
+        assert!(first.reached_goal, "{first:?}");
+        assert!(first.time_to_goal_s.unwrap() < t + 1e-9);
+        // The chair, the clock and the crowd go on; the record starts afresh.
+        assert!(!sim.report().reached_goal);
+        assert_eq!(sim.record().goal(), Vec2::new(6.0, 2.5));
+        assert!(sim.record().samples().is_empty());
+        assert!(sim.set_pedestrian_goal(0, Vec2::new(8.0, 1.0)));
+        assert!(!sim.set_pedestrian_goal(7, Vec2::new(8.0, 1.0)));
+        while !sim.report().reached_goal && t < 20.0 {
+            sim.set_command(t, Twist2::new(0.5, 0.0));
+            t += 0.1;
+            sim.advance_to(t);
+        }
+        let second = sim.report();
+        assert!(second.reached_goal, "{second:?}");
+        assert!(second.time_to_goal_s.unwrap() > first.time_to_goal_s.unwrap() + 5.0, "{second:?}");
+        assert!(sim.ended().is_none());
+        // The person walked towards the new goal.
+        let p = &sim.crowd().pedestrians()[0];
+        assert!(p.position.y < 3.0, "{:?}", p.position);
     }
 
     #[test]

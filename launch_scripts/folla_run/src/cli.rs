@@ -39,6 +39,8 @@ pub enum Command {
     Evaluate(EvaluateArgs),
     /// A DDS run's recorded inputs through the node cores again; fails when an output differs.
     Replay(ReplayArgs),
+    /// One long headless run: a new goal each time one is reached, memory and outputs checked.
+    Soak(SoakArgs),
     /// Every node's default parameters, as JSON.
     Defaults,
 }
@@ -116,6 +118,28 @@ pub struct EvaluateArgs {
     /// Accepted and ignored, as before (evaluate is always headless).
     #[arg(long, hide = true)]
     pub headless: bool,
+}
+
+/// `folla_run soak`.
+#[derive(Debug, Clone, Args)]
+pub struct SoakArgs {
+    #[command(flatten)]
+    pub common: Common,
+    /// Simulated time, s (7200: two hours).
+    #[arg(long, value_name = "S", default_value_t = 7200.0)]
+    pub duration: f64,
+    /// Seed of the room's people, their goals and the chair's goals.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// People in the room (social force).
+    #[arg(long, value_name = "N", default_value_t = 20)]
+    pub people: usize,
+    /// A goal not reached after this long is aborted, s.
+    #[arg(long, value_name = "S", default_value_t = 120.0)]
+    pub leg_timeout: f64,
+    /// Memory and buffer sizes are sampled this often (simulated time), s.
+    #[arg(long, value_name = "S", default_value_t = 10.0)]
+    pub sample_period: f64,
 }
 
 /// `folla_run replay`.
@@ -328,6 +352,24 @@ mod tests {
         assert_eq!(e.common.params_dir, PathBuf::from("q"));
         assert_eq!(e.common.sets.len(), 2);
         assert_eq!(e.common.sets[0], set("a", "b", 1.into()));
+    }
+
+    #[test]
+    fn soak_defaults_and_options() {
+        let Command::Soak(d) = parse("soak --out o").unwrap().command else {
+            panic!("not soak")
+        };
+        assert_eq!((d.duration, d.seed, d.people), (7200.0, 1, 20));
+        assert_eq!((d.leg_timeout, d.sample_period), (120.0, 10.0));
+        let line = "soak --out o --duration 600 --seed 4 --people 12 --leg-timeout 90 \
+                    --sample-period 5 --set mpc_controller.epsilon_max=0.5";
+        let Command::Soak(a) = parse(line).unwrap().command else {
+            panic!("not soak")
+        };
+        assert_eq!((a.duration, a.seed, a.people), (600.0, 4, 12));
+        assert_eq!((a.leg_timeout, a.sample_period), (90.0, 5.0));
+        assert_eq!(a.common.sets.len(), 1);
+        assert!(parse("soak").is_err(), "--out is required");
     }
 
     #[test]

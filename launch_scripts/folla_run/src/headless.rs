@@ -22,6 +22,7 @@
 
 use crate::log::{Limits, RunLog};
 use crate::node_params::RunParams;
+use crate::nonfinite::NonFinite;
 use anyhow::Context as _;
 use folla_controller::{CmdVel, ControllerInput, ControllerNode, ControllerOutput};
 use folla_msgs::Time;
@@ -114,40 +115,20 @@ pub fn run_timed(
 ) -> anyhow::Result<(RunLog, PhaseTimes)> {
     let started = thread_cpu_s();
     let params = variant.apply(params);
-    let mut cores = Cores::new(scenario, &params, variant)?;
-    cores.times.setup = thread_cpu_s() - started;
-    let step = nanos(1.0 / params.sim.odom_rate_hz);
-    let cycle = nanos(params.planner.cycle_period);
+    let mut lockstep = Lockstep::new(scenario, &params, variant)?;
+    lockstep.cores.times.setup = thread_cpu_s() - started;
     let goal_at = nanos(GOAL_TIME);
-    let (mut next_cycle, mut goal_given) = (0, false);
-    let mut queue = VecDeque::new();
-    for out in cores.sim.start() {
-        cores.route_sim(out, &mut queue);
-    }
-    let mut k: i64 = 0;
-    while !cores.ended {
-        let now = Time::from_nanos(k * step);
-        if k > 0 {
-            queue.push_back(Msg::Sim(SimInput::Advance(now)));
-        }
-        cores.deliver(now, &mut queue);
-        if cores.ended {
-            break;
-        }
-        if !goal_given && now.as_nanos() >= goal_at {
-            queue.push_back(Msg::Planner(PlannerInput::Goal(goal_pose(scenario))));
+    let mut goal_given = false;
+    while !lockstep.cores.ended {
+        lockstep.step(|now, _| {
+            if goal_given || now.as_nanos() < goal_at {
+                return None;
+            }
             goal_given = true;
-        }
-        if now.as_nanos() >= next_cycle {
-            queue.push_back(Msg::Planner(PlannerInput::Tick));
-            next_cycle += cycle;
-        }
-        if cores.controller.tick_due(now) {
-            queue.push_back(Msg::Controller(ControllerInput::Tick));
-        }
-        cores.deliver(now, &mut queue);
-        k += 1;
+            Some(Msg::Planner(PlannerInput::Goal(goal_pose(scenario))))
+        });
     }
+    let mut cores = lockstep.cores;
     let c = thread_cpu_s();
     cores.log.finish(cores.sim.simulation());
     cores.times.runner += thread_cpu_s() - c;
@@ -171,18 +152,79 @@ pub fn run_timed(
     Ok((cores.log, times))
 }
 
+/// The lockstep of the cores: simulated time advances one odometry period a step.
+pub(crate) struct Lockstep {
+    pub(crate) cores: Cores,
+    queue: VecDeque<Msg>,
+    /// The odometry period and the planner's cycle, ns.
+    period: i64,
+    cycle: i64,
+    next_cycle: i64,
+    k: i64,
+}
+
+impl Lockstep {
+    pub(crate) fn new(
+        scenario: &Scenario,
+        params: &RunParams,
+        variant: Variant,
+    ) -> anyhow::Result<Self> {
+        let mut cores = Cores::new(scenario, params, variant)?;
+        let mut queue = VecDeque::new();
+        for out in cores.sim.start() {
+            cores.route_sim(out, &mut queue);
+        }
+        Ok(Self {
+            cores,
+            queue,
+            period: nanos(1.0 / params.sim.odom_rate_hz),
+            cycle: nanos(params.planner.cycle_period),
+            next_cycle: 0,
+            k: 0,
+        })
+    }
+
+    /// One step at the next instant: the simulator advances and what it publishes goes
+    /// through the cores; then `input` (the runner's own, e.g. a goal; it sees the cores as
+    /// they are then), the planner's cycle tick and the controller's step when due.
+    /// Returns that instant.
+    pub(crate) fn step(&mut self, input: impl FnOnce(Time, &Cores) -> Option<Msg>) -> Time {
+        let now = Time::from_nanos(self.k * self.period);
+        if self.k > 0 {
+            self.queue.push_back(Msg::Sim(SimInput::Advance(now)));
+        }
+        self.cores.deliver(now, &mut self.queue);
+        if self.cores.ended {
+            return now;
+        }
+        if let Some(msg) = input(now, &self.cores) {
+            self.queue.push_back(msg);
+        }
+        if now.as_nanos() >= self.next_cycle {
+            self.queue.push_back(Msg::Planner(PlannerInput::Tick));
+            self.next_cycle += self.cycle;
+        }
+        if self.cores.controller.tick_due(now) {
+            self.queue.push_back(Msg::Controller(ControllerInput::Tick));
+        }
+        self.cores.deliver(now, &mut self.queue);
+        self.k += 1;
+        now
+    }
+}
+
 /// The nanoseconds of `s` seconds.
-fn nanos(s: f64) -> i64 {
+pub(crate) fn nanos(s: f64) -> i64 {
     (s * 1e9).round() as i64
 }
 
 /// The scenario's goal as `/goal_pose` (what the DDS runner publishes).
-fn goal_pose(scenario: &Scenario) -> folla_msgs::geometry_msgs::PoseStamped {
+pub(crate) fn goal_pose(scenario: &Scenario) -> folla_msgs::geometry_msgs::PoseStamped {
     folla_ros::convert::goal::goal_pose(Time::from_seconds(GOAL_TIME), "map", scenario.goal, None)
 }
 
 /// An input on its way to one core.
-enum Msg {
+pub(crate) enum Msg {
     Sim(SimInput),
     Perception(PerceptionInput),
     Planner(PlannerInput),
@@ -190,17 +232,19 @@ enum Msg {
 }
 
 /// The four cores, the run log and the CPU-time figures.
-struct Cores {
-    sim: SimNode,
-    perception: PerceptionNode,
-    planner: PlannerNode,
-    controller: ControllerNode,
+pub(crate) struct Cores {
+    pub(crate) sim: SimNode,
+    pub(crate) perception: PerceptionNode,
+    pub(crate) planner: PlannerNode,
+    pub(crate) controller: ControllerNode,
     /// Whether perception subscribes `/cloud`.
     cloud: bool,
     frame: String,
-    log: RunLog,
-    times: PhaseTimes,
-    ended: bool,
+    pub(crate) log: RunLog,
+    pub(crate) times: PhaseTimes,
+    pub(crate) ended: bool,
+    /// Outputs that carried a NaN or an infinity (none should: a soak asserts it).
+    pub(crate) nonfinite: NonFinite,
 }
 
 impl Cores {
@@ -218,6 +262,7 @@ impl Cores {
             log: RunLog::new(scenario, variant, Limits::of(params)),
             times: PhaseTimes::default(),
             ended: false,
+            nonfinite: NonFinite::default(),
         })
     }
 
@@ -235,18 +280,24 @@ impl Cores {
                 Msg::Perception(i) => {
                     let out = self.perception.handle(Some(now), i);
                     self.times.perception += thread_cpu_s() - c;
+                    let t = now.as_seconds();
+                    out.iter().for_each(|o| self.nonfinite.perception(t, o));
                     out.into_iter()
                         .for_each(|o| route_perception(now, o, queue));
                 }
                 Msg::Planner(i) => {
                     let out = self.planner.handle(Some(now), i);
                     self.times.planner += thread_cpu_s() - c;
+                    let t = now.as_seconds();
+                    out.iter().for_each(|o| self.nonfinite.planner(t, o));
                     out.into_iter()
                         .for_each(|o| self.route_planner(now, o, queue));
                 }
                 Msg::Controller(i) => {
                     let out = self.controller.handle(Some(now), i);
                     self.times.controller += thread_cpu_s() - c;
+                    let t = now.as_seconds();
+                    out.iter().for_each(|o| self.nonfinite.controller(t, o));
                     out.into_iter()
                         .for_each(|o| self.route_controller(now, o, queue));
                 }

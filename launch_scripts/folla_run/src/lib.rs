@@ -8,6 +8,9 @@
 //! - [`node_params`]: every node's parameters merged as the nodes merge them.
 //! - [`log`]: what a run leaves behind; [`report`] writes report.json and the plots.
 //! - [`evaluate`]: many scenarios and the two baselines, summary.json and a table.
+//! - [`soak`]: one long headless run, a new goal each time one is reached, with memory and
+//!   output checks.
+//! - [`nonfinite`]: the check that no core publishes a NaN or an infinity.
 //! - [`cli`]: the `folla_run` command line.
 //!
 //! ```no_run
@@ -25,6 +28,8 @@ pub mod evaluate;
 pub mod headless;
 pub mod log;
 pub mod node_params;
+pub mod nonfinite;
 pub mod plots;
 pub mod replay;
 pub mod report;
+pub mod soak;

@@ -20,6 +20,16 @@ pub struct PlanEvent {
     pub trajectory: Trajectory,
 }
 
+/// A planner status with `success: false`: a goal refused or a plan not found.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct PlannerFailure {
+    /// Its stamp, s.
+    pub t: f64,
+    /// "goal_refused", "goal", "replan", …
+    pub event: String,
+    pub message: String,
+}
+
 /// One controller step, reduced to what the plots and the report need.
 #[derive(Debug, Clone, Serialize)]
 pub struct StepRecord {
@@ -83,6 +93,8 @@ pub struct RunLog {
     pub planner_replan_ms: Vec<f64>,
     /// The planner's count of plans whose route changed side (its latest diagnostics).
     pub side_changes: Option<u32>,
+    /// Goals refused and plans that failed, as the planner reported them.
+    pub planner_failures: Vec<PlannerFailure>,
     /// Ground truth time series (pose, P, pedestrians, commands, wheel speeds).
     pub samples: Vec<Sample>,
     /// The report, filled by [`RunLog::finish`].
@@ -101,6 +113,7 @@ impl RunLog {
             controller_step_ms: Vec::new(),
             planner_replan_ms: Vec::new(),
             side_changes: None,
+            planner_failures: Vec::new(),
             samples: Vec::new(),
             report: None,
         }
@@ -143,7 +156,8 @@ impl RunLog {
     }
 
     /// The planner's `~/diagnostics`: the time of every plan made for a goal or a replan,
-    /// and its count of side changes (each plan status carries the count so far).
+    /// its count of side changes (each plan status carries the count so far) and its
+    /// failures.
     pub fn on_planner_diagnostics(&mut self, d: &DiagnosticArray) {
         for s in d.status.iter().filter(|s| s.name == "rrtx") {
             if matches!(value(s, "event"), Some("goal" | "replan")) {
@@ -153,6 +167,13 @@ impl RunLog {
             }
             if let Some(n) = number(s, "side_changes") {
                 self.side_changes = Some(n as u32);
+            }
+            if value(s, "success") == Some("false") {
+                self.planner_failures.push(PlannerFailure {
+                    t: d.header.stamp.as_seconds(),
+                    event: value(s, "event").unwrap_or("?").to_string(),
+                    message: value(s, "message").unwrap_or("").to_string(),
+                });
             }
         }
     }

@@ -13,7 +13,7 @@
 
 use anyhow::{bail, Context as _};
 use clap::Parser as _;
-use folla_run::cli::{apply_sets, Cli, Command, EvaluateArgs, ReplayArgs, ScenarioArgs};
+use folla_run::cli::{apply_sets, Cli, Command, EvaluateArgs, ReplayArgs, ScenarioArgs, SoakArgs};
 use folla_run::dds::{self, DdsOptions, Progress};
 use folla_run::evaluate;
 use folla_run::headless::{self, Variant};
@@ -202,6 +202,32 @@ fn replay_cmd(o: ReplayArgs) -> anyhow::Result<()> {
     Ok(())
 }
 
+/// The soak: prints its figures, writes soak.json and soak.png; fails when a check failed.
+fn soak_cmd(o: SoakArgs) -> anyhow::Result<()> {
+    let opts = folla_run::soak::SoakOptions {
+        duration_s: o.duration,
+        seed: o.seed,
+        people: o.people,
+        leg_timeout_s: o.leg_timeout,
+        sample_period_s: o.sample_period,
+    };
+    eprintln!(
+        "soak: {:.0} s simulated, {} people, seed {}",
+        opts.duration_s, opts.people, opts.seed
+    );
+    let report = folla_run::soak::run(&opts, &o.common.params_dir, &o.common.sets)?;
+    for line in report.lines() {
+        println!("{line}");
+    }
+    let json = report.write_json(&o.common.out)?;
+    let png = folla_run::plots::write_soak(&report, &o.common.out)?;
+    println!("wrote {} and {}", json.display(), png.display());
+    if !report.failures.is_empty() {
+        bail!("the soak failed {} check(s)", report.failures.len());
+    }
+    Ok(())
+}
+
 /// Prints every node's default parameters as JSON (what `params/tools/make_params.py` turns
 /// into the commented parameter files).
 fn defaults_cmd() -> anyhow::Result<()> {
@@ -219,9 +245,9 @@ fn main() -> ExitCode {
     // Usage errors exit 2 and --help 0, as the hand-written parser before clap did.
     let command = Cli::parse().command;
     // Warnings by default, the node cores' own (headless) among them; `evaluate` runs hundreds
-    // of crowds, so it leaves their lines out unless RUST_LOG asks for them.
+    // of crowds and `soak` hours of them, so they leave those lines out unless RUST_LOG asks.
     let default_filter = match command {
-        Command::Evaluate(_) => format!(
+        Command::Evaluate(_) | Command::Soak(_) => format!(
             "warn,rustdds=off,ros2_client=off,{}=off",
             headless::NODE_LOG_TARGET
         ),
@@ -238,6 +264,7 @@ fn main() -> ExitCode {
         Command::Scenario(o) => scenario_cmd(o),
         Command::Evaluate(o) => evaluate_cmd(o),
         Command::Replay(o) => replay_cmd(o),
+        Command::Soak(o) => soak_cmd(o),
         Command::Defaults => defaults_cmd(),
     };
     match result {

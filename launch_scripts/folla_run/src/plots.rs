@@ -490,3 +490,116 @@ fn draw_tracking_error(
     legend(&mut chart, 14)?;
     Ok(())
 }
+
+/// `soak.png`: the resident set and the planner's graph over the soak, with the growth bound
+/// over the warm-up level, and a mark at each goal reached (green) or aborted (red).
+pub fn write_soak(report: &crate::soak::SoakReport, dir: &Path) -> anyhow::Result<PathBuf> {
+    register_font()?;
+    let path = dir.join("soak.png");
+    {
+        let root = BitMapBackend::new(&path, SIZE).into_drawing_area();
+        root.fill(&WHITE).map_err(e)?;
+        draw_soak(report, &root)?;
+        root.present()
+            .map_err(|err| anyhow!("writing {}: {err}", path.display()))?;
+    }
+    Ok(path)
+}
+
+fn draw_soak(
+    report: &crate::soak::SoakReport,
+    root: &DrawingArea<BitMapBackend, Shift>,
+) -> anyhow::Result<()> {
+    use crate::soak::Outcome;
+    let (top, bottom) = root.split_vertically(SIZE.1 / 2);
+    let t_end = report.summary.sim_s.max(1.0) / 60.0;
+    let mib: Vec<(f64, f64)> = report
+        .samples
+        .iter()
+        .filter_map(|s| Some((s.t_s / 60.0, s.rss_kib? as f64 / 1024.0)))
+        .collect();
+    let bound = report
+        .summary
+        .rss_warm_kib
+        .map(|w| (w + report.bounds.rss_growth_kib) as f64 / 1024.0);
+    let y_max = mib.iter().map(|p| p.1).chain(bound).fold(1.0, f64::max) * 1.1;
+    let mut chart = ChartBuilder::on(&top)
+        .caption(
+            format!(
+                "soak seed {} — {} goals, {} reached",
+                report.options.seed, report.summary.goals, report.summary.reached
+            ),
+            ("sans-serif", 22),
+        )
+        .margin(8)
+        .x_label_area_size(30)
+        .y_label_area_size(60)
+        .build_cartesian_2d(0.0..t_end, 0.0..y_max)
+        .map_err(e)?;
+    chart
+        .configure_mesh()
+        .y_desc("resident set [MiB]")
+        .draw()
+        .map_err(e)?;
+    labelled_line(&mut chart, mib, BLUE, "RSS")?;
+    if let Some(b) = bound {
+        limit_line(
+            &mut chart,
+            b,
+            t_end,
+            RED,
+            1,
+            Some("warm-up + growth bound".into()),
+        )?;
+    }
+    let marks = |reached: bool| -> Vec<(f64, f64)> {
+        report
+            .legs
+            .iter()
+            .filter(|l| matches!(l.outcome, Outcome::Reached { .. }) == reached)
+            .filter(|l| l.outcome != Outcome::Unfinished)
+            .map(|l| (l.end_s / 60.0, y_max * 0.04))
+            .collect()
+    };
+    for (reached, color) in [(true, GREEN), (false, RED)] {
+        chart
+            .draw_series(
+                marks(reached)
+                    .into_iter()
+                    .map(|p| Circle::new(p, 3, color.filled())),
+            )
+            .map_err(e)?;
+    }
+    legend(&mut chart, 13)?;
+
+    let nodes: Vec<(f64, f64)> = report
+        .samples
+        .iter()
+        .map(|s| (s.t_s / 60.0, s.planner_nodes as f64))
+        .collect();
+    let cap = report.bounds.planner_nodes as f64;
+    let mut chart = ChartBuilder::on(&bottom)
+        .caption("planner graph", ("sans-serif", 20))
+        .margin(8)
+        .x_label_area_size(35)
+        .y_label_area_size(60)
+        .build_cartesian_2d(0.0..t_end, 0.0..cap * 1.15)
+        .map_err(e)?;
+    chart
+        .configure_mesh()
+        .x_desc("simulated time [min]")
+        .y_desc("nodes")
+        .draw()
+        .map_err(e)?;
+    labelled_line(&mut chart, nodes, BLUE, "nodes")?;
+    limit_line(
+        &mut chart,
+        cap,
+        t_end,
+        RED,
+        1,
+        Some(format!("max_nodes = {cap:.0}")),
+    )?;
+    legend(&mut chart, 13)?;
+    Ok(())
+}
