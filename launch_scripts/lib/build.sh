@@ -19,7 +19,7 @@ FOLLA_RELEASE_DIR=$ROOT/target/release
 FOLLA_PACKAGES="folla_run folla_sim folla_perception folla_planner folla_controller folla_tools"
 # Every binary the scripts, folla_run (the DDS run's nodes and recorder) and
 # folla.launch.py start; not the test peers.
-FOLLA_BINS="folla_run folla_sim folla_perception folla_planner folla_controller folla_record folla_goal"
+FOLLA_BINS="folla_run folla_sim folla_perception folla_planner folla_controller folla_record folla_goal folla_link"
 
 folla_build() {
     (

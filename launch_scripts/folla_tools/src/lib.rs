@@ -7,6 +7,9 @@
 //!   it on the wire. The writing half is [`McapRecorder`], usable without DDS.
 //! - `folla_goal X Y [YAW] [--frame map] [--ros-args ...]`: publishes one
 //!   `geometry_msgs/PoseStamped` on `/goal_pose`; its command line is [`goal::GoalArgs`].
+//! - `folla_link --host-a NETNS --host-b NETNS`: an impaired Ethernet link (delay, jitter,
+//!   loss) between two network namespaces, relaying frames between two TAP devices; its
+//!   model is [`link`].
 //!
 //! The binaries (feature `ros`, on by default) are the only code here touching ros2-client,
 //! through `folla_ros`.
@@ -24,6 +27,7 @@
 //! ```
 
 pub mod goal;
+pub mod link;
 pub mod log_msg;
 pub mod mcap_out;
 pub mod msgdefs;
