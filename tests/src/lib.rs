@@ -7,6 +7,12 @@
 //! with SIGINT, and returns every peer's exit code, stdout and stderr. A run that exceeds its
 //! timeout is killed as a whole (process group) and reported as such.
 //!
+//! [`NetnsRun::two_hosts`] runs the peers in the two-host topology of
+//! `launch_scripts/netns --two-hosts` instead (host A and host B joined by a clean or an
+//! impaired [`Link`]); each peer then runs on the [`Host`] it names with [`Peer::on`], or in
+//! the loopback-only control namespace (where `launch_scripts/netns --link down|up` cuts and
+//! restores the link).
+//!
 //! Test node binaries live in `src/bin/`; the parameters struct they share is
 //! [`TestParams`]. Test files: `tests/interop.rs` (Cyclone DDS both ways, services),
 //! `tests/params.rs` (parameter files, overrides and the three refusals). Further end-to-end
@@ -71,6 +77,35 @@ pub struct Peer {
     pub delay: f64,
     /// Foreground or background.
     pub role: Role,
+    /// In a two-host run: the host it runs on (`None`: the control namespace).
+    pub host: Option<Host>,
+}
+
+/// A host of a two-host run (`launch_scripts/netns --two-hosts`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Host {
+    /// The wheelchair's computer, 10.77.0.1.
+    A,
+    /// The base station, 10.77.0.2.
+    B,
+}
+
+impl Host {
+    fn flag(self) -> &'static str {
+        match self {
+            Host::A => "a",
+            Host::B => "b",
+        }
+    }
+}
+
+/// The link between the two hosts.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Link {
+    /// A veth pair.
+    Clean,
+    /// The `folla_link` TAP relay (20 ms ± 10 ms, 2 % loss each way), seeded.
+    Impaired { seed: u64 },
 }
 
 impl Peer {
@@ -82,7 +117,14 @@ impl Peer {
             env: Vec::new(),
             delay: 0.0,
             role: Role::Foreground,
+            host: None,
         }
+    }
+
+    /// Runs it on `host` (two-host runs only).
+    pub fn on(mut self, host: Host) -> Self {
+        self.host = Some(host);
+        self
     }
 
     /// Makes it a background peer.
@@ -175,6 +217,10 @@ fn shell_quote(s: &str) -> String {
 pub struct NetnsRun {
     peers: Vec<Peer>,
     timeout: Duration,
+    /// Two hosts joined by this link, instead of one namespace.
+    two_hosts: Option<Link>,
+    /// Environment of the namespace script itself (and so of every peer).
+    env: Vec<(String, String)>,
 }
 
 static RUN_COUNTER: AtomicU32 = AtomicU32::new(0);
@@ -185,7 +231,22 @@ impl NetnsRun {
         Self {
             peers: Vec::new(),
             timeout,
+            two_hosts: None,
+            env: Vec::new(),
         }
+    }
+
+    /// Runs the peers on two hosts joined by `link` (needs root).
+    pub fn two_hosts(mut self, link: Link) -> Self {
+        self.two_hosts = Some(link);
+        self
+    }
+
+    /// Sets an environment variable of the namespace script and every peer (e.g.
+    /// `FOLLA_BIN_DIR`, where the script finds `folla_link`).
+    pub fn env(mut self, k: &str, v: &str) -> Self {
+        self.env.push((k.to_string(), v.to_string()));
+        self
     }
 
     /// Adds a peer.
@@ -205,10 +266,19 @@ impl NetnsRun {
                 .iter()
                 .map(|(k, v)| format!("{k}={} ", shell_quote(v)))
                 .collect();
+            let on_host = p.host.map(|h| {
+                let netns = workspace_root().join("launch_scripts/netns");
+                format!(
+                    "{} --host {} ",
+                    shell_quote(&netns.to_string_lossy()),
+                    h.flag()
+                )
+            });
             let argv: Vec<String> = p.argv.iter().map(|a| shell_quote(a)).collect();
             let _ = writeln!(
                 s,
-                "env {env}{} >p{i}.out 2>p{i}.err </dev/null &\nP{i}=$!",
+                "{}env {env}{} >p{i}.out 2>p{i}.err </dev/null &\nP{i}=$!",
+                on_host.unwrap_or_default(),
                 argv.join(" ")
             );
         }
@@ -239,6 +309,22 @@ impl NetnsRun {
         std::fs::write(dir.join("run.sh"), self.script())?;
         let netns = workspace_root().join("launch_scripts/netns");
         let mut cmd = Command::new(netns);
+        match self.two_hosts {
+            None => {}
+            Some(Link::Clean) => {
+                cmd.args(["--two-hosts", "--link", "clean"]);
+            }
+            Some(Link::Impaired { seed }) => {
+                cmd.args([
+                    "--two-hosts",
+                    "--link",
+                    "impaired",
+                    "--seed",
+                    &seed.to_string(),
+                ]);
+            }
+        }
+        cmd.envs(self.env.iter().map(|(k, v)| (k, v)));
         cmd.arg("sh")
             .arg("run.sh")
             .current_dir(&dir)
