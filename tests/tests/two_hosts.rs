@@ -144,7 +144,7 @@ fn the_impaired_link_delays_jitters_and_loses_as_asked() {
         rtt["max"].as_f64().unwrap(),
     );
     // Two one-way delays of 10–30 ms each (held back, never early, behind a slower frame).
-    assert!(min >= 20.0 && min < 28.0, "{v}");
+    assert!((20.0..28.0).contains(&min), "{v}");
     assert!((38.0..50.0).contains(&mean), "{v}");
     // The spread reaches 2 × 30 ms; a busy machine adds its scheduling delays on top.
     assert!(max > 50.0 && max < 250.0, "{v}");
@@ -447,13 +447,7 @@ fn plan_latencies(run: &HostRun) -> Vec<f64> {
     let adopted = times_of(run.log("controller"), &["new plan adopted"]);
     adopted
         .iter()
-        .filter_map(|a| {
-            published
-                .iter()
-                .filter(|p| *p <= a)
-                .last()
-                .map(|p| (a - p) * 1e3)
-        })
+        .filter_map(|a| published.iter().rfind(|p| *p <= a).map(|p| (a - p) * 1e3))
         .collect()
 }
 

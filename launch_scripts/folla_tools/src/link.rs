@@ -171,7 +171,7 @@ mod tests {
         assert!((mean - 0.020).abs() < 0.0005, "mean {mean}");
         let min = delays.iter().cloned().fold(f64::INFINITY, f64::min);
         let max = delays.iter().cloned().fold(0.0, f64::max);
-        assert!(min >= 0.010 && min < 0.0105, "min {min}");
+        assert!((0.010..0.0105).contains(&min), "min {min}");
         assert!(max <= 0.030 && max > 0.0295, "max {max}");
         assert_eq!(dir.stats().lost as usize, lost);
         assert!((dir.stats().mean_delay() - mean).abs() < 1e-9);
