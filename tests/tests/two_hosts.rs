@@ -529,3 +529,34 @@ fn sim1_survives_the_link_going_down_for_5_s() {
         run.out.dump()
     );
 }
+
+#[test]
+#[ignore = "needs the workspace's binaries (cargo build --workspace); CI runs it"]
+fn bad_link_options_are_refused_with_a_reason() {
+    let link = bin_dir().join("folla_link");
+    let out = std::process::Command::new(&link)
+        .args(["--host-a", "x", "--host-b", "y", "--loss", "1.5"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("loss: 1.5 is not a probability"), "{err}");
+    let out = std::process::Command::new(workspace_root().join("launch_scripts/netns"))
+        .args(["--two-hosts", "--link", "lossy", "true"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(64));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("`lossy` is not clean or impaired"), "{err}");
+    let out = std::process::Command::new(workspace_root().join("launch_scripts/netns"))
+        .args(["--host", "a", "true"])
+        .env_remove("FOLLA_HOST_A")
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(64));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("only inside launch_scripts/netns --two-hosts"),
+        "{err}"
+    );
+}
