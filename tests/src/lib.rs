@@ -15,8 +15,9 @@
 //!
 //! Test node binaries live in `src/bin/`; the parameters struct they share is
 //! [`TestParams`]. Test files: `tests/interop.rs` (Cyclone DDS both ways, services),
-//! `tests/params.rs` (parameter files, overrides and the three refusals). Further end-to-end
-//! tests go into more files under `tests/`.
+//! `tests/params.rs` (parameter files, overrides and the three refusals), `tests/two_hosts.rs`
+//! (the two-host link and Sim 1 across it, link loss). Further end-to-end tests go into more
+//! files under `tests/`.
 //!
 //! [`bench_report`] is the benches' shared report (table and `folla-bench/<name>.json`),
 //! [`bench_crowd`] their reference crowd.

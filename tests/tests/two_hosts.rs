@@ -9,7 +9,8 @@
 //! - Thesis Sim 1 reaches its goal with no contact on the clean and on the impaired link.
 //! - Link loss: the link goes down for 5 s mid-run and comes back; nothing crashes, every
 //!   `/cmd_vel` the controller published is finite and within the wheel limits, and the goal
-//!   is still reached.
+//!   is still reached, and the planner's status reaches the chair again afterwards.
+//! - `folla_link` and `launch_scripts/netns` refuse bad options with a reason.
 //!
 //! Ground truth is the simulator's own record (`--report`, `--record`); `/cmd_vel` is read
 //! from the recorder's MCAP. The plan latency across the link is the wall time from the
