@@ -68,6 +68,15 @@ global_planner:
     # Nav2's planners do); beyond it the goal is refused. 0 refuses every such goal, m.
     # Default 0.5; range [0, 5].
     goal_tolerance: 0.5
+    # navigate_to_pose succeeds when the chair's centre is within this distance of the goal
+    # (keep equal to /mpc_controller's xy_goal_tolerance), m. Default 0.25; range (0, 5].
+    xy_goal_tolerance: 0.25
+    # A navigate_to_pose goal not reached after this long is aborted (timeout) and the chair
+    # held, s. Default 600.0; range (0, 86400].
+    navigation_timeout: 600.0
+    # A navigate_to_pose goal with no path found this long after it was accepted is aborted
+    # (no path) and the chair held, s. Default 10.0; range (0, 3600].
+    no_path_timeout: 10.0
     # Wall clearance cost (Nav2's inflation shape): an edge costs 1 + w per metre at the
     # wheelchair radius from a wall, w = wall_cost_weight · exp(−k (d − wheelchair_radius)),
     # 0 from wall_inflation_radius on; it never rules an edge out. 0 turns it off.

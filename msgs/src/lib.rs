@@ -3,7 +3,8 @@
 //! Every message of docs/interfaces.md is a struct with public fields in the order of
 //! its ROS 2 Jazzy `.msg` file, in a module named after its package ([`geometry_msgs`],
 //! [`sensor_msgs`], …, and [`folla_msgs`] for the project's own interfaces). Each is bound to
-//! its ROS 2 type name by [`RosMessage`] (services by [`RosService`]); nothing here depends on
+//! its ROS 2 type name by [`RosMessage`] (services by [`RosService`], actions by
+//! [`RosAction`]; [`nav2_msgs`]' result follows the `humble` feature); nothing here depends on
 //! DDS: `folla_ros` maps these traits to ros2-client.
 //!
 //! For ros2-client, `folla_ros` builds `MessageTypeName::new(T::PACKAGE, T::NAME)` (DDS name
@@ -35,12 +36,14 @@
 //! assert!((quaternion::to_yaw(&back.pose.orientation) - 0.5).abs() < 1e-12);
 //! ```
 
+pub mod action_msgs;
 pub mod builtin_interfaces;
 pub mod cdr;
 pub mod diagnostic_msgs;
 pub mod folla_msgs;
 pub mod geometry_msgs;
 pub mod laser_scan;
+pub mod nav2_msgs;
 pub mod nav_msgs;
 pub mod point_cloud;
 pub mod quaternion;
@@ -50,8 +53,9 @@ pub mod sensor_msgs;
 pub mod std_msgs;
 pub mod tf2_msgs;
 pub mod time;
+pub mod unique_identifier_msgs;
 pub mod visualization_msgs;
 
 pub use builtin_interfaces::{Duration, Time};
 pub use cdr::CdrError;
-pub use ros_type::{RosMessage, RosService};
+pub use ros_type::{RosAction, RosMessage, RosService};

@@ -62,3 +62,22 @@ macro_rules! ros_message {
     };
 }
 pub(crate) use ros_message;
+
+/// A ROS 2 action type `PACKAGE/action/NAME` with its goal, result and feedback messages.
+pub trait RosAction {
+    /// ROS 2 package, e.g. `"nav2_msgs"`.
+    const PACKAGE: &'static str;
+    /// Action name inside the package, e.g. `"NavigateToPose"`.
+    const NAME: &'static str;
+    /// The goal (the first part of the `.action` file).
+    type Goal: Serialize + DeserializeOwned + std::fmt::Debug;
+    /// The result (the second part).
+    type Result: Serialize + DeserializeOwned + std::fmt::Debug;
+    /// The feedback (the third part).
+    type Feedback: Serialize + DeserializeOwned + std::fmt::Debug;
+
+    /// The ROS 2 type name, e.g. `"nav2_msgs/action/NavigateToPose"`.
+    fn ros_type_name() -> String {
+        format!("{}/action/{}", Self::PACKAGE, Self::NAME)
+    }
+}

@@ -1,4 +1,4 @@
-//! `std_msgs` (Jazzy): Header and ColorRGBA.
+//! `std_msgs` (Jazzy): Header, ColorRGBA and Empty.
 
 use serde::{Deserialize, Serialize};
 
@@ -45,3 +45,11 @@ impl ColorRGBA {
         Self { r, g, b, a }
     }
 }
+
+/// std_msgs/msg/Empty: no data (one padding byte on the wire, as every empty ROS 2 message).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub struct Empty {
+    /// Always 0.
+    pub structure_needs_at_least_one_member: u8,
+}
+ros_message!(Empty, "std_msgs", "Empty");

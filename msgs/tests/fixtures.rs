@@ -100,7 +100,7 @@ fn run_generated() -> BTreeSet<String> {
 #[test]
 fn generated_cases_match_rosbags_byte_for_byte() {
     let names = run_generated();
-    assert_eq!(names.len(), 38 * GENERATED_CASES.len());
+    assert_eq!(names.len(), 46 * GENERATED_CASES.len());
 }
 
 fn header(sec: i32, nanosec: u32, frame: &str) -> Header {

@@ -21,7 +21,8 @@ encapsulation header included), for these cases:
   cloud, the static transforms, ...), written identically in `msgs/tests/fixtures.rs`.
 
 Each generated case is also serialized with the ROS 2 Humble typestore and must give the
-same bytes (these layouts did not change between Humble and Jazzy).
+same bytes (these layouts did not change between Humble and Jazzy), except the types in
+HUMBLE_DIFFERS (NavigateToPose's result: Humble's is empty).
 
 It also writes `schema.json`: each type's field names and kinds in order, which the Rust
 test compares with the Rust structs' serde field names.
@@ -79,7 +80,32 @@ TYPES = [
     "folla_msgs/msg/InputRecord",
     "folla_msgs/srv/Replan_Request",
     "folla_msgs/srv/Replan_Response",
+    "std_msgs/msg/Empty",
+    "unique_identifier_msgs/msg/UUID",
+    "action_msgs/msg/GoalInfo",
+    "action_msgs/msg/GoalStatus",
+    "action_msgs/msg/GoalStatusArray",
+    "nav2_msgs/action/NavigateToPose_Goal",
+    "nav2_msgs/action/NavigateToPose_Result",
+    "nav2_msgs/action/NavigateToPose_Feedback",
 ]
+
+# nav2_msgs/action/NavigateToPose.action as Nav2 ships it (the typestores have no nav2_msgs);
+# goal and feedback are the same in both distributions, the result is not.
+NAVIGATE_TO_POSE_GOAL = "geometry_msgs/PoseStamped pose\nstring behavior_tree\n"
+NAVIGATE_TO_POSE_RESULT = {
+    Stores.ROS2_JAZZY: "uint16 NONE=0\nuint16 error_code\nstring error_msg\n",
+    Stores.ROS2_HUMBLE: "std_msgs/Empty result\n",
+}
+NAVIGATE_TO_POSE_FEEDBACK = (
+    "geometry_msgs/PoseStamped current_pose\n"
+    "builtin_interfaces/Duration navigation_time\n"
+    "builtin_interfaces/Duration estimated_time_remaining\n"
+    "int16 number_of_recoveries\n"
+    "float32 distance_remaining\n"
+)
+# Types whose Humble layout is not Jazzy's (no Humble equality check).
+HUMBLE_DIFFERS = {"nav2_msgs/action/NavigateToPose_Result"}
 
 # rosbags files the service parts of a .srv as "<pkg>/srv/msg/<Name>_Request".
 ROSBAGS_NAME = {
@@ -422,6 +448,10 @@ def typestore(store=Stores.ROS2_JAZZY):
     request, response = srv.split("\n---\n")
     add.update(get_types_from_msg(request, "folla_msgs/srv/Replan_Request"))
     add.update(get_types_from_msg(response, "folla_msgs/srv/Replan_Response"))
+    nav = "nav2_msgs/action/NavigateToPose"
+    add.update(get_types_from_msg(NAVIGATE_TO_POSE_GOAL, f"{nav}_Goal"))
+    add.update(get_types_from_msg(NAVIGATE_TO_POSE_RESULT[store], f"{nav}_Result"))
+    add.update(get_types_from_msg(NAVIGATE_TO_POSE_FEEDBACK, f"{nav}_Feedback"))
     ts.register(add)
     return ts
 
@@ -448,8 +478,9 @@ def main():
             data = bytes(ts.serialize_cdr(msg, rb_name))
             # The typestore must read its own bytes back (a sanity check of the script).
             ts.deserialize_cdr(data, rb_name)
-            again = bytes(humble.serialize_cdr(build(humble, typename, Gen(case)), rb_name))
-            assert again == data, f"Humble layout of {typename} differs from Jazzy's"
+            if typename not in HUMBLE_DIFFERS:
+                again = bytes(humble.serialize_cdr(build(humble, typename, Gen(case)), rb_name))
+                assert again == data, f"Humble layout of {typename} differs from Jazzy's"
             (out / file_name(typename, case)).write_bytes(data)
             written += 1
     for typename, case, msg in typical_cases(ts):

@@ -315,7 +315,13 @@ impl Cores {
             }
             PlannerOutput::Diagnostics(d) => self.log.on_planner_diagnostics(&d),
             PlannerOutput::Log(e) => node_log("global_planner", Some(now), &e),
-            PlannerOutput::Markers(_) => {}
+            // No action client headless: the runner gives goals as /goal_pose.
+            PlannerOutput::Markers(_)
+            | PlannerOutput::NavigateGoalResponse { .. }
+            | PlannerOutput::NavigateCancelResponse { .. }
+            | PlannerOutput::NavigateResultResponse { .. }
+            | PlannerOutput::NavigateFeedback(_)
+            | PlannerOutput::NavigateStatus(_) => {}
         }
     }
 

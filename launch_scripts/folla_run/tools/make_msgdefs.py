@@ -31,6 +31,7 @@ TYPES = [
     "folla_msgs/msg/Obstacle",
     "folla_msgs/msg/ObstacleArray",
     "folla_msgs/msg/InputRecord",
+    "action_msgs/msg/GoalStatusArray",
 ]
 
 

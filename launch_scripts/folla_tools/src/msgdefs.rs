@@ -29,6 +29,7 @@ defs! {
     "visualization_msgs/msg/MarkerArray" => "visualization_msgs__msg__MarkerArray.msg",
     "rcl_interfaces/msg/Log" => "rcl_interfaces__msg__Log.msg",
     "diagnostic_msgs/msg/DiagnosticArray" => "diagnostic_msgs__msg__DiagnosticArray.msg",
+    "action_msgs/msg/GoalStatusArray" => "action_msgs__msg__GoalStatusArray.msg",
 }
 
 /// The definition of `ros_type` (`pkg/msg/Type`), if known.

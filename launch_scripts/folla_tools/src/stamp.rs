@@ -1,6 +1,7 @@
 //! The time a message says it is about, used as MCAP `publish_time`.
 
 use folla_msgs::{
+    action_msgs::GoalStatusArray,
     diagnostic_msgs::DiagnosticArray,
     folla_msgs::{InputRecord, ObstacleArray},
     geometry_msgs::{PoseStamped, Twist, TwistStamped},
@@ -58,6 +59,13 @@ impl Stamped for MarkerArray {
 impl Stamped for Clock {
     fn stamp(&self) -> Option<Time> {
         Some(self.clock)
+    }
+}
+
+impl Stamped for GoalStatusArray {
+    /// No stamp of its own: the goals' acceptance times say nothing of when it was sent.
+    fn stamp(&self) -> Option<Time> {
+        None
     }
 }
 

@@ -102,6 +102,14 @@ pub const CONTRACT_TOPICS: &[TopicSpec] = &[
     // ROS's rosout writers are reliable and transient local; a volatile reliable reader
     // matches them and volatile ones alike (a transient-local reader would refuse the latter).
     t("/rosout", "rcl_interfaces/msg/Log", QosKind::Reliable),
+    // The navigate_to_pose action's goal states (latched, as rcl_action publishes them). Its
+    // feedback topic is not recorded: its DDS type lives under `nav2_msgs::action`, which
+    // ros2-client's public API cannot subscribe to.
+    t(
+        "/navigate_to_pose/_action/status",
+        "action_msgs/msg/GoalStatusArray",
+        QosKind::Latched,
+    ),
     // Not in that table: every navigation node's inputs as it handled them, for replay
     // (published when the node's `record_inputs` parameter is true).
     t(
@@ -147,9 +155,12 @@ mod tests {
         sorted.sort_unstable();
         sorted.dedup();
         assert_eq!(sorted.len(), names.len(), "duplicate topic");
-        assert_eq!(names.len(), 22);
+        assert_eq!(names.len(), 23);
         for s in CONTRACT_TOPICS {
-            let latched = matches!(s.name, "/tf_static" | "/map" | "/plan");
+            let latched = matches!(
+                s.name,
+                "/tf_static" | "/map" | "/plan" | "/navigate_to_pose/_action/status"
+            );
             assert_eq!(s.qos == QosKind::Latched, latched, "{}", s.name);
         }
     }

@@ -81,8 +81,9 @@ fn recorded_mcap_decodes_completely_with_the_python_reader() {
     assert_eq!(j["profile"], "ros2");
     assert!(j["chunks"].as_u64().unwrap() >= 1, "{j}");
     let channels = j["channels"].as_object().unwrap();
-    // The 19 topics of docs/interfaces.md and the three nodes' ~/inputs records.
-    assert_eq!(channels.len(), 22, "{j}");
+    // The 19 topics of docs/interfaces.md, the three nodes' ~/inputs records and the
+    // navigate_to_pose action's status.
+    assert_eq!(channels.len(), 23, "{j}");
     for (topic, c) in channels {
         assert_eq!(c["schema_encoding"], "ros2msg", "{topic}");
         assert_eq!(c["message_encoding"], "cdr", "{topic}");
@@ -96,6 +97,10 @@ fn recorded_mcap_decodes_completely_with_the_python_reader() {
         "folla_msgs/msg/ObstacleArray"
     );
     assert_eq!(channels["/rosout"]["schema"], "rcl_interfaces/msg/Log");
+    assert_eq!(
+        channels["/navigate_to_pose/_action/status"]["schema"],
+        "action_msgs/msg/GoalStatusArray"
+    );
     assert_eq!(
         channels["/global_planner/inputs"]["schema"],
         "folla_msgs/msg/InputRecord"

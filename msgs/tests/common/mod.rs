@@ -135,10 +135,28 @@ macro_rules! for_each_message {
             "folla_msgs/msg/InputRecord",
             ::folla_msgs::folla_msgs::InputRecord
         );
+        $m!("std_msgs/msg/Empty", ::folla_msgs::std_msgs::Empty);
+        $m!(
+            "unique_identifier_msgs/msg/UUID",
+            ::folla_msgs::unique_identifier_msgs::UUID
+        );
+        $m!(
+            "action_msgs/msg/GoalInfo",
+            ::folla_msgs::action_msgs::GoalInfo
+        );
+        $m!(
+            "action_msgs/msg/GoalStatus",
+            ::folla_msgs::action_msgs::GoalStatus
+        );
+        $m!(
+            "action_msgs/msg/GoalStatusArray",
+            ::folla_msgs::action_msgs::GoalStatusArray
+        );
     }};
 }
 
-/// [`for_each_message`], then the two halves of the Replan service.
+/// [`for_each_message`], then the two halves of the Replan service and the three parts of
+/// the NavigateToPose action.
 #[macro_export]
 macro_rules! for_each_type {
     ($m:ident) => {{
@@ -150,6 +168,18 @@ macro_rules! for_each_type {
         $m!(
             "folla_msgs/srv/Replan_Response",
             ::folla_msgs::folla_msgs::ReplanResponse
+        );
+        $m!(
+            "nav2_msgs/action/NavigateToPose_Goal",
+            ::folla_msgs::nav2_msgs::NavigateToPoseGoal
+        );
+        $m!(
+            "nav2_msgs/action/NavigateToPose_Result",
+            ::folla_msgs::nav2_msgs::NavigateToPoseResult
+        );
+        $m!(
+            "nav2_msgs/action/NavigateToPose_Feedback",
+            ::folla_msgs::nav2_msgs::NavigateToPoseFeedback
         );
     }};
 }

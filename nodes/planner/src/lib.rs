@@ -43,6 +43,7 @@
 pub mod collision;
 pub mod edge_cost;
 pub mod error;
+pub mod navigator;
 pub mod node;
 pub mod params;
 pub mod planner;

@@ -29,16 +29,23 @@
 //! only clock read is the thread's CPU time around the planner's calls, which reaches
 //! nothing but the `*_ms` diagnostics and the shutdown timings.
 
+use crate::navigator::{ActionReply, Effect, Navigator, NavigatorParams, Progress};
 use crate::params::{ObstacleRepair, PlannerKind};
 use crate::ros_convert::{self, PeriodicRecord, PlanEvent, PlanRecord};
 use crate::{
     time_law, PlanOutcome, PlannedPath, Planner, PlannerError, PlannerParams, RouteChoice,
     TvpLimits,
 };
+use folla_msgs::action_msgs::{CancelGoalRequest, CancelGoalResponse, GoalStatusArray};
 use folla_msgs::diagnostic_msgs::DiagnosticArray;
 use folla_msgs::folla_msgs::{ObstacleArray, ReplanRequest, ReplanResponse};
-use folla_msgs::geometry_msgs::PoseStamped;
+use folla_msgs::geometry_msgs::{Point, Pose, PoseStamped};
+use folla_msgs::nav2_msgs::{
+    NavigateToPoseFeedbackMessage, NavigateToPoseGetResultRequest, NavigateToPoseGetResultResponse,
+    NavigateToPoseResult, NavigateToPoseSendGoalRequest, NavigateToPoseSendGoalResponse,
+};
 use folla_msgs::nav_msgs::{OccupancyGrid, Odometry, Path};
+use folla_msgs::std_msgs::Header;
 use folla_msgs::tf2_msgs::TFMessage;
 use folla_msgs::visualization_msgs::MarkerArray;
 use folla_msgs::Time;
@@ -53,6 +60,9 @@ use folla_types::{GridMap, Obstacle, Vec2};
 const WARN_PERIOD: f64 = 5.0;
 /// Period of the `periodic` status and of the `~/markers` refresh, s of node time.
 const STATUS_PERIOD: f64 = 1.0;
+/// Period of the `navigate_to_pose` feedback, s of node time (4 Hz; Nav2 publishes it at its
+/// behaviour tree's rate, 10 Hz by default).
+const FEEDBACK_PERIOD: f64 = 0.25;
 /// Most timing samples kept per kind for the shutdown percentiles (the oldest half is
 /// dropped beyond it, so a long run does not grow without bound).
 const MAX_SAMPLES: usize = 200_000;
@@ -65,6 +75,9 @@ pub mod inputs {
     pub const ODOM: &str = "/odom";
     pub use folla_ros::core::{TF, TF_STATIC};
     pub const REPLAN: &str = "/replan";
+    pub const NAVIGATE_SEND_GOAL: &str = "/navigate_to_pose/_action/send_goal";
+    pub const NAVIGATE_CANCEL_GOAL: &str = "/navigate_to_pose/_action/cancel_goal";
+    pub const NAVIGATE_GET_RESULT: &str = "/navigate_to_pose/_action/get_result";
     pub const SHUTDOWN: &str = "shutdown";
 }
 
@@ -82,6 +95,24 @@ pub enum PlannerInput {
     Replan {
         call_id: u64,
         request: ReplanRequest,
+    },
+    /// A `navigate_to_pose` goal (send_goal); answer with
+    /// [`PlannerOutput::NavigateGoalResponse`] of the same `call_id`.
+    NavigateGoal {
+        call_id: u64,
+        request: NavigateToPoseSendGoalRequest,
+    },
+    /// A `navigate_to_pose` cancel_goal request; answer with
+    /// [`PlannerOutput::NavigateCancelResponse`].
+    NavigateCancel {
+        call_id: u64,
+        request: CancelGoalRequest,
+    },
+    /// A `navigate_to_pose` get_result request; answered by
+    /// [`PlannerOutput::NavigateResultResponse`] once the goal has ended.
+    NavigateResult {
+        call_id: u64,
+        request: NavigateToPoseGetResultRequest,
     },
     /// The cycle timer (every `cycle_period`): background growth, retries, periodic output.
     Tick,
@@ -103,6 +134,25 @@ pub enum PlannerOutput {
     Diagnostics(DiagnosticArray),
     /// Publish on `~/markers`.
     Markers(MarkerArray),
+    /// The answer to [`PlannerInput::NavigateGoal`] `call_id`.
+    NavigateGoalResponse {
+        call_id: u64,
+        response: NavigateToPoseSendGoalResponse,
+    },
+    /// The answer to [`PlannerInput::NavigateCancel`] `call_id`.
+    NavigateCancelResponse {
+        call_id: u64,
+        response: CancelGoalResponse,
+    },
+    /// The answer to [`PlannerInput::NavigateResult`] `call_id`.
+    NavigateResultResponse {
+        call_id: u64,
+        response: NavigateToPoseGetResultResponse,
+    },
+    /// Publish on `/navigate_to_pose/_action/feedback`.
+    NavigateFeedback(NavigateToPoseFeedbackMessage),
+    /// Publish on `/navigate_to_pose/_action/status`.
+    NavigateStatus(GoalStatusArray),
     Log(LogEvent),
 }
 
@@ -134,6 +184,8 @@ enum NoPlan {
     NoMap,
     NoPose(String),
     NoClock,
+    /// Navigation was canceled or aborted: the chair is held, no plan until a new goal.
+    Held,
     /// The planner ran and answered without a path (or refused an input).
     Outcome {
         message: String,
@@ -147,13 +199,16 @@ impl NoPlan {
             NoPlan::NoMap => "no map received yet".into(),
             NoPlan::NoPose(e) => format!("no wheelchair pose (tf map → base_link): {e}"),
             NoPlan::NoClock => "no /clock received yet (use_sim_time)".into(),
+            NoPlan::Held => {
+                "navigation canceled or aborted: the chair is held until a new goal".into()
+            }
             NoPlan::Outcome { message, .. } => message.clone(),
         }
     }
 
     /// A wait for an input, not an answer of the planner: a first plan is retried.
     fn waits(&self) -> bool {
-        !matches!(self, NoPlan::Outcome { .. })
+        !matches!(self, NoPlan::Outcome { .. } | NoPlan::Held)
     }
 }
 
@@ -193,12 +248,27 @@ pub struct PlannerNode {
     last_grow: Option<f64>,
     next_status: Option<f64>,
     throttle: LogThrottle,
+    /// The `navigate_to_pose` action's goals.
+    navigator: Navigator,
+    /// After a cancel or an abort: the chair is held (a stop plan), no plan is made and
+    /// `/replan` fails until a new goal is accepted.
+    held: bool,
+    /// `/replan` calls answered with a plan since the start (the feedback's recoveries).
+    replans: u64,
+    /// The last plan published: positions and time-law stamps (the feedback's remaining
+    /// distance and time).
+    last_plan: Vec<(Vec2, f64)>,
+    /// Whether a plan was made since the running action goal was accepted.
+    action_planned: bool,
+    /// Why the last plan attempt failed (for the action's "no path" abort).
+    no_plan_reason: Option<String>,
+    /// Why the last goal was refused.
+    last_refusal: Option<String>,
 }
 
 impl PlannerNode {
     pub fn new(params: PlannerParams) -> Self {
         Self {
-            params,
             planner: None,
             tf: TfBuffer::default(),
             obstacles: Vec::new(),
@@ -213,6 +283,19 @@ impl PlannerNode {
             last_grow: None,
             next_status: None,
             throttle: LogThrottle::new(WARN_PERIOD),
+            navigator: Navigator::new(NavigatorParams {
+                xy_goal_tolerance: params.xy_goal_tolerance,
+                navigation_timeout: params.navigation_timeout,
+                no_path_timeout: params.no_path_timeout,
+                feedback_period: FEEDBACK_PERIOD,
+            }),
+            held: false,
+            replans: 0,
+            last_plan: Vec::new(),
+            action_planned: false,
+            no_plan_reason: None,
+            last_refusal: None,
+            params,
         }
     }
 
@@ -237,9 +320,24 @@ impl PlannerNode {
                 }
             }
             PlannerInput::Goal(msg) => {
+                if self.navigator.running().is_some() {
+                    let why = "superseded by a goal on /goal_pose".to_string();
+                    self.end_action(t, NavigateToPoseResult::UNKNOWN, why, false, &mut out);
+                }
                 if self.on_goal(now, &msg, &mut out) {
+                    self.held = false;
                     self.first_plan(now, &mut out);
                 }
+            }
+            PlannerInput::NavigateGoal { call_id, request } => {
+                self.on_navigate_goal(now, call_id, &request, &mut out)
+            }
+            PlannerInput::NavigateCancel { call_id, request } => {
+                self.on_navigate_cancel(now, call_id, &request, &mut out)
+            }
+            PlannerInput::NavigateResult { call_id, request } => {
+                let replies = self.navigator.get_result(call_id, request.goal_id);
+                self.push_replies(replies, &mut out);
             }
             PlannerInput::Obstacles(msg) => {
                 let update_ms = self.on_obstacles(t, &msg, &mut out);
@@ -343,6 +441,7 @@ impl PlannerNode {
     /// A refused goal: a warning and a `goal_refused` status (no plan made).
     fn goal_refused(&mut self, now: Option<Time>, message: String, out: &mut Vec<PlannerOutput>) {
         out.push(PlannerOutput::Log(LogEvent::warn(message.clone())));
+        self.last_refusal = Some(message.clone());
         let rec = PlanRecord {
             event: PlanEvent::GoalRefused,
             reason: String::new(),
@@ -413,6 +512,7 @@ impl PlannerNode {
             .planner
             .as_ref()
             .and_then(Planner::requested_goal)
+            .filter(|_| !self.held)
             .map(|g| (frame, g, PlanEvent::Map));
         let pending = self
             .pending_goal
@@ -548,6 +648,7 @@ impl PlannerNode {
         if self.plan_pending.is_some() {
             self.first_plan(Some(now), out);
         }
+        self.navigate_cycle(now, out);
         if self
             .next_status
             .is_none_or(|n| t >= n || t < n - STATUS_PERIOD)
@@ -587,6 +688,7 @@ impl PlannerNode {
     ) -> ReplanResponse {
         match self.make_plan(now, PlanEvent::Replan, &req.reason, out) {
             Ok(made) => {
+                self.replans += 1;
                 out.push(PlannerOutput::Log(LogEvent::info(format!(
                     "replan ({}, tracking error {:.3} m) in {:.3} ms: {}",
                     req.reason, req.tracking_error, made.plan_ms, made.message
@@ -614,6 +716,9 @@ impl PlannerNode {
 
     /// The path from point P at the current speed, as a `/plan` message.
     fn plan_now(&mut self, now: Option<Time>) -> Result<Made, NoPlan> {
+        if self.held {
+            return Err(NoPlan::Held);
+        }
         let frame = self.params.global_frame.clone();
         let Some(p) = self.planner.as_mut() else {
             return Err(NoPlan::NoMap);
@@ -677,6 +782,17 @@ impl PlannerNode {
                 }
                 // Any plan made for the current goal ends a pending first plan's retries.
                 self.plan_pending = None;
+                self.action_planned = true;
+                self.no_plan_reason = None;
+                self.last_plan = made
+                    .path
+                    .poses
+                    .iter()
+                    .map(|p| {
+                        let q = &p.pose.position;
+                        (Vec2::new(q.x, q.y), p.header.stamp.as_seconds())
+                    })
+                    .collect();
                 let r = rec(
                     true,
                     made.plan_ms,
@@ -691,6 +807,7 @@ impl PlannerNode {
                 self.push_markers(stamp, out);
             }
             Err(e) => {
+                self.no_plan_reason = Some(e.message());
                 let plan_ms = match e {
                     NoPlan::Outcome { plan_ms, .. } => *plan_ms,
                     _ => 0.0,
@@ -719,6 +836,10 @@ impl PlannerNode {
         let Some(event) = self.plan_pending else {
             return;
         };
+        if self.held {
+            self.plan_pending = None;
+            return;
+        }
         let t = now.map(|n| n.as_seconds());
         match self.make_plan(now, event, "", out) {
             Ok(made) => out.push(PlannerOutput::Log(LogEvent::info(format!(
@@ -740,6 +861,187 @@ impl PlannerNode {
                 self.plan_pending = Some(PlanEvent::Retry);
             }
         }
+    }
+
+    /// A `navigate_to_pose` goal: accepted (the protocol's answer), the running goal
+    /// preempted, then given to the planner as `/goal_pose` would be; a goal the planner
+    /// refuses (or one before any map) ends aborted at once, and the chair is held.
+    fn on_navigate_goal(
+        &mut self,
+        now: Option<Time>,
+        call_id: u64,
+        req: &NavigateToPoseSendGoalRequest,
+        out: &mut Vec<PlannerOutput>,
+    ) {
+        let stamp = now.unwrap_or_default();
+        out.push(PlannerOutput::NavigateGoalResponse {
+            call_id,
+            response: NavigateToPoseSendGoalResponse {
+                accepted: true,
+                stamp,
+            },
+        });
+        let p = &req.goal.pose.pose.position;
+        let id = req.goal_id;
+        out.push(PlannerOutput::Log(LogEvent::info(format!(
+            "navigate_to_pose: goal {} to ({:.3}, {:.3}) accepted",
+            id.hex(),
+            p.x,
+            p.y
+        ))));
+        let replies = self
+            .navigator
+            .start(stamp, id, Vec2::new(p.x, p.y), self.replans);
+        self.push_replies(replies, out);
+        self.action_planned = false;
+        self.no_plan_reason = None;
+        self.last_plan.clear();
+        let t = now.map(|n| n.as_seconds());
+        if self.planner.is_none() {
+            let why = "goal refused: no /map received yet".to_string();
+            self.end_action(t, NavigateToPoseResult::UNKNOWN, why, true, out);
+            return;
+        }
+        self.last_refusal = None;
+        if self.on_goal(now, &req.goal.pose, out) {
+            self.held = false;
+            self.first_plan(now, out);
+        } else {
+            let why = self
+                .last_refusal
+                .take()
+                .unwrap_or_else(|| "goal refused".to_string());
+            self.end_action(t, NavigateToPoseResult::UNKNOWN, why, true, out);
+        }
+    }
+
+    fn on_navigate_cancel(
+        &mut self,
+        now: Option<Time>,
+        call_id: u64,
+        req: &CancelGoalRequest,
+        out: &mut Vec<PlannerOutput>,
+    ) {
+        let t = now.map_or(0.0, |n| n.as_seconds());
+        let (response, replies, effect) = self.navigator.cancel(t, req);
+        out.push(PlannerOutput::NavigateCancelResponse { call_id, response });
+        self.push_replies(replies, out);
+        if effect == Effect::Hold {
+            out.push(PlannerOutput::Log(LogEvent::info(
+                "navigate_to_pose: cancel requested: braking to a stop",
+            )));
+            self.hold(now, out);
+        }
+    }
+
+    /// Aborts the running action goal with `why` (logged) and, with `hold`, holds the chair.
+    fn end_action(
+        &mut self,
+        t: Option<f64>,
+        code: u16,
+        why: String,
+        hold: bool,
+        out: &mut Vec<PlannerOutput>,
+    ) {
+        let Some(id) = self.navigator.running() else {
+            return;
+        };
+        out.push(PlannerOutput::Log(LogEvent::warn(format!(
+            "navigate_to_pose: goal {} aborted: {why}",
+            id.hex()
+        ))));
+        let replies = self.navigator.abort(code, why);
+        self.push_replies(replies, out);
+        if hold {
+            self.hold(t.map(Time::from_seconds), out);
+        }
+    }
+
+    /// Each cycle: has the running action goal ended? Feedback when due.
+    fn navigate_cycle(&mut self, now: Time, out: &mut Vec<PlannerOutput>) {
+        if self.navigator.running().is_none() {
+            return;
+        }
+        let pose = self
+            .tf
+            .lookup_pose2(&self.params.global_frame, "base_link", LookupTime::Latest)
+            .ok();
+        let progress = Progress {
+            t: now.as_seconds(),
+            pose,
+            speed: self.speed,
+            plan: &self.last_plan,
+            replans: self.replans,
+            planned: self.action_planned,
+            no_plan_reason: self.no_plan_reason.as_deref(),
+        };
+        let id = self.navigator.running();
+        let cycle = self.navigator.cycle(now, &progress);
+        if let (Some((how, why)), Some(id)) = (&cycle.ended, id) {
+            let line = format!(
+                "navigate_to_pose: goal {} {}: {why}",
+                id.hex(),
+                how.as_str()
+            );
+            out.push(PlannerOutput::Log(match how {
+                crate::navigator::Ending::Aborted => LogEvent::warn(line),
+                _ => LogEvent::info(line),
+            }));
+        }
+        self.push_replies(cycle.replies, out);
+        if cycle.effect == Effect::Hold {
+            self.hold(Some(now), out);
+        }
+    }
+
+    /// Holds the chair: a one-pose `/plan` at the point where its centre stops braking at
+    /// the planner's `acceleration` (≤ the controller's a_max) along its heading, so the
+    /// controller's arrival test brakes it there within a_max; no plan is made (and
+    /// `/replan` fails) until a new goal.
+    fn hold(&mut self, now: Option<Time>, out: &mut Vec<PlannerOutput>) {
+        self.held = true;
+        self.plan_pending = None;
+        let frame = self.params.global_frame.clone();
+        let Ok(pose) = self
+            .tf
+            .lookup_pose2(&frame, "base_link", LookupTime::Latest)
+        else {
+            out.push(PlannerOutput::Log(LogEvent::warn(
+                "navigate_to_pose: no pose of the chair to hold it at: no stop plan sent",
+            )));
+            return;
+        };
+        let stamp = now.unwrap_or_default();
+        let stop = pose.position()
+            + pose.heading() * (self.speed * self.speed / (2.0 * self.params.acceleration));
+        let pose_msg = PoseStamped {
+            header: Header::new(stamp, frame.clone()),
+            pose: Pose {
+                position: Point::new(stop.x, stop.y, 0.0),
+                orientation: folla_msgs::quaternion::from_yaw(pose.yaw),
+            },
+        };
+        out.push(PlannerOutput::Log(LogEvent::info(format!(
+            "holding the chair: stop plan at ({:.3}, {:.3})",
+            stop.x, stop.y
+        ))));
+        self.last_plan.clear();
+        out.push(PlannerOutput::Plan(Path {
+            header: Header::new(stamp, frame),
+            poses: vec![pose_msg],
+        }));
+    }
+
+    fn push_replies(&self, replies: Vec<ActionReply>, out: &mut Vec<PlannerOutput>) {
+        out.extend(replies.into_iter().map(|r| match r {
+            ActionReply::Result { call_id, response } => {
+                PlannerOutput::NavigateResultResponse { call_id, response }
+            }
+            ActionReply::Feedback { goal_id, feedback } => {
+                PlannerOutput::NavigateFeedback(NavigateToPoseFeedbackMessage { goal_id, feedback })
+            }
+            ActionReply::Status(s) => PlannerOutput::NavigateStatus(s),
+        }));
     }
 
     /// p50 / p99 / max of each timing, one line each (`timing KIND: n=… p50_ms=… p99_ms=…
@@ -797,6 +1099,9 @@ fn straight_line(
 }
 
 const REPLAN_REQUEST_TYPE: &str = "folla_msgs/srv/Replan_Request";
+const SEND_GOAL_REQUEST_TYPE: &str = "nav2_msgs/action/NavigateToPose_SendGoal_Request";
+const CANCEL_GOAL_REQUEST_TYPE: &str = "action_msgs/srv/CancelGoal_Request";
+const GET_RESULT_REQUEST_TYPE: &str = "nav2_msgs/action/NavigateToPose_GetResult_Request";
 
 impl NodeCore for PlannerNode {
     type Input = PlannerInput;
@@ -820,6 +1125,24 @@ impl RecordedInput for PlannerInput {
             I::Replan { call_id, request } => {
                 Payload::call(inputs::REPLAN, REPLAN_REQUEST_TYPE, *call_id, request)
             }
+            I::NavigateGoal { call_id, request } => Payload::call(
+                inputs::NAVIGATE_SEND_GOAL,
+                SEND_GOAL_REQUEST_TYPE,
+                *call_id,
+                request,
+            ),
+            I::NavigateCancel { call_id, request } => Payload::call(
+                inputs::NAVIGATE_CANCEL_GOAL,
+                CANCEL_GOAL_REQUEST_TYPE,
+                *call_id,
+                request,
+            ),
+            I::NavigateResult { call_id, request } => Payload::call(
+                inputs::NAVIGATE_GET_RESULT,
+                GET_RESULT_REQUEST_TYPE,
+                *call_id,
+                request,
+            ),
             I::Tick => Ok(Payload::bare(TICK)),
             I::Shutdown => Ok(Payload::bare(inputs::SHUTDOWN)),
         }
@@ -838,6 +1161,24 @@ impl RecordedInput for PlannerInput {
                 call_id: p.call_id,
                 request: p.decode()?,
             },
+            inputs::NAVIGATE_SEND_GOAL if p.type_name == SEND_GOAL_REQUEST_TYPE => {
+                I::NavigateGoal {
+                    call_id: p.call_id,
+                    request: p.decode()?,
+                }
+            }
+            inputs::NAVIGATE_CANCEL_GOAL if p.type_name == CANCEL_GOAL_REQUEST_TYPE => {
+                I::NavigateCancel {
+                    call_id: p.call_id,
+                    request: p.decode()?,
+                }
+            }
+            inputs::NAVIGATE_GET_RESULT if p.type_name == GET_RESULT_REQUEST_TYPE => {
+                I::NavigateResult {
+                    call_id: p.call_id,
+                    request: p.decode()?,
+                }
+            }
             TICK => I::Tick,
             inputs::SHUTDOWN => I::Shutdown,
             _ => return Err(p.unknown()),

@@ -131,6 +131,15 @@ pub struct PlannerParams {
     /// points), as Nav2's planners do; beyond it the goal is refused. 0 refuses every such
     /// goal, m. Range [0, 5].
     pub goal_tolerance: f64,
+    /// `navigate_to_pose` succeeds when the chair's centre is within this distance of the
+    /// goal; keep equal to `/mpc_controller`'s `xy_goal_tolerance`, m. Range (0, 5].
+    pub xy_goal_tolerance: f64,
+    /// A `navigate_to_pose` goal not reached after this long is aborted (timeout) and the
+    /// chair held, s. Range (0, 86400].
+    pub navigation_timeout: f64,
+    /// A `navigate_to_pose` goal for which no path was found this long after it was accepted
+    /// is aborted (no path) and the chair held, s. Range (0, 3600].
+    pub no_path_timeout: f64,
 }
 
 impl Default for PlannerParams {
@@ -164,6 +173,9 @@ impl Default for PlannerParams {
             join_radius: 1.0,
             seed: 1,
             goal_tolerance: 0.5,
+            xy_goal_tolerance: 0.25,
+            navigation_timeout: 600.0,
+            no_path_timeout: 10.0,
         }
     }
 }
@@ -189,6 +201,24 @@ impl NodeParameters for PlannerParams {
         check_positive("join_radius", self.join_radius)?;
         check_range("join_radius", self.join_radius, 0.0, 10.0)?;
         check_range("goal_tolerance", self.goal_tolerance, 0.0, 5.0)?;
+        check_range(
+            "xy_goal_tolerance",
+            self.xy_goal_tolerance,
+            f64::MIN_POSITIVE,
+            5.0,
+        )?;
+        check_range(
+            "navigation_timeout",
+            self.navigation_timeout,
+            f64::MIN_POSITIVE,
+            86400.0,
+        )?;
+        check_range(
+            "no_path_timeout",
+            self.no_path_timeout,
+            f64::MIN_POSITIVE,
+            3600.0,
+        )?;
         check_range("wall_cost_weight", self.wall_cost_weight, 0.0, 100.0)?;
         check_range(
             "wall_cost_scaling_factor",

@@ -60,6 +60,8 @@
 //! # }
 //! ```
 
+#[cfg(feature = "dds")]
+pub mod action;
 pub mod args;
 pub mod cli;
 pub mod clock;
@@ -83,6 +85,8 @@ pub mod shutdown;
 pub mod tf;
 mod throttle;
 
+#[cfg(feature = "dds")]
+pub use action::{ActionClient, ActionServer};
 pub use args::{parse_args, ParsedArgs, RosArgs};
 pub use clock::Clock;
 #[cfg(feature = "dds")]

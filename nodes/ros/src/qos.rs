@@ -111,6 +111,18 @@ pub const fn service() -> QosProfile {
         .history(keep_last(10))
 }
 
+/// An action's feedback topic (`…/_action/feedback`): reliable, volatile, keep last 10
+/// (rclcpp's and rclpy's action default).
+pub const fn action_feedback() -> QosProfile {
+    service()
+}
+
+/// An action's status topic (`…/_action/status`): reliable, transient local, keep last 1
+/// (rcl_action's status default: a client joining late gets the goals' states).
+pub const fn action_status() -> QosProfile {
+    latched()
+}
+
 /// `/global_planner/diagnostics` publisher: reliable, volatile, keep last 10, so a burst of
 /// plan records is queued, not collapsed (the runner must not miss one).
 pub const fn diagnostics_queue() -> QosProfile {
@@ -167,6 +179,8 @@ mod tests {
             (command_subscriber(), true, false, 1),
             (goal_subscriber(), false, false, 1),
             (service(), true, false, 10),
+            (action_feedback(), true, false, 10),
+            (action_status(), true, true, 1),
         ];
         for (i, (q, rel, tl, d)) in table.iter().enumerate() {
             assert_eq!(reliable(q), *rel, "row {i}");

@@ -352,7 +352,7 @@ impl<P> NodeRuntime<P> {
             .map_err(dds)
     }
 
-    fn service_name(&self, name: &str) -> Result<Name, RosError> {
+    pub(crate) fn service_name(&self, name: &str) -> Result<Name, RosError> {
         let fqn = self.names.resolve(name)?;
         Name::parse(&fqn)
             .map_err(|e| RosError::Dds(format!("service name `{fqn}` refused by ros2-client: {e}")))

@@ -21,6 +21,7 @@ use std::sync::mpsc;
 
 use anyhow::{bail, Context as _};
 use folla_msgs::{
+    action_msgs::GoalStatusArray,
     cdr,
     diagnostic_msgs::DiagnosticArray,
     folla_msgs::{InputRecord, ObstacleArray},
@@ -216,6 +217,9 @@ fn main() -> ExitCode {
                     }
                     "diagnostic_msgs/msg/DiagnosticArray" => {
                         record::<DiagnosticArray, _>(&mut rt, name, spec.qos, ch, tx)
+                    }
+                    "action_msgs/msg/GoalStatusArray" => {
+                        record::<GoalStatusArray, _>(&mut rt, name, spec.qos, ch, tx)
                     }
                     other => bail!("no subscriber for type {other}"),
                 };

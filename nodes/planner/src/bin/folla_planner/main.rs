@@ -9,29 +9,36 @@
 //! (the wheelchair's speed), `/tf` + `/tf_static` (`map → base_link`, latest). Publishes
 //! `/plan` (nav_msgs/Path, transient local, each pose stamped with the time law),
 //! `~/diagnostics`, `~/markers` and, with `record_inputs`, `~/inputs`; serves `/replan`
-//! (folla_msgs/srv/Replan). The behaviour is [`folla_planner::PlannerNode`]'s (its module
+//! (folla_msgs/srv/Replan) and the `/navigate_to_pose` action (nav2_msgs/action/NavigateToPose,
+//! its three services polled every [`ACTION_POLL`]). The behaviour is [`folla_planner::PlannerNode`]'s (its module
 //! documentation says what the node does and what `~/diagnostics` carries): this file only
 //! maps topics, the service and a `cycle_period` timer onto it and publishes what it returns.
 
 use folla_msgs::diagnostic_msgs::DiagnosticArray;
 use folla_msgs::folla_msgs::Replan;
+use folla_msgs::nav2_msgs::NavigateToPoseGetResultRequest;
+use folla_msgs::nav2_msgs::{NavigateToPose, NavigateToPoseSendGoalRequest};
 use folla_msgs::nav_msgs::Path;
 use folla_msgs::visualization_msgs::MarkerArray;
 use folla_planner::{PlannerInput, PlannerNode, PlannerOutput, PlannerParams};
 use folla_ros::driver::Received;
-use folla_ros::ros2_client::Publisher;
-use folla_ros::{qos, run_node_with_args, warn_throttled, NodeRuntime, Throttle};
+use folla_ros::ros2_client::{Publisher, RmwRequestId};
+use folla_ros::{qos, run_node_with_args, warn_throttled, ActionServer, NodeRuntime, Throttle};
 use futures::stream::{self, StreamExt};
+use std::collections::VecDeque;
 use std::process::ExitCode;
 use std::time::Duration;
 
 const NODE: &str = "global_planner";
+/// How often the action's services are polled for requests.
+const ACTION_POLL: Duration = Duration::from_millis(50);
 
 /// The RRTx global planner of folla (node /global_planner).
 ///
 /// Plans from the wheelchair's pose to the goal on /goal_pose around the walls of /map and
 /// the pedestrians on /obstacles; publishes /plan (transient local, time-law stamps),
-/// ~/diagnostics and ~/markers, and serves /replan. Parameters: params/global_planner.yaml.
+/// ~/diagnostics and ~/markers, serves /replan and the /navigate_to_pose action
+/// (nav2_msgs/action/NavigateToPose). Parameters: params/global_planner.yaml.
 #[derive(clap::Parser)]
 #[command(version)]
 struct Cli {}
@@ -44,7 +51,28 @@ struct Outputs {
     plan: Publisher<Path>,
     markers: Publisher<MarkerArray>,
     diagnostics: Publisher<DiagnosticArray>,
+    action: ActionServer<NavigateToPose>,
     throttle: Throttle,
+}
+
+/// Requests of the DDS services awaiting the core's answer, by the core's call ids.
+#[derive(Default)]
+struct Calls {
+    pending: Vec<(u64, RmwRequestId)>,
+    next: u64,
+}
+
+impl Calls {
+    fn add(&mut self, id: RmwRequestId) -> u64 {
+        self.next += 1;
+        self.pending.push((self.next, id));
+        self.next
+    }
+
+    fn take(&mut self, call_id: u64) -> Option<RmwRequestId> {
+        let k = self.pending.iter().position(|(c, _)| *c == call_id)?;
+        Some(self.pending.swap_remove(k).1)
+    }
 }
 
 async fn run(mut rt: NodeRuntime<PlannerParams>) -> anyhow::Result<()> {
@@ -58,6 +86,7 @@ async fn run(mut rt: NodeRuntime<PlannerParams>) -> anyhow::Result<()> {
         // Reliable, volatile, keep last 1: only the newest drawing counts.
         markers: rt.publisher("~/markers", qos::command())?,
         diagnostics: rt.publisher("~/diagnostics", qos::diagnostics_queue())?,
+        action: rt.action_server::<NavigateToPose>("/navigate_to_pose")?,
         throttle: Throttle::new(Duration::from_secs(5)),
     };
     use PlannerInput as I;
@@ -83,19 +112,23 @@ async fn run(mut rt: NodeRuntime<PlannerParams>) -> anyhow::Result<()> {
         epsilon = params.epsilon,
         "global planner started; waiting for /map"
     );
-    // Request ids of the DDS service, by the core's call ids.
-    let mut requests = Vec::new();
-    let mut next_call: u64 = 1;
+    let mut calls = Calls::default();
+    let mut poll = tokio::time::interval(ACTION_POLL);
+    poll.set_missed_tick_behavior(tokio::time::MissedTickBehavior::Delay);
+    let mut queued = VecDeque::new();
 
     loop {
-        let input = tokio::select! {
+        let input = if let Some(i) = queued.pop_front() {
+            i
+        } else {
+            tokio::select! {
             _ = stop.wait() => break,
+            _ = poll.tick() => {
+                poll_action(&outputs, &mut calls, &mut queued);
+                continue;
+            }
             req = replan.next_request() => match req {
-                Ok((id, request)) => {
-                    requests.push((next_call, id));
-                    next_call += 1;
-                    I::Replan { call_id: next_call - 1, request }
-                }
+                Ok((id, request)) => I::Replan { call_id: calls.add(id), request },
                 Err(e) => {
                     warn_throttled!(outputs.throttle, "/replan", "/replan: {e}");
                     continue;
@@ -110,20 +143,42 @@ async fn run(mut rt: NodeRuntime<PlannerParams>) -> anyhow::Result<()> {
                 None => break,
             },
             _ = tick.tick() => I::Tick,
+            }
         };
         for out in log.handle(&mut core, &clock, input) {
             match out {
                 PlannerOutput::ReplanResponse { call_id, response } => {
-                    let Some(k) = requests.iter().position(|(c, _)| *c == call_id) else {
+                    let Some(id) = calls.take(call_id) else {
                         continue;
                     };
-                    let (_, id) = requests.swap_remove(k);
                     if let Err(e) = replan.respond(id, response).await {
                         warn_throttled!(
                             outputs.throttle,
                             "/replan",
                             "/replan: response not sent: {e}"
                         );
+                    }
+                }
+                PlannerOutput::NavigateGoalResponse { call_id, response } => {
+                    if let Some(id) = calls.take(call_id) {
+                        let r = outputs
+                            .action
+                            .respond_goal(id, response.accepted, response.stamp);
+                        warn_failed(&outputs, r);
+                    }
+                }
+                PlannerOutput::NavigateCancelResponse { call_id, response } => {
+                    if let Some(id) = calls.take(call_id) {
+                        warn_failed(&outputs, outputs.action.respond_cancel(id, &response));
+                    }
+                }
+                PlannerOutput::NavigateResultResponse { call_id, response } => {
+                    if let Some(id) = calls.take(call_id) {
+                        let r =
+                            outputs
+                                .action
+                                .respond_result(id, response.status, &response.result);
+                        warn_failed(&outputs, r);
                     }
                 }
                 other => publish(&outputs, other),
@@ -135,6 +190,61 @@ async fn run(mut rt: NodeRuntime<PlannerParams>) -> anyhow::Result<()> {
     }
     tracing::info!("global planner stopped");
     Ok(())
+}
+
+/// Queues the action's waiting requests (goals first, then cancels, then result requests)
+/// as core inputs.
+fn poll_action(o: &Outputs, calls: &mut Calls, queued: &mut VecDeque<PlannerInput>) {
+    use PlannerInput as I;
+    loop {
+        match o.action.try_goal() {
+            Ok(Some((id, goal_id, goal))) => queued.push_back(I::NavigateGoal {
+                call_id: calls.add(id),
+                request: NavigateToPoseSendGoalRequest { goal_id, goal },
+            }),
+            Ok(None) => break,
+            Err(e) => {
+                warn_throttled!(o.throttle, "send_goal", "navigate_to_pose send_goal: {e}");
+                break;
+            }
+        }
+    }
+    loop {
+        match o.action.try_cancel() {
+            Ok(Some((id, request))) => queued.push_back(I::NavigateCancel {
+                call_id: calls.add(id),
+                request,
+            }),
+            Ok(None) => break,
+            Err(e) => {
+                warn_throttled!(
+                    o.throttle,
+                    "cancel_goal",
+                    "navigate_to_pose cancel_goal: {e}"
+                );
+                break;
+            }
+        }
+    }
+    loop {
+        match o.action.try_result_request() {
+            Ok(Some((id, goal_id))) => queued.push_back(I::NavigateResult {
+                call_id: calls.add(id),
+                request: NavigateToPoseGetResultRequest { goal_id },
+            }),
+            Ok(None) => break,
+            Err(e) => {
+                warn_throttled!(o.throttle, "get_result", "navigate_to_pose get_result: {e}");
+                break;
+            }
+        }
+    }
+}
+
+fn warn_failed(o: &Outputs, r: Result<(), folla_ros::RosError>) {
+    if let Err(e) = r {
+        warn_throttled!(o.throttle, "navigate_to_pose", "navigate_to_pose: {e}");
+    }
 }
 
 fn publish(o: &Outputs, out: PlannerOutput) {
@@ -152,7 +262,18 @@ fn publish(o: &Outputs, out: PlannerOutput) {
             e.emit();
             Ok(())
         }
-        PlannerOutput::ReplanResponse { .. } => Ok(()),
+        PlannerOutput::NavigateFeedback(m) => o
+            .action
+            .feedback(m.goal_id, m.feedback)
+            .map_err(|e| format!("navigate_to_pose feedback: {e}")),
+        PlannerOutput::NavigateStatus(m) => o
+            .action
+            .status(&m)
+            .map_err(|e| format!("navigate_to_pose status: {e}")),
+        PlannerOutput::ReplanResponse { .. }
+        | PlannerOutput::NavigateGoalResponse { .. }
+        | PlannerOutput::NavigateCancelResponse { .. }
+        | PlannerOutput::NavigateResultResponse { .. } => Ok(()),
     };
     if let Err(e) = result {
         warn_throttled!(o.throttle, "publish", "{e}");
