@@ -5,6 +5,7 @@ use serde::{Deserialize, Serialize};
 use crate::ros_type::ros_message;
 
 /// unique_identifier_msgs/msg/UUID: 16 bytes, chosen by the action client.
+#[allow(clippy::upper_case_acronyms)] // the ROS message's name
 #[derive(
     Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Default, Serialize, Deserialize,
 )]

@@ -197,12 +197,18 @@ fn a_goal_is_accepted_gives_feedback_and_succeeds_at_the_goal() {
         "{remaining} vs {}",
         end - now_fb
     );
-    // The plan runs from P (ε ahead of C at the start) to (5, 1): about 3 m left from x = 2.
-    assert!(
-        (last.distance_remaining - 3.0).abs() < 0.1,
-        "{}",
-        last.distance_remaining
-    );
+    // From C at x ≈ 1.95 to (5, 1) along the plan: at least the straight 3.05 m, less than
+    // the whole plan (it starts at P, ε ahead of C at x = 1, and bends away from the wall).
+    let length: f64 = plan[0]
+        .poses
+        .windows(2)
+        .map(|w| {
+            let (a, b) = (&w[0].pose.position, &w[1].pose.position);
+            (b.x - a.x).hypot(b.y - a.y)
+        })
+        .sum();
+    let d = f64::from(last.distance_remaining);
+    assert!(d >= 3.0 && d < length - 0.3, "{d} of a {length} m plan");
     assert_eq!(last.number_of_recoveries, 0);
 
     // A replan counts as a recovery.
