@@ -1,0 +1,50 @@
+// folla_fastdds_peer: a Fast DDS participant that talks to folla's nodes as the ROS 2
+// command-line tools do on rmw_fastrtps. Each subcommand prints `TAG {json}` lines.
+#include <cstdio>
+#include <exception>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "commands.hpp"
+
+namespace {
+
+const char* USAGE =
+    "usage: folla_fastdds_peer COMMAND [ARGS]\n"
+    "  version                                   Fast DDS / Fast CDR versions\n"
+    "  pub-goal X Y YAW [TIMEOUT]                one PoseStamped on /goal_pose (frame map)\n"
+    "  echo TOPIC COUNT [TIMEOUT]                COUNT messages of /plan, /cmd_vel or /obstacles\n"
+    "  call-replan REASON TRACKING_ERROR [TIMEOUT]  one call of the /replan service\n"
+    "  navigate X Y YAW [TIMEOUT] [--cancel-after S]  a navigate_to_pose action goal\n"
+    "Environment: ROS_DOMAIN_ID (default 0). Exit codes: 0 done, 1 failed, 2 bad usage.\n";
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    if (argc < 2) {
+        std::fputs(USAGE, stderr);
+        return 2;
+    }
+    const std::string cmd = argv[1];
+    const std::vector<std::string> args(argv + 2, argv + argc);
+    try {
+        if (cmd == "version") return folla_peer::cmd_version();
+        if (cmd == "pub-goal") return folla_peer::cmd_pub_goal(args);
+        if (cmd == "echo") return folla_peer::cmd_echo(args);
+        if (cmd == "call-replan") return folla_peer::cmd_call_replan(args);
+        if (cmd == "navigate") return folla_peer::cmd_navigate(args);
+        if (cmd == "-h" || cmd == "--help") {
+            std::fputs(USAGE, stdout);
+            return 0;
+        }
+    } catch (const std::invalid_argument& e) {
+        std::fprintf(stderr, "folla_fastdds_peer %s: %s\n%s", cmd.c_str(), e.what(), USAGE);
+        return 2;
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "folla_fastdds_peer %s: %s\n", cmd.c_str(), e.what());
+        return 1;
+    }
+    std::fprintf(stderr, "folla_fastdds_peer: unknown command `%s`\n%s", cmd.c_str(), USAGE);
+    return 2;
+}
