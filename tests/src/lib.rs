@@ -9,7 +9,8 @@
 //!
 //! Test node binaries live in `src/bin/`; the parameters struct they share is
 //! [`TestParams`]. Test files: `tests/interop.rs` (Cyclone DDS both ways, services),
-//! `tests/params.rs` (parameter files, overrides and the three refusals). Further end-to-end
+//! `tests/params.rs` (parameter files, overrides and the three refusals), `tests/fastdds.rs`
+//! (the node binaries against the Fast DDS peer of `tests/fastdds/`). Further end-to-end
 //! tests go into more files under `tests/`.
 //!
 //! [`bench_report`] is the benches' shared report (table and `folla-bench/<name>.json`),
