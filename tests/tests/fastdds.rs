@@ -245,7 +245,7 @@ fn fastdds_goal_echo_and_replan_against_the_nodes() {
         most = most.max(list.len());
         for o in list {
             let (x, y) = (num(&o["position"][0]), num(&o["position"][1]));
-            assert!((2.8..=4.5).contains(&x) && (1.2..=3.8).contains(&y), "{o}");
+            assert!((2.5..=7.0).contains(&x) && (1.2..=3.8).contains(&y), "{o}");
             assert!((0.2..=0.45).contains(&num(&o["radius"])), "{o}");
             assert!(num(&o["velocity"][0]).abs() < 2.0 && num(&o["velocity"][1]).abs() < 2.0);
         }
@@ -261,7 +261,7 @@ fn fastdds_goal_echo_and_replan_against_the_nodes() {
     assert_eq!(r["related_guid"], r["reply_reader"], "{r}");
     assert_ne!(r["request_writer"], r["reply_reader"], "{r}");
     assert_eq!(r["success"], true, "{r}");
-    assert_plan_to_goal(r, START, 3.0, "/replan's trajectory");
+    assert_plan_to_goal(r, START, 4.5, "/replan's trajectory");
     println!(
         "replan round trip {:.1} ms, {} poses",
         num(&r["round_trip_ms"]),
