@@ -11,7 +11,10 @@
 //!   from the chair to the goal with the time law in its stamps, finite commands that drive
 //!   the chair forward, the scenario's pedestrians where they are;
 //! - `ros2 service call /replan` from Fast DDS: the reply carries the request's sequence
-//!   number and the client's reply reader GUID, and a new plan to the goal.
+//!   number and the client's reply reader GUID, and a new plan to the goal;
+//! - `ros2 action send_goal --feedback /navigate_to_pose` from Fast DDS: the goal is accepted
+//!   (send_goal through the same request/reply mapping), feedback comes at ≥ 2 Hz with the
+//!   distance remaining shrinking to the goal, and get_result says succeeded.
 //!
 //! The peer is built by `launch_scripts/setup` into `<target>/fastdds/`; the node binaries
 //! must be built (`cargo build --workspace`). Each test prints the Fast DDS version it ran.
@@ -267,4 +270,60 @@ fn fastdds_goal_echo_and_replan_against_the_nodes() {
         num(&r["round_trip_ms"]),
         r["poses"].as_array().map_or(0, Vec::len)
     );
+}
+
+#[test]
+#[ignore = "needs Fast DDS (launch_scripts/setup) and network namespaces: run launch_scripts/test"]
+fn fastdds_navigate_to_pose_action_reaches_the_goal() {
+    let started = Instant::now();
+    let out = with_system(
+        "scenarios/thesis_sim1.yaml",
+        32,
+        vec![fastdds("navigate", &["navigate", "7.0", "2.0", "0.0", "90"]).delay(2.0)],
+        Duration::from_secs(120),
+    );
+    println!("run took {:.1} s", started.elapsed().as_secs_f64());
+    let dump = out.dump();
+    assert!(!out.timed_out, "{dump}");
+    assert_eq!(out.peer("navigate").code, Some(0), "{dump}");
+    // send_goal through the request/reply mapping: accepted, correlated by sequence number.
+    let g = &json_lines(&out, "navigate", "GOAL_RESPONSE")[0];
+    assert_eq!(g["accepted"], true, "{g}");
+    assert_eq!(g["related_seq"], g["request_seq"], "{g}");
+    // Feedback at >= 2 Hz while navigating, in map, the distance remaining shrinking to the goal.
+    let fb = json_lines(&out, "navigate", "FEEDBACK");
+    assert!(fb.len() >= 10, "{} feedback messages\n{dump}", fb.len());
+    let times: Vec<f64> = fb.iter().map(|f| num(&f["navigation_time"])).collect();
+    let span = times[times.len() - 1] - times[0];
+    assert!(
+        (fb.len() - 1) as f64 >= 2.0 * span * 0.9,
+        "{} feedback messages over {span} s",
+        fb.len()
+    );
+    for f in &fb {
+        assert_eq!(f["frame"], "map", "{f}");
+        assert!(num(&f["distance_remaining"]) >= 0.0, "{f}");
+        assert!(num(&f["estimated_time_remaining"]) >= 0.0, "{f}");
+    }
+    let (d0, dn) = (
+        num(&fb[0]["distance_remaining"]),
+        num(&fb[fb.len() - 1]["distance_remaining"]),
+    );
+    assert!(d0 > 5.0 && dn < 0.6, "distance remaining {d0} → {dn}");
+    let last = &fb[fb.len() - 1];
+    let (x, y) = (num(&last["position"][0]), num(&last["position"][1]));
+    assert!(
+        ((x - GOAL.0).powi(2) + (y - GOAL.1).powi(2)).sqrt() < 0.6,
+        "{last}"
+    );
+    println!(
+        "navigate_to_pose: {} feedback messages over {span:.1} s, distance remaining {d0:.2} → {dn:.2} m",
+        fb.len()
+    );
+    // get_result: succeeded (GoalStatus 4), no error.
+    let r = &json_lines(&out, "navigate", "RESULT")[0];
+    assert_eq!(r["status"], 4, "{r}\n{dump}");
+    if r["layout"] == "jazzy" {
+        assert_eq!(r["error_code"], 0, "{r}");
+    }
 }
