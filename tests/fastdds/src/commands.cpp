@@ -226,6 +226,10 @@ int cmd_pub_goal(const std::vector<std::string>& a) {
         std::fprintf(stderr, "pub-goal: no subscription on /goal_pose matched\n");
         return 1;
     }
+    // The writer sees the match before the reader has matched the writer in turn, and the
+    // planner's best-effort reader drops samples of a writer it does not know yet: give its
+    // side of endpoint discovery a moment, as `ros2 topic pub`'s first period would.
+    std::this_thread::sleep_for(std::chrono::milliseconds(500));
     gm::PoseStamped_ goal = pose_stamped(x, y, yaw, "map");
     WriteParams wp;
     if (!w->write(&goal, wp)) {
