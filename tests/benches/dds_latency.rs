@@ -10,15 +10,21 @@
 //! | planner | `/replan` call | reply received | 5 ms |
 //!
 //! The "to" end is the peer's reception, so each figure holds the DDS delivery too: an upper
-//! bound of the publication time. Prints the table and writes
-//! `$CARGO_TARGET_DIR/folla-bench/dds_latency.json`.
+//! bound of the publication time. Each case also reports its discovery time: from the peer's
+//! start to its first answer (first `/obstacles`, `/cmd_vel`, `/plan`), one sample per run.
+//! Prints the table and writes `$CARGO_TARGET_DIR/folla-bench/dds_latency.json`.
+//!
+//! `--secure`: every case runs twice, unsecured and then with SROS2 security on both sides
+//! (`ROS_SECURITY_STRATEGY=Enforce`, a keystore made by `launch_scripts/keystore` in
+//! `folla-bench/keystore`, the peer with its own enclave), so the table shows what security
+//! costs; the report is then `dds_latency_secure.json`.
 //!
 //! Needs the node binaries in release (`cargo build --release -p folla_perception -p
 //! folla_planner -p folla_controller`); `cargo bench -p folla_system_tests --bench
-//! dds_latency [-- SAMPLES]`.
+//! dds_latency [-- [--secure] [SAMPLES]]`.
 
-use std::path::PathBuf;
-use std::process::ExitCode;
+use std::path::{Path, PathBuf};
+use std::process::{Command, ExitCode};
 use std::time::Duration;
 
 use folla_system_tests::bench_report::{bench_dir, BenchReport};
@@ -66,13 +72,58 @@ const CASES: [Case; 3] = [
     },
 ];
 
+/// The peer's enclave: the worlds of the three cases.
+const PEER_POLICY: &str = "/dds_latency_peer \
+    pub=/tf_static,/tf,/odom,/map,/scan_front,/scan_rear,/plan,/obstacles,/goal_pose \
+    sub=/obstacles,/cmd_vel,/plan call=/replan\n";
+
+/// One run's figures: latency samples and the discovery time, ms.
+struct Measured {
+    samples: Vec<f64>,
+    first_answer_ms: Option<f64>,
+}
+
+/// `folla-bench/keystore`, made (or completed) by `launch_scripts/keystore`.
+fn make_keystore() -> Result<PathBuf, String> {
+    let dir = bench_dir().ok_or("no target directory")?.join("keystore");
+    let policy = dir.with_extension("policy");
+    std::fs::create_dir_all(dir.parent().unwrap_or(Path::new(".")))
+        .and_then(|()| std::fs::write(&policy, PEER_POLICY))
+        .map_err(|e| format!("{}: {e}", policy.display()))?;
+    let out = Command::new(workspace_root().join("launch_scripts/keystore"))
+        .arg("--policy")
+        .arg(&policy)
+        .arg(&dir)
+        .output()
+        .map_err(|e| format!("launch_scripts/keystore: {e}"))?;
+    if !out.status.success() {
+        return Err(format!(
+            "launch_scripts/keystore: {}",
+            String::from_utf8_lossy(&out.stderr)
+        ));
+    }
+    Ok(dir)
+}
+
+/// `peer` with SROS2 security on (its enclave: its node name), when `keystore` is given.
+fn secured(peer: Peer, keystore: Option<&Path>) -> Peer {
+    match keystore {
+        Some(k) => peer
+            .env("ROS_SECURITY_ENABLE", "true")
+            .env("ROS_SECURITY_STRATEGY", "Enforce")
+            .env("ROS_SECURITY_KEYSTORE", &k.display().to_string()),
+        None => peer,
+    }
+}
+
 /// The release binaries: `<target>/release/`, next to `folla-bench/`.
 fn release_dir() -> Option<PathBuf> {
     Some(bench_dir()?.parent()?.join("release"))
 }
 
-/// Runs one node with its peer; the samples, ms, or why there are none.
-fn measure(case: &Case, samples: usize) -> Result<Vec<f64>, String> {
+/// Runs one node with its peer (both secured with `keystore`); the figures, or why there
+/// are none.
+fn measure(case: &Case, samples: usize, keystore: Option<&Path>) -> Result<Measured, String> {
     let exe = release_dir()
         .map(|d| d.join(case.binary))
         .filter(|p| p.exists())
@@ -96,12 +147,16 @@ fn measure(case: &Case, samples: usize) -> Result<Vec<f64>, String> {
     // with discovery on a loaded machine.
     let timeout = Duration::from_secs(60 + samples as u64 / 4);
     let out = NetnsRun::new(timeout)
-        .peer(
+        .peer(secured(
             Peer::new("node", &argv)
                 .env("RUST_LOG", "warn")
                 .background(),
-        )
-        .peer(Peer::new("peer", &peer).env("RUST_LOG", "warn").delay(0.3))
+            keystore,
+        ))
+        .peer(secured(
+            Peer::new("peer", &peer).env("RUST_LOG", "warn").delay(0.3),
+            keystore,
+        ))
         .run()
         .map_err(|e| format!("launch_scripts/netns: {e}"))?;
     let p = out.peer("peer");
@@ -117,37 +172,76 @@ fn measure(case: &Case, samples: usize) -> Result<Vec<f64>, String> {
             out.dump()
         ));
     }
-    Ok(values)
+    let first_answer_ms = lines_with(&p.stdout, "FIRST ").find_map(|s| s.trim().parse().ok());
+    Ok(Measured {
+        samples: values,
+        first_answer_ms,
+    })
 }
 
 fn main() -> ExitCode {
     // `cargo bench` passes `--bench`; a number, if any, is the samples per node.
-    let samples = std::env::args()
-        .skip(1)
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let samples = args
+        .iter()
         .find_map(|a| a.parse::<usize>().ok())
         .unwrap_or(SAMPLES);
-    let mut report = BenchReport::new("dds_latency", "ms, wall clock");
+    let secure = args.iter().any(|a| a == "--secure");
+    let keystore = if secure {
+        match make_keystore() {
+            Ok(k) => Some(k),
+            Err(e) => {
+                eprintln!("no keystore: {e}");
+                return ExitCode::FAILURE;
+            }
+        }
+    } else {
+        None
+    };
+    let name = if secure {
+        "dds_latency_secure"
+    } else {
+        "dds_latency"
+    };
+    let mut report = BenchReport::new(name, "ms, wall clock");
     let mut verdicts = Vec::new();
     let mut failed = false;
+    let modes: Vec<Option<&Path>> = match &keystore {
+        Some(k) => vec![None, Some(k.as_path())],
+        None => vec![None],
+    };
     for case in &CASES {
-        match measure(case, samples) {
-            Ok(values) => {
-                if let Some(c) = report.add(case.case, &values) {
-                    let met = if c.p99 <= case.target_ms {
-                        "met"
-                    } else {
-                        "NOT met"
-                    };
-                    verdicts.push(format!(
-                        "{}: p99 {:.3} ms, target ≤ {} ms: {met}",
-                        case.mode, c.p99, case.target_ms
-                    ));
+        for &ks in &modes {
+            let label = if ks.is_some() { " (secured)" } else { "" };
+            match measure(case, samples, ks) {
+                Ok(m) => {
+                    let title = format!("{}{label}", case.case);
+                    if let Some(c) = report.add(&title, &m.samples) {
+                        let met = if c.p99 <= case.target_ms {
+                            "met"
+                        } else {
+                            "NOT met"
+                        };
+                        verdicts.push(format!(
+                            "{}{label}: p99 {:.3} ms, target ≤ {} ms: {met}",
+                            case.mode, c.p99, case.target_ms
+                        ));
+                    }
+                    if let Some(f) = m.first_answer_ms {
+                        report.add(
+                            &format!(
+                                "{}{label}: discovery (peer start → first answer)",
+                                case.mode
+                            ),
+                            &[f],
+                        );
+                    }
                 }
-            }
-            Err(e) => {
-                eprintln!("{}: no figures: {e}", case.mode);
-                verdicts.push(format!("{}: not measured", case.mode));
-                failed = true;
+                Err(e) => {
+                    eprintln!("{}{label}: no figures: {e}", case.mode);
+                    verdicts.push(format!("{}{label}: not measured", case.mode));
+                    failed = true;
+                }
             }
         }
     }

@@ -85,6 +85,10 @@ pub struct ScenarioArgs {
     /// Over DDS only: no progress line.
     #[arg(long)]
     pub no_progress: bool,
+    /// Over DDS only: SROS2 security on for every node (ROS_SECURITY_STRATEGY=Enforce), with a
+    /// keystore made in OUT/keystore by launch_scripts/keystore.
+    #[arg(long)]
+    pub secure: bool,
     /// Over DDS only: kill NODE (perception, planner, controller) at sim time T and restart
     /// it at T2; repeatable.
     #[arg(long = "fault", value_name = "NODE@T[:T2]", value_parser = parse_fault)]

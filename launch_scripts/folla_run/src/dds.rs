@@ -176,6 +176,49 @@ pub struct DdsOptions {
     pub record: bool,
     pub progress: Progress,
     pub faults: Vec<Fault>,
+    /// Secured run: every node (and the runner) uses its enclave of this SROS2 keystore,
+    /// with `ROS_SECURITY_STRATEGY=Enforce`.
+    pub keystore: Option<PathBuf>,
+}
+
+/// The keystore script (`launch_scripts/keystore`): `FOLLA_KEYSTORE_SCRIPT`, else the one of
+/// the source tree this runner was built from.
+fn keystore_script() -> PathBuf {
+    std::env::var_os("FOLLA_KEYSTORE_SCRIPT").map_or_else(
+        || Path::new(env!("CARGO_MANIFEST_DIR")).join("../keystore"),
+        PathBuf::from,
+    )
+}
+
+/// Creates (or completes) an SROS2 keystore with an enclave for every node in `dir`, with
+/// `launch_scripts/keystore` (openssl), and returns its absolute path.
+pub fn make_keystore(dir: &Path) -> anyhow::Result<PathBuf> {
+    let script = keystore_script();
+    let out = Command::new(&script)
+        .arg(dir)
+        .output()
+        .with_context(|| format!("running {}", script.display()))?;
+    if !out.status.success() {
+        bail!(
+            "{} {} failed ({}): {}",
+            script.display(),
+            dir.display(),
+            out.status,
+            String::from_utf8_lossy(&out.stderr).trim()
+        );
+    }
+    std::fs::canonicalize(dir).with_context(|| format!("keystore {}", dir.display()))
+}
+
+/// Turns SROS2 security on for this process and the nodes it starts: each node's enclave
+/// is its own name (any enclave override of the caller's environment is dropped).
+fn secure_environment(keystore: &Path) {
+    use folla_ros::security::{ENV_ENABLE, ENV_ENCLAVE_OVERRIDE, ENV_KEYSTORE, ENV_STRATEGY};
+    // Called before the runner starts any thread (its tokio runtime comes next).
+    std::env::set_var(ENV_ENABLE, "true");
+    std::env::set_var(ENV_STRATEGY, "Enforce");
+    std::env::set_var(ENV_KEYSTORE, keystore);
+    std::env::remove_var(ENV_ENCLAVE_OVERRIDE);
 }
 
 /// What a DDS run leaves besides the log.
@@ -449,6 +492,9 @@ pub fn run(
     }
     std::fs::create_dir_all(opts.out.join("logs"))
         .with_context(|| format!("creating {}", opts.out.display()))?;
+    if let Some(k) = &opts.keystore {
+        secure_environment(k);
+    }
     let rt = tokio::runtime::Builder::new_multi_thread()
         .worker_threads(2)
         .enable_all()

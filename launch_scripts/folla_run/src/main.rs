@@ -108,6 +108,11 @@ fn dds_scenario(
             Progress::Off
         },
         faults: o.faults.clone(),
+        keystore: if o.secure {
+            Some(dds::make_keystore(&out.join("keystore"))?)
+        } else {
+            None
+        },
     };
     let run = dds::run(file, scenario, params, &opts)?;
     let mut files = report::write_run(&run.log, out)?;

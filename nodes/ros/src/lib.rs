@@ -14,6 +14,7 @@
 //! - [`Clock`]: wall or `/clock` time; [`tf`]: the tf buffer (pure) and its listener.
 //! - [`logging`]: `tracing` to stderr and `/rosout`, [`Throttle`]/[`warn_throttled!`].
 //! - [`Shutdown`]: SIGINT/SIGTERM → one cancellation signal.
+//! - [`security`]: the SROS2 variables (`ROS_SECURITY_*`) → the enclave the context uses.
 //! - [`NodeRuntime`] / [`run_node`]: the fixed start-up order, so each `main.rs` stays thin.
 //!
 //! Feature `dds` (default) brings in ros2-client and everything that talks to DDS (runtime,
@@ -78,6 +79,7 @@ pub mod params;
 pub mod qos;
 #[cfg(feature = "dds")]
 mod runtime;
+pub mod security;
 #[cfg(feature = "dds")]
 pub mod shutdown;
 pub mod tf;

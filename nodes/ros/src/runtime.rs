@@ -2,7 +2,7 @@
 //! uses to create topics and services from remapped names and `folla_msgs` types.
 //!
 //! Order: parse args → load params (exit 2 on any problem) → logging → tokio runtime →
-//! context (`ROS_DOMAIN_ID`) → node (parameters declared for `ros2 param`) → spinner →
+//! context (`ROS_DOMAIN_ID`, the `ROS_SECURITY_*` variables) → node (parameters declared for `ros2 param`) → spinner →
 //! `/clock` → signal handlers → the node's own code → drop (peers see the node leave).
 
 use std::{future::Future, marker::PhantomData, process::ExitCode, sync::Arc, sync::Mutex};
@@ -25,6 +25,7 @@ use crate::{
     param_server,
     params::{cli_overrides, load_parameters, LoadedParams, ParamLoadError},
     qos,
+    security::{on_failure, resolve_security, SecurityEnv, SecurityError, SecuritySettings},
     shutdown::Shutdown,
     tf::TfBuffer,
 };
@@ -42,6 +43,9 @@ pub enum RosError {
     /// Bad parameters (boxed: the error carries several names).
     #[error(transparent)]
     Params(Box<ParamLoadError>),
+    /// Security is enabled and enforced, and the enclave is not usable.
+    #[error("security: {0}")]
+    Security(#[from] SecurityError),
     /// `ROS_DOMAIN_ID` is not a domain id.
     #[error("ROS_DOMAIN_ID=`{0}` is not a valid domain id (an integer 0..=232)")]
     DomainId(String),
@@ -58,12 +62,14 @@ pub enum RosError {
 
 impl RosError {
     /// The process exit code for this error: 2 for configuration errors (args, names,
-    /// parameters, domain id), 1 otherwise.
+    /// parameters, domain id, an enforced enclave that is not usable), 1 otherwise.
     pub fn exit_code(&self) -> u8 {
         match self {
-            RosError::Args(_) | RosError::Name(_) | RosError::Params(_) | RosError::DomainId(_) => {
-                2
-            }
+            RosError::Args(_)
+            | RosError::Name(_)
+            | RosError::Params(_)
+            | RosError::DomainId(_)
+            | RosError::Security(_) => 2,
             _ => 1,
         }
     }
@@ -95,10 +101,47 @@ pub fn parse_domain_id(v: Option<&str>) -> Result<u16, RosError> {
     }
 }
 
-/// A DDS context on the domain `ROS_DOMAIN_ID` says.
-pub fn context_from_env() -> Result<Context, RosError> {
-    let d = domain_id_from_env()?;
-    Context::with_options(ContextOptions::new().domain_id(d)).map_err(dds)
+/// A DDS context on the domain `ROS_DOMAIN_ID` says, secured as the `ROS_SECURITY_*`
+/// variables say for the node `node_fqn` (see [`crate::security`]). Enforce: an enclave
+/// that is missing, incomplete or refused by the DDS security plugins is an error; Permissive:
+/// the context is unsecured and a warning says why.
+pub fn context_from_env(node_fqn: &str) -> Result<Context, RosError> {
+    let domain = domain_id_from_env()?;
+    let env = SecurityEnv::from_process_env();
+    let plain = || Context::with_options(ContextOptions::new().domain_id(domain)).map_err(dds);
+    match resolve_security(&env, node_fqn)? {
+        SecuritySettings::Off => plain(),
+        SecuritySettings::Unsecured { why } => {
+            warn_unsecured(&why);
+            plain()
+        }
+        SecuritySettings::Enclave { enclave, dir } => {
+            // The keystore's keys are not encrypted (as sros2 writes them).
+            let opts = ContextOptions::new()
+                .domain_id(domain)
+                .enable_security(&dir, String::new());
+            match Context::with_options(opts) {
+                Ok(c) => {
+                    tracing::info!(%enclave, dir = %dir.display(), "DDS security on");
+                    Ok(c)
+                }
+                Err(e) => {
+                    let why = SecurityError::Refused {
+                        enclave,
+                        reason: e.to_string(),
+                    };
+                    if let SecuritySettings::Unsecured { why } = on_failure(env.strategy(), why)? {
+                        warn_unsecured(&why);
+                    }
+                    plain()
+                }
+            }
+        }
+    }
+}
+
+fn warn_unsecured(why: &SecurityError) {
+    tracing::warn!("{why}; running WITHOUT DDS security (ROS_SECURITY_STRATEGY is not Enforce)");
 }
 
 /// Newtype making any serde message a ros2-client [`Message`] (transparent on the wire).
@@ -202,7 +245,7 @@ impl<P: NodeParameters> NodeRuntime<P> {
     /// `/clock` subscription (when `use_sim_time`) and SIGINT/SIGTERM handlers. Must be called
     /// inside a tokio runtime.
     pub fn start(setup: NodeSetup<P>) -> Result<Self, RosError> {
-        let context = context_from_env()?;
+        let context = context_from_env(&setup.names.fully_qualified_node_name())?;
         let node_name =
             NodeName::new(setup.names.namespace(), setup.names.node_name()).map_err(|e| {
                 RosError::Name(NameError {

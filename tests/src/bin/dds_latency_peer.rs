@@ -19,6 +19,9 @@
 //!   `/replan` calls one at a time, 0.2 s apart. A sample: call to reply, monotonic clock.
 //!
 //! The first samples (discovery, tracks being born) are left out; `DONE` ends the output.
+//! `FIRST <ms>` is printed once, when the first answer arrives (first `/obstacles`, `/cmd_vel`
+//! or `/plan`): from this peer's start, so discovery (and, secured, the authentication
+//! handshake) included.
 
 use std::collections::HashMap;
 use std::time::{Duration, Instant};
@@ -106,6 +109,11 @@ fn now_stamp() -> Time {
 /// A reported sample, ms.
 fn sample(ms: f64) {
     println!("SAMPLE {ms:.4}");
+}
+
+/// The first answer, `since` the mode started.
+fn first_answer(since: Instant) {
+    println!("FIRST {:.1}", since.elapsed().as_secs_f64() * 1e3);
 }
 
 /// The 10 × 10 m room of the perception and planner modes.
@@ -220,6 +228,9 @@ async fn perception(rt: &mut NodeRuntime<TestParams>, samples: usize) -> anyhow:
                 let Some(Ok((m, _))) = m else { continue };
                 let received = Instant::now();
                 if let Some(at) = sent_at.remove(&m.header.stamp.as_nanos()) {
+                    if seen == 0 {
+                        first_answer(start);
+                    }
                     seen += 1;
                     if seen > WARM_UP {
                         sample((received - at).as_secs_f64() * 1e3);
@@ -330,6 +341,9 @@ async fn controller(rt: &mut NodeRuntime<TestParams>, samples: usize) -> anyhow:
             m = stream.next() => {
                 let Some(Ok((m, _))) = m else { continue };
                 let received = wall_nanos();
+                if seen == 0 {
+                    first_answer(start);
+                }
                 seen += 1;
                 if seen > WARM_UP {
                     sample((received - m.header.stamp.as_nanos()) as f64 * 1e-6);
@@ -421,7 +435,10 @@ async fn planner(rt: &mut NodeRuntime<TestParams>, samples: usize) -> anyhow::Re
     let mut next_goal = Instant::now();
     loop {
         tokio::select! {
-            m = stream.next() => if let Some(Ok(_)) = m { break },
+            m = stream.next() => if let Some(Ok(_)) = m {
+                first_answer(start);
+                break;
+            },
             _ = interval.tick() => {
                 if start.elapsed().as_secs_f64() > FIRST_ANSWER_TIMEOUT {
                     bail!("no /plan within {FIRST_ANSWER_TIMEOUT} s");
