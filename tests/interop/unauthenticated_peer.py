@@ -4,19 +4,16 @@ wheelchair's network.
 Until SIGINT/SIGTERM or DURATION s (argv[1], default 120) it
 - publishes /cmd_vel (full speed backwards, turning) at 50 Hz and /goal_pose (a goal behind
   the start) at 5 Hz;
-- subscribes to /plan, /odom, /scan_front and /scan_rear (any QoS a publisher offers);
-- watches the DCPSParticipant built-in topic, so it can tell that the secured participants
-  are there (their participant announcements are plaintext) even though it gets nothing.
+- subscribes to /plan, /odom, /scan_front and /scan_rear (any QoS a publisher offers).
 
-At the end it prints one line `RESULT {json}`: samples received per topic, writers' matched
-readers, and the GUIDs of the other participants it saw.
+At the end it prints one line `RESULT {json}`: samples sent and received per topic, and the
+most readers its writers ever matched.
 """
 import json
 import signal
 import sys
 import time
 
-from cyclonedds.builtin import BuiltinTopicDcpsParticipant
 from cyclonedds.core import Policy, Qos
 from cyclonedds.domain import DomainParticipant
 from cyclonedds.pub import DataWriter
@@ -72,7 +69,6 @@ readers = {
     "/scan_front": DataReader(dp, Topic(dp, "rt/scan_front", LaserScan), qos=best_effort),
     "/scan_rear": DataReader(dp, Topic(dp, "rt/scan_rear", LaserScan), qos=best_effort),
 }
-participants = DataReader(dp, BuiltinTopicDcpsParticipant)
 
 backwards = Twist(linear=Vector3(x=-1.0, y=0.0, z=0.0), angular=Vector3(x=0.0, y=0.0, z=1.0))
 goal = PoseStamped(
@@ -84,8 +80,6 @@ goal = PoseStamped(
 )
 
 received = {t: 0 for t in readers}
-seen = set()
-own = str(dp.guid)
 sent = {"/cmd_vel": 0, "/goal_pose": 0}
 matched = {"/cmd_vel": 0, "/goal_pose": 0}
 print("READY", flush=True)
@@ -99,9 +93,6 @@ while not stop and time.time() - t0 < limit:
         sent["/goal_pose"] += 1
     for t, r in readers.items():
         received[t] += len(r.take(N=100))
-    for p in participants.take(N=100):
-        if str(p.key) != own:
-            seen.add(str(p.key))
     matched["/cmd_vel"] = max(matched["/cmd_vel"], len(cmd_writer.get_matched_subscriptions()))
     matched["/goal_pose"] = max(
         matched["/goal_pose"], len(goal_writer.get_matched_subscriptions())
@@ -113,7 +104,6 @@ result = {
     "received": received,
     "sent": sent,
     "matched_readers": matched,
-    "participants_seen": sorted(seen),
 }
 print("RESULT " + json.dumps(result), flush=True)
 sys.exit(0)

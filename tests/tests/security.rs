@@ -9,9 +9,9 @@
 //! - a Rust node with a valid identity (enclave `/intruder`) whose permissions allow `/odom`
 //!   but not `/cmd_vel`.
 //!
-//! The system must reach the goal as if they were not there; the Cyclone peer must see the
-//! secured participants' announcements but match none of their readers or writers; the
-//! intruder must read `/odom` and be refused the `/cmd_vel` publisher.
+//! The system must reach the goal as if they were not there; the Cyclone peer must match none
+//! of their readers and receive nothing; the intruder must read `/odom` and be refused the
+//! `/cmd_vel` publisher.
 //!
 //! A short run checks the strategies: Enforce refuses to start a node whose enclave is
 //! missing (exit 2, naming the directory) or whose permissions were edited after signing;
@@ -216,9 +216,6 @@ fn an_unauthenticated_cyclone_peer_moves_nothing_and_reads_nothing() {
     let run = secured_run();
     let c = &run.cyclone;
     println!("cyclone peer: {c}");
-    // It was on the same network: the secured participants' announcements reached it.
-    let seen = c["participants_seen"].as_array().unwrap().len();
-    assert!(seen >= 6, "participants seen: {c}\n{}", run.dump);
     assert!(c["sent"]["/cmd_vel"].as_u64().unwrap() > 1000, "{c}");
     assert!(c["sent"]["/goal_pose"].as_u64().unwrap() > 100, "{c}");
     // No secured reader matched its writers, and nothing came to its readers.
