@@ -15,7 +15,8 @@
 //!
 //! A short run checks the strategies: Enforce refuses to start a node whose enclave is
 //! missing (exit 2, naming the directory) or whose permissions were edited after signing;
-//! Permissive starts it unsecured with a warning; the enclave override is honoured.
+//! Permissive starts it unsecured with a warning; the enclave override is honoured (and its
+//! permissions are that enclave's: another node's parameter services are refused).
 //! The node binaries must sit next to the test binaries (`cargo build --workspace`).
 
 use std::path::{Path, PathBuf};
@@ -311,10 +312,17 @@ fn enforce_refuses_a_missing_or_tampered_enclave_and_permissive_runs_unsecured()
     let permissive = out.peer("permissive");
     assert_eq!(permissive.code, Some(0), "{dump}");
     assert!(permissive.stderr.contains("WITHOUT DDS security"), "{dump}");
+    // The override is honoured, and the enclave's permissions are /perception's: the node
+    // /probe may not serve its own parameter services with them.
     let ov = out.peer("override");
-    assert_eq!(ov.code, Some(0), "{dump}");
+    assert_eq!(ov.code, Some(1), "{dump}");
     assert!(
-        ov.stderr.contains("DDS security on") && ov.stderr.contains("/perception"),
+        ov.stderr.contains("DDS security on") && ov.stderr.contains("enclaves/perception"),
+        "{dump}"
+    );
+    assert!(
+        ov.stderr
+            .contains("Not allowed to create the topic rq/probe/"),
         "{dump}"
     );
 }
