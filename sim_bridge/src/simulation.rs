@@ -451,7 +451,10 @@ seed: 4
         }
         let second = sim.report();
         assert!(second.reached_goal, "{second:?}");
-        assert!(second.time_to_goal_s.unwrap() > first.time_to_goal_s.unwrap() + 5.0, "{second:?}");
+        assert!(
+            second.time_to_goal_s.unwrap() > first.time_to_goal_s.unwrap() + 5.0,
+            "{second:?}"
+        );
         assert!(sim.ended().is_none());
         // The person walked towards the new goal.
         let p = &sim.crowd().pedestrians()[0];
