@@ -240,10 +240,10 @@ mod tests {
         let stats = summary.stats.expect("statistics");
         assert_eq!(stats.message_count, 3);
         assert_eq!(stats.channel_count as usize, CONTRACT_TOPICS.len());
-        // 22 topics of 14 types (LaserScan, TFMessage, ObstacleArray and DiagnosticArray
+        // 23 topics of 15 types (LaserScan, TFMessage, ObstacleArray and DiagnosticArray
         // twice, MarkerArray and InputRecord three times): one schema per type.
-        assert_eq!(CONTRACT_TOPICS.len(), 22);
-        assert_eq!(stats.schema_count, 14);
+        assert_eq!(CONTRACT_TOPICS.len(), 23);
+        assert_eq!(stats.schema_count, 15);
         let mut n = 0;
         for m in mcap::MessageStream::new(&buf).unwrap() {
             let m = m.unwrap();
