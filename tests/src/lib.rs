@@ -46,6 +46,20 @@ pub fn workspace_root() -> PathBuf {
         .unwrap_or_else(|| PathBuf::from("."))
 }
 
+/// `dir`, the folder of the workspace's binaries, after checking that each of `names` is
+/// there (the DDS tests run the real node binaries, which `cargo test -p X` alone may not
+/// have built).
+pub fn binaries_in(dir: PathBuf, names: &[&str]) -> PathBuf {
+    for b in names {
+        assert!(
+            dir.join(b).is_file(),
+            "{} missing: build the workspace first (cargo build --workspace)",
+            dir.join(b).display()
+        );
+    }
+    dir
+}
+
 /// The Python of the project's virtual environment (`.venv`, made by
 /// `launch_scripts/setup`).
 pub fn venv_python() -> PathBuf {

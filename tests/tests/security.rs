@@ -25,7 +25,7 @@ use std::sync::OnceLock;
 use std::time::Duration;
 
 use folla_system_tests::{
-    interop_script, lines_with, venv_python, workspace_root, NetnsRun, Peer, RunOutput,
+    binaries_in, interop_script, lines_with, venv_python, workspace_root, NetnsRun, Peer, RunOutput,
 };
 use serde_json::Value;
 
@@ -37,21 +37,17 @@ const INTRUDER_POLICY: &str = "/intruder sub=/odom\n";
 
 fn bin_dir() -> PathBuf {
     let dir = Path::new(INTRUDER).parent().unwrap().to_path_buf();
-    for b in [
-        "folla_run",
-        "folla_sim",
-        "folla_perception",
-        "folla_planner",
-        "folla_controller",
-        "folla_record",
-    ] {
-        assert!(
-            dir.join(b).is_file(),
-            "{} missing: build the workspace first (cargo build --workspace)",
-            dir.join(b).display()
-        );
-    }
-    dir
+    binaries_in(
+        dir,
+        &[
+            "folla_run",
+            "folla_sim",
+            "folla_perception",
+            "folla_planner",
+            "folla_controller",
+            "folla_record",
+        ],
+    )
 }
 
 fn out_dir(name: &str) -> PathBuf {

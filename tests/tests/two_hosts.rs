@@ -20,7 +20,7 @@
 //! in a plain `cargo test`; CI runs them with `--include-ignored`.
 
 use folla_msgs::geometry_msgs::Twist;
-use folla_system_tests::{workspace_root, Host, Link, NetnsRun, Peer, RunOutput};
+use folla_system_tests::{binaries_in, workspace_root, Host, Link, NetnsRun, Peer, RunOutput};
 use serde_json::Value;
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
@@ -41,22 +41,18 @@ fn bin_dir() -> PathBuf {
         .and_then(Path::parent)
         .expect("target/<profile>")
         .to_path_buf();
-    for b in [
-        "folla_sim",
-        "folla_perception",
-        "folla_planner",
-        "folla_controller",
-        "folla_record",
-        "folla_goal",
-        "folla_link",
-    ] {
-        assert!(
-            dir.join(b).is_file(),
-            "{} missing: build the workspace first (cargo build --workspace)",
-            dir.join(b).display()
-        );
-    }
-    dir
+    binaries_in(
+        dir,
+        &[
+            "folla_sim",
+            "folla_perception",
+            "folla_planner",
+            "folla_controller",
+            "folla_record",
+            "folla_goal",
+            "folla_link",
+        ],
+    )
 }
 
 fn out_dir(name: &str) -> PathBuf {

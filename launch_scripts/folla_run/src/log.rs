@@ -87,6 +87,10 @@ pub struct RunLog {
     pub steps: Vec<StepRecord>,
     /// Times of the controller's replan requests, s.
     pub replan_times: Vec<f64>,
+    /// The controller's (cumulative) replan count when this log began: 0 for a run, the
+    /// previous leg's count for a soak's next leg ([`RunLog::next_leg`]).
+    #[serde(skip)]
+    replan_base: usize,
     /// Wall time of each controller step, ms.
     pub controller_step_ms: Vec<f64>,
     /// Wall time of each plan (first and replans), ms.
@@ -110,6 +114,7 @@ impl RunLog {
             plans: Vec::new(),
             steps: Vec::new(),
             replan_times: Vec::new(),
+            replan_base: 0,
             controller_step_ms: Vec::new(),
             planner_replan_ms: Vec::new(),
             side_changes: None,
@@ -117,6 +122,14 @@ impl RunLog {
             samples: Vec::new(),
             report: None,
         }
+    }
+
+    /// An empty log for the next leg of a continuing run (same scenario, variant and limits),
+    /// counting only the replans made from now on.
+    pub fn next_leg(&self) -> Self {
+        let mut next = Self::new(&self.scenario, self.variant, self.limits);
+        next.replan_base = self.replan_base + self.replan_times.len();
+        next
     }
 
     /// A `/plan` heard at `t`: the first is the initial plan, later ones replans. The
@@ -148,6 +161,7 @@ impl RunLog {
                 self.controller_step_ms.push(ms);
             }
             let n = number(s, keys::REPLANS).map_or(0, |n| n as usize);
+            let n = n.saturating_sub(self.replan_base);
             while self.replan_times.len() < n {
                 self.replan_times.push(r.t);
             }

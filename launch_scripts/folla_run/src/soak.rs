@@ -17,13 +17,12 @@
 
 use crate::cli::{apply_sets, SetOverride};
 use crate::headless::{Cores, Lockstep, Msg, Variant, GOAL_TIME};
-use crate::log::{Limits, RunLog};
 use crate::node_params::RunParams;
 use crate::nonfinite::NonFinite;
 use anyhow::Context as _;
 use folla_planner::PlannerInput;
-use folla_sim::scenario::{PedestrianModel, PedestrianSpec, Scenario};
-use folla_types::{Polygon, Pose2, Vec2, World};
+use folla_sim::scenario::{square, PedestrianModel, PedestrianSpec, Scenario};
+use folla_types::{Pose2, Vec2, World};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::Serialize;
@@ -233,15 +232,6 @@ pub fn soak_scenario(seed: u64, people: usize) -> anyhow::Result<Scenario> {
     })
 }
 
-fn square(c: Vec2, half: f64) -> Polygon {
-    Polygon::new(vec![
-        Vec2::new(c.x - half, c.y - half),
-        Vec2::new(c.x + half, c.y - half),
-        Vec2::new(c.x + half, c.y + half),
-        Vec2::new(c.x - half, c.y + half),
-    ])
-}
-
 /// A uniformly drawn point at least `clearance` from every wall and pillar.
 fn free_point(world: &World, rng: &mut ChaCha8Rng, clearance: f64) -> Vec2 {
     let [x0, y0, x1, y1] = world.bounds;
@@ -284,8 +274,6 @@ pub fn rss_kib() -> Option<u64> {
 struct Current {
     goal: Vec2,
     start_s: f64,
-    /// The controller's replan count when it began.
-    replans_before: usize,
 }
 
 /// Runs the soak with the nodes' parameters from `params_dir`
@@ -303,7 +291,6 @@ pub fn run(
     let mut scenario = soak_scenario(opts.seed, opts.people)?;
     apply_sets(&mut scenario, sets);
     let params = RunParams::load(params_dir, &scenario, &scenario.name)?;
-    let limits = Limits::of(&params);
     let bounds = Bounds::of(&params, opts);
     let mut lockstep = Lockstep::new(&scenario, &params, Variant::Full)?;
     let mut rng = ChaCha8Rng::seed_from_u64(opts.seed ^ 0x5EED_50A4);
@@ -313,9 +300,6 @@ pub fn run(
     let mut current: Option<Current> = None;
     let mut next_goal = Some(scenario.goal);
     let mut next_sample = 0.0;
-    // The controller's replan count is cumulative, and so is the count a fresh log takes
-    // from its first status: a leg's replans are the difference.
-    let mut replans_before = 0;
     loop {
         let now = lockstep.step(|now, _| {
             let t = now.as_seconds();
@@ -328,11 +312,7 @@ pub fn run(
         // A goal just given becomes the current leg.
         if current.is_none() && next_goal.is_none() {
             let goal = cores.sim.simulation().record().goal();
-            current = Some(Current {
-                goal,
-                start_s: t,
-                replans_before,
-            });
+            current = Some(Current { goal, start_s: t });
         }
         retarget_people(cores, &mut rng, goal_tolerance);
         if t >= next_sample {
@@ -355,8 +335,7 @@ pub fn run(
             .context("no free goal for the chair")?;
         let c = current.take().expect("a current leg");
         legs.push(close_leg(cores, &c, t, outcome, Some(goal)));
-        replans_before = cores.log.replan_times.len().max(replans_before);
-        cores.log = RunLog::new(&scenario, Variant::Full, limits);
+        cores.log = cores.log.next_leg();
         next_goal = Some(goal);
     }
     let wall_s = wall.elapsed().as_secs_f64();
@@ -416,11 +395,7 @@ fn close_leg(cores: &mut Cores, c: &Current, t: f64, outcome: Outcome, next: Opt
         collisions_by_wheelchair: report.collisions_by_wheelchair,
         wall_collisions: report.wall_collisions,
         min_distance_m: report.min_distance_m,
-        replans: cores
-            .log
-            .replan_times
-            .len()
-            .saturating_sub(c.replans_before),
+        replans: cores.log.replan_times.len(),
     }
 }
 

@@ -13,7 +13,7 @@
 use std::path::PathBuf;
 use std::time::Duration;
 
-use folla_system_tests::{venv_python, workspace_root, NetnsRun, Peer};
+use folla_system_tests::{binaries_in, venv_python, workspace_root, NetnsRun, Peer};
 
 /// Three real-time runs of ≈ 35 s each on an idle machine; generous for a loaded one.
 const TIMEOUT: Duration = Duration::from_secs(420);
@@ -21,19 +21,15 @@ const TIMEOUT: Duration = Duration::from_secs(420);
 fn bin_dir() -> PathBuf {
     let exe = PathBuf::from(env!("CARGO_BIN_EXE_folla_goal"));
     let dir = exe.parent().expect("bin dir").to_path_buf();
-    for b in [
-        "folla_sim",
-        "folla_perception",
-        "folla_planner",
-        "folla_controller",
-    ] {
-        assert!(
-            dir.join(b).is_file(),
-            "{} missing: build the workspace first (cargo build --workspace)",
-            dir.join(b).display()
-        );
-    }
-    dir
+    binaries_in(
+        dir,
+        &[
+            "folla_sim",
+            "folla_perception",
+            "folla_planner",
+            "folla_controller",
+        ],
+    )
 }
 
 #[test]

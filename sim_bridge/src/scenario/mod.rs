@@ -15,7 +15,7 @@ mod random;
 pub use error::{ScenarioError, ScenarioErrorKind};
 pub use locate::locate;
 pub use random::{
-    parse_random_origin, parse_random_spec, random_scenario, random_scenarios, RandomSpec,
+    parse_random_origin, parse_random_spec, random_scenario, random_scenarios, square, RandomSpec,
     GOAL_CLEARANCE,
 };
 

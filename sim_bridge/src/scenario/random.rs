@@ -63,7 +63,8 @@ fn mix(mut z: u64) -> u64 {
     z ^ (z >> 31)
 }
 
-fn square(c: Vec2, half: f64) -> Polygon {
+/// The axis-aligned square of half-side `half` around `c`, counter-clockwise (a pillar).
+pub fn square(c: Vec2, half: f64) -> Polygon {
     Polygon::new(vec![
         Vec2::new(c.x - half, c.y - half),
         Vec2::new(c.x + half, c.y - half),
