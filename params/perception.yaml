@@ -21,6 +21,11 @@ perception:
     cluster_distance: 0.15
     # DBSCAN minimum points (the point itself included) for a core point. Range [1, 1000].
     cluster_min_points: 3
+    # Beyond the thesis: a coasting track's published radius grows by this much per second since
+    # its last update, m/s: an unseen person's predicted place grows less certain (a velocity
+    # error of a few cm/s drifts it by centimetres), and the controller keeps r_c from the radius.
+    # 0 publishes the virtual box as last seen. Range [0, 1].
+    coast_radius_growth: 0.05
     # In beam order, a point closer than this to the previous kept one is dropped (close range
     # beams are ~1 cm apart: they add cost, not information); the last point of a run is always
     # kept. 0 keeps every point. m, range [0, 0.2].
@@ -50,6 +55,16 @@ perception:
     # larger than this factor × `body_radius` is split between them (pedestrians passing close).
     # Range [1, 10].
     merged_cluster_factor: 1.3
+    # Beyond the thesis: a confirmed track coasting unseen, but hidden (no lidar saw through its
+    # predicted place: someone or something in front of it, or no return on its bearing), is
+    # published and kept alive while its last update is at most this old, s. A person walking
+    # behind another stays visible to the controller; one whose place the lidars see through is
+    # dropped after `publish_coast_time`. Range [publish_coast_time, 60].
+    occluded_coast_time: 2.0
+    # A track gets that credit only once it has been seen (first to last detection) for at least
+    # this long, s: a short-lived track is more likely clutter, or a duplicate of one person, than
+    # a person. Range [0, 60].
+    occlusion_min_seen_time: 1.0
     # Map value from which a cell counts as occupied (0..=100, nav_msgs/OccupancyGrid). Unknown
     # cells (−1) are never occupied. Range [1, 100].
     occupied_threshold: 50

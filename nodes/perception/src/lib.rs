@@ -15,7 +15,8 @@
 //! 3. [`clustering`]: DBSCAN with a grid hash.
 //! 4. [`virtual_box`]: Welzl's minimum enclosing circle, never below the body radius.
 //! 5. [`tracker`]: a constant-velocity Kalman filter per track, gated Hungarian association,
-//!    M-of-N birth, timeout death, stable ids.
+//!    M-of-N birth, timeout death, stable ids; [`occlusion`] tells a coasting track hidden
+//!    behind someone (still published) from one whose place the lidars see through.
 //!
 //! [`input`] judges a message's stamp against the node clock (stale, ahead, out of order)
 //! before the node uses it; [`ros_convert`] holds the node's own message conversions (a
@@ -66,6 +67,7 @@ pub mod clustering;
 pub mod error;
 pub mod input;
 pub mod node;
+pub mod occlusion;
 pub mod params;
 mod perception;
 pub mod ros_convert;

@@ -94,6 +94,21 @@ pub struct PerceptionParams {
     /// prediction keeps an occluded pedestrian visible to the planner for a while).
     /// Range [0, track_timeout].
     pub publish_coast_time: f64,
+    /// Beyond the thesis: a confirmed track coasting unseen, but hidden (no lidar saw through
+    /// its predicted place: someone or something in front of it, or no return on its bearing),
+    /// is published and kept alive while its last update is at most this old, s. A person
+    /// walking behind another stays visible to the controller; one whose place the lidars see
+    /// through is dropped after `publish_coast_time`. Range [publish_coast_time, 60].
+    pub occluded_coast_time: f64,
+    /// A track gets that credit only once it has been seen (first to last detection) for at
+    /// least this long, s: a short-lived track is more likely clutter, or a duplicate of one
+    /// person, than a person. Range [0, 60].
+    pub occlusion_min_seen_time: f64,
+    /// Beyond the thesis: a coasting track's published radius grows by this much per second
+    /// since its last update, m/s: an unseen person's predicted place grows less certain (a
+    /// velocity error of a few cm/s drifts it by centimetres), and the controller keeps r_c
+    /// from the radius. 0 publishes the virtual box as last seen. Range [0, 1].
+    pub coast_radius_growth: f64,
     /// Gain of the low-pass filter on a track's radius (1 = last measurement). Range (0, 1].
     pub radius_filter_gain: f64,
     /// A cluster whose enclosing circle holds two or more confirmed tracks' predictions and is
@@ -137,6 +152,9 @@ impl Default for PerceptionParams {
             birth_window: 5,
             track_timeout: 2.0,
             publish_coast_time: 1.0,
+            occluded_coast_time: 2.0,
+            occlusion_min_seen_time: 1.0,
+            coast_radius_growth: 0.05,
             radius_filter_gain: 0.3,
             merged_cluster_factor: 1.3,
             record_inputs: false,
@@ -248,6 +266,19 @@ impl NodeParameters for PerceptionParams {
             0.0,
             self.track_timeout,
         )?;
+        check_range(
+            "occluded_coast_time",
+            self.occluded_coast_time,
+            self.publish_coast_time,
+            60.0,
+        )?;
+        check_range(
+            "occlusion_min_seen_time",
+            self.occlusion_min_seen_time,
+            0.0,
+            60.0,
+        )?;
+        check_range("coast_radius_growth", self.coast_radius_growth, 0.0, 1.0)?;
         check_range(
             "radius_filter_gain",
             self.radius_filter_gain,

@@ -3,6 +3,7 @@
 
 use crate::clustering::{Clusterer, Clusters};
 use crate::error::PerceptionError;
+use crate::occlusion;
 use crate::params::PerceptionParams;
 use crate::scan::Sweep;
 use crate::static_filter::{
@@ -35,6 +36,8 @@ pub struct CycleStats {
     pub too_large: usize,
     /// Virtual boxes handed to the tracker.
     pub detections: usize,
+    /// Confirmed tracks coasting hidden (published beyond `publish_coast_time`).
+    pub hidden_tracks: usize,
 }
 
 /// Lidar points → pedestrians. Call [`Perception::update`] once per cycle with the sweeps of
@@ -89,6 +92,9 @@ impl Perception {
             birth_window: params.birth_window,
             track_timeout: params.track_timeout,
             publish_coast_time: params.publish_coast_time,
+            occluded_coast_time: params.occluded_coast_time,
+            occlusion_min_seen_time: params.occlusion_min_seen_time,
+            coast_radius_growth: params.coast_radius_growth,
             radius_filter_gain: params.radius_filter_gain,
         });
         Ok(Self {
@@ -284,7 +290,10 @@ impl Perception {
             center: b.circle.center,
             radius: b.circle.radius,
         }));
-        self.tracker.correct(&self.detections);
+        self.tracker.correct_with(&self.detections, |t| {
+            occlusion::hidden(t.position(), t.radius, sweeps)
+        });
+        stats.hidden_tracks = self.tracker.tracks().iter().filter(|t| t.hidden).count();
         self.stats = stats;
         Ok(self.tracker.obstacles())
     }

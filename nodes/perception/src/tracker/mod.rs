@@ -14,6 +14,10 @@
 //! Out of range or occluded means not seen: a track without a detection coasts on its
 //! prediction. It stays alive for `track_timeout` (so a pedestrian hidden for a second keeps
 //! its id), but is published only while confirmed and updated within `publish_coast_time`.
+//! A confirmed track the caller finds *hidden* (no lidar saw through its predicted place,
+//! [`crate::occlusion`]) is published and kept alive longer, up to `occluded_coast_time`: a
+//! person walking behind another for two seconds is still there, and the controller must
+//! still see them. Only tracks seen for `occlusion_min_seen_time` get that credit.
 
 mod hungarian;
 mod kalman;
@@ -39,6 +43,9 @@ pub struct TrackerParams {
     pub birth_window: u32,
     pub track_timeout: f64,
     pub publish_coast_time: f64,
+    pub occluded_coast_time: f64,
+    pub occlusion_min_seen_time: f64,
+    pub coast_radius_growth: f64,
     pub radius_filter_gain: f64,
 }
 
@@ -67,6 +74,9 @@ pub struct Track {
     pub last_update: f64,
     /// Whether the last cycle updated it.
     pub updated: bool,
+    /// Whether the last cycle found it coasting out of every lidar's clear view (only judged
+    /// for confirmed tracks coasting beyond `publish_coast_time`).
+    pub hidden: bool,
     /// Hit history, one bit per cycle, newest in bit 0.
     hits: u32,
     /// Cycles lived, saturating.
@@ -152,8 +162,20 @@ impl Tracker {
     }
 
     /// Second half of a cycle (after [`Tracker::predict`]): associates `detections`, updates,
-    /// gives birth, confirms and buries tracks.
+    /// gives birth, confirms and buries tracks. No track counts as hidden.
     pub fn correct(&mut self, detections: &[Detection]) {
+        self.correct_with(detections, |_| false);
+    }
+
+    /// [`Tracker::correct`], with `hidden(track)` judging each confirmed track that coasts
+    /// beyond `publish_coast_time` (but within `occluded_coast_time`) after being seen for at
+    /// least `occlusion_min_seen_time`: a hidden one stays published and alive. (A short-lived
+    /// track is more likely clutter, or a duplicate of a person, than a person.)
+    pub fn correct_with(
+        &mut self,
+        detections: &[Detection],
+        mut hidden: impl FnMut(&Track) -> bool,
+    ) {
         let Some(stamp) = self.stamp else {
             return;
         };
@@ -213,10 +235,20 @@ impl Tracker {
                     born: stamp,
                     last_update: stamp,
                     updated: true,
+                    hidden: false,
                     hits: 1,
                     cycles: 1,
                 });
             }
+        }
+
+        for t in &mut self.tracks {
+            let age = stamp - t.last_update;
+            t.hidden = t.is_confirmed()
+                && t.last_update - t.born >= p.occlusion_min_seen_time
+                && age > p.publish_coast_time
+                && age <= p.occluded_coast_time
+                && hidden(t);
         }
 
         let window = if p.birth_window >= 32 {
@@ -226,7 +258,7 @@ impl Tracker {
         };
         let next_id = &mut self.next_id;
         self.tracks.retain_mut(|t| {
-            if stamp - t.last_update > p.track_timeout {
+            if stamp - t.last_update > p.track_timeout && !t.hidden {
                 return false;
             }
             if t.id.is_none() {
@@ -248,16 +280,25 @@ impl Tracker {
         Ok(())
     }
 
-    /// What is published: confirmed tracks updated within `publish_coast_time`, by id.
+    /// What is published: confirmed tracks updated within `publish_coast_time`, or hidden
+    /// (and so within `occluded_coast_time`), by id. A coasting track's radius grows by
+    /// `coast_radius_growth` per second unseen: its prediction's error grows too, and the
+    /// controller keeps its distance from the radius.
     pub fn obstacles(&self) -> Vec<Obstacle> {
         let Some(stamp) = self.stamp else {
             return Vec::new();
         };
+        let coast = self.params.publish_coast_time;
         let mut out: Vec<Obstacle> = self
             .tracks
             .iter()
-            .filter(|t| t.is_confirmed() && stamp - t.last_update <= self.params.publish_coast_time)
-            .map(Track::obstacle)
+            .filter(|t| t.is_confirmed() && (t.hidden || stamp - t.last_update <= coast))
+            .map(|t| {
+                let unseen = (stamp - t.last_update).max(0.0);
+                let mut o = t.obstacle();
+                o.radius += self.params.coast_radius_growth * unseen;
+                o
+            })
             .collect();
         out.sort_by_key(|o| o.id);
         out
@@ -298,6 +339,9 @@ mod tests {
             birth_window: 5,
             track_timeout: 2.0,
             publish_coast_time: 1.0,
+            occluded_coast_time: 3.0,
+            occlusion_min_seen_time: 0.3,
+            coast_radius_growth: 0.0,
             radius_filter_gain: 0.3,
         }
     }
@@ -343,6 +387,86 @@ mod tests {
         assert!(tr.obstacles().is_empty());
         assert_eq!(tr.tracks().len(), 1);
         tr.step(0.4 + 2.1, &[]).unwrap();
+        assert!(tr.tracks().is_empty());
+    }
+
+    #[test]
+    fn a_hidden_track_stays_published_and_alive_up_to_the_occluded_coast_time() {
+        let mut tr = Tracker::new(params());
+        for k in 0..5 {
+            tr.step(0.1 * k as f64, &[det(1.0 + 0.05 * k as f64, 0.0)])
+                .unwrap();
+        }
+        let hidden_step = |tr: &mut Tracker, t: f64, hidden: bool| {
+            tr.predict(t).unwrap();
+            let mut judged = 0;
+            tr.correct_with(&[], |_| {
+                judged += 1;
+                hidden
+            });
+            judged
+        };
+        // Within publish_coast_time nothing needs judging.
+        assert_eq!(hidden_step(&mut tr, 0.4 + 0.9, true), 0);
+        // Hidden: published past publish_coast_time and alive past track_timeout.
+        for t in [1.5, 2.1, 2.9] {
+            assert_eq!(hidden_step(&mut tr, 0.4 + t, true), 1);
+            assert_eq!(tr.obstacles().len(), 1, "hidden at {t} s");
+        }
+        // Seen through at last: unpublished, and dead (older than track_timeout).
+        assert_eq!(hidden_step(&mut tr, 0.4 + 2.95, false), 1);
+        assert!(tr.obstacles().is_empty());
+        assert!(tr.tracks().is_empty());
+    }
+
+    #[test]
+    fn a_coasting_track_grows_by_the_coast_radius_growth() {
+        let mut p = params();
+        p.coast_radius_growth = 0.05;
+        let mut tr = Tracker::new(p);
+        for k in 0..5 {
+            tr.step(0.1 * k as f64, &[det(1.0, 0.0)]).unwrap();
+        }
+        let seen = tr.obstacles()[0].radius;
+        tr.step(0.4 + 0.8, &[]).unwrap();
+        let unseen = tr.obstacles()[0].radius;
+        assert!(
+            (unseen - seen - 0.05 * 0.8).abs() < 1e-12,
+            "{seen} → {unseen}"
+        );
+        tr.step(0.4 + 0.9, &[det(1.0, 0.0)]).unwrap();
+        assert!(
+            tr.obstacles()[0].radius < seen + 1e-9,
+            "seen again: back to the box"
+        );
+    }
+
+    #[test]
+    fn a_short_lived_track_gets_no_occlusion_credit() {
+        let mut p = params();
+        p.occlusion_min_seen_time = 1.0;
+        let mut tr = Tracker::new(p);
+        for k in 0..5 {
+            tr.step(0.1 * k as f64, &[det(1.0, 0.0)]).unwrap();
+        }
+        tr.predict(0.4 + 1.5).unwrap();
+        tr.correct_with(&[], |_| true);
+        assert!(tr.obstacles().is_empty());
+        assert!(!tr.tracks()[0].hidden);
+    }
+
+    #[test]
+    fn a_hidden_track_dies_after_the_occluded_coast_time() {
+        let mut tr = Tracker::new(params());
+        for k in 0..5 {
+            tr.step(0.1 * k as f64, &[det(1.0, 0.0)]).unwrap();
+        }
+        tr.predict(0.4 + 2.5).unwrap();
+        tr.correct_with(&[], |_| true);
+        assert_eq!(tr.obstacles().len(), 1);
+        tr.predict(0.4 + 3.1).unwrap();
+        tr.correct_with(&[], |_| true);
+        assert!(tr.obstacles().is_empty());
         assert!(tr.tracks().is_empty());
     }
 
