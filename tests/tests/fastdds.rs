@@ -14,12 +14,17 @@
 //!   number and the client's reply reader GUID, and a new plan to the goal;
 //! - `ros2 action send_goal --feedback /navigate_to_pose` from Fast DDS: the goal is accepted
 //!   (send_goal through the same request/reply mapping), feedback comes at ≥ 2 Hz with the
-//!   distance remaining shrinking to the goal, and get_result says succeeded.
+//!   distance remaining shrinking to the goal, and get_result says succeeded;
+//! - secured (SROS2, DDS Security's builtin plugins on both sides): every node and the
+//!   driver with its enclave, the Fast DDS peer with its own (`ROS_SECURITY_*` as rcl reads
+//!   them, the plugin properties rmw_fastrtps sets): it reads `/odom`, `/plan` and `/cmd_vel`
+//!   and sends `/goal_pose`; a Fast DDS participant without an identity hears nothing.
 //!
 //! The peer is built by `launch_scripts/setup` into `<target>/fastdds/`; the node binaries
 //! must be built (`cargo build --workspace`). Each test prints the Fast DDS version it ran.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
+use std::process::Command;
 use std::sync::Mutex;
 use std::time::{Duration, Instant};
 
@@ -90,6 +95,18 @@ fn node(name: &str, binary: &str, params: &str) -> Peer {
 /// The simulated driver on `scenario`, its nodes, and the given Fast DDS peers after them, all
 /// on `domain` (each run its own: namespaces do not separate Fast DDS's shared-memory ports).
 fn with_system(scenario: &str, domain: u32, peers: Vec<Peer>, timeout: Duration) -> RunOutput {
+    with_secured_system(scenario, domain, None, peers, timeout)
+}
+
+/// [`with_system`], and with `keystore` every node and the simulated driver secured with its
+/// enclave of it (Enforce).
+fn with_secured_system(
+    scenario: &str,
+    domain: u32,
+    keystore: Option<&Path>,
+    peers: Vec<Peer>,
+    timeout: Duration,
+) -> RunOutput {
     let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
     let system = vec![
         Peer::new("version", &[fastdds_peer(), "version".into()]),
@@ -114,6 +131,10 @@ fn with_system(scenario: &str, domain: u32, peers: Vec<Peer>, timeout: Duration)
         .background()
         .delay(0.5),
     ];
+    let system: Vec<Peer> = match keystore {
+        Some(k) => system.into_iter().map(|p| secured(p, k, None)).collect(),
+        None => system,
+    };
     let domain = domain.to_string();
     let out = system
         .into_iter()
@@ -326,4 +347,158 @@ fn fastdds_navigate_to_pose_action_reaches_the_goal() {
     if r["layout"] == "jazzy" {
         assert_eq!(r["error_code"], 0, "{r}");
     }
+}
+
+/// `peer` with SROS2 security on (Enforce) from `keystore`: its enclave is `enclave`, else
+/// the one its node name selects (the Fast DDS peer's default: `/fastdds_peer`).
+fn secured(peer: Peer, keystore: &Path, enclave: Option<&str>) -> Peer {
+    let p = peer
+        .env("ROS_SECURITY_ENABLE", "true")
+        .env("ROS_SECURITY_STRATEGY", "Enforce")
+        .env("ROS_SECURITY_KEYSTORE", &keystore.display().to_string());
+    match enclave {
+        Some(e) => p.env("ROS_SECURITY_ENCLAVE_OVERRIDE", e),
+        None => p,
+    }
+}
+
+/// The Fast DDS peer's enclaves: what the tool commands of the secured test need, and one
+/// that may read `/plan` only.
+const FASTDDS_POLICY: &str = "/fastdds_peer pub=/goal_pose sub=/odom,/plan,/cmd_vel\n\
+    /fastdds_plan_only sub=/plan\n";
+
+/// A keystore (`launch_scripts/keystore`) for `domain` with the Fast DDS peer's enclaves.
+fn fastdds_keystore(name: &str, domain: u32) -> PathBuf {
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(name);
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).expect("the keystore's directory");
+    let policy = dir.with_extension("policy");
+    std::fs::write(&policy, FASTDDS_POLICY).expect("the policy file");
+    let out = Command::new(workspace_root().join("launch_scripts/keystore"))
+        .arg("--policy")
+        .arg(&policy)
+        .arg("--domain")
+        .arg(domain.to_string())
+        .arg(&dir)
+        .output()
+        .expect("launch_scripts/keystore runs");
+    assert!(
+        out.status.success(),
+        "keystore: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    dir
+}
+
+#[test]
+#[ignore = "needs Fast DDS (launch_scripts/setup) and network namespaces: run launch_scripts/test"]
+fn a_secured_fastdds_peer_talks_to_the_secured_nodes() {
+    let started = Instant::now();
+    let domain = 33;
+    let keystore = fastdds_keystore("fastdds_secure_keystore", domain);
+    let ks = keystore.as_path();
+    let out = with_secured_system(
+        "scenarios/thesis_sim1.yaml",
+        domain,
+        Some(ks),
+        vec![
+            secured(
+                fastdds("echo_odom", &["echo", "/odom", "50", "30"]),
+                ks,
+                None,
+            )
+            .delay(0.5),
+            secured(
+                fastdds("echo_plan", &["echo", "/plan", "1", "30"]),
+                ks,
+                None,
+            ),
+            secured(
+                fastdds("echo_cmd_vel", &["echo", "/cmd_vel", "20", "30"]),
+                ks,
+                None,
+            ),
+            // Controls: without an identity nothing arrives; with an identity whose
+            // permissions lack /odom, Fast DDS refuses the reader itself.
+            fastdds("plain_odom", &["echo", "/odom", "1", "8"]),
+            secured(
+                fastdds("plan_only_odom", &["echo", "/odom", "1", "8"]),
+                ks,
+                Some("/fastdds_plan_only"),
+            ),
+            secured(
+                fastdds("goal", &["pub-goal", "7.0", "2.0", "0.0", "25"]),
+                ks,
+                None,
+            )
+            .delay(2.0),
+        ],
+        Duration::from_secs(60),
+    );
+    println!("run took {:.1} s", started.elapsed().as_secs_f64());
+    let dump = out.dump();
+    assert!(!out.timed_out, "{dump}");
+    // Every node ran secured.
+    for node in ["perception", "planner", "controller", "sim"] {
+        assert!(
+            out.peer(node).stderr.contains("DDS security on"),
+            "{node} not secured\n{dump}"
+        );
+    }
+    for p in ["echo_odom", "echo_plan", "echo_cmd_vel", "goal"] {
+        let peer = out.peer(p);
+        assert_eq!(peer.code, Some(0), "{p} failed\n{dump}");
+        assert!(
+            peer.stderr.contains("DDS security on")
+                && peer.stderr.contains("enclaves/fastdds_peer"),
+            "{p} not secured\n{dump}"
+        );
+    }
+
+    // /odom from the secured simulated driver into secured Fast DDS: the chair's odometry.
+    let odom = json_lines(&out, "echo_odom", "ODOM");
+    assert_eq!(odom.len(), 50, "{dump}");
+    for o in &odom {
+        assert_eq!(
+            (&o["frame"], &o["child_frame"]),
+            (&"odom".into(), &"base_link".into())
+        );
+        let (x, y) = (num(&o["position"][0]), num(&o["position"][1]));
+        assert!((0.0..=10.0).contains(&x) && (0.0..=5.0).contains(&y), "{o}");
+    }
+    let stamps: Vec<f64> = odom.iter().map(|o| num(&o["stamp"])).collect();
+    assert!(stamps.windows(2).all(|w| w[1] > w[0]), "{stamps:?}");
+
+    // /goal_pose from secured Fast DDS into the secured planner (RustDDS checked the Fast DDS
+    // peer's permissions to match it), and its /plan back: from the start to that goal.
+    let goal = &json_lines(&out, "goal", "GOAL_SENT")[0];
+    assert!(goal["matched"].as_i64() >= Some(1), "{goal}");
+    let plans = json_lines(&out, "echo_plan", "PLAN");
+    assert_eq!(plans.len(), 1, "{dump}");
+    assert_plan_to_goal(&plans[0], START, 0.3, "/plan");
+    // And the controller drives it: finite commands, forward.
+    let cmds = json_lines(&out, "echo_cmd_vel", "CMD_VEL");
+    assert_eq!(cmds.len(), 20, "{dump}");
+    assert!(
+        cmds.iter().any(|c| num(&c["linear"][0]) > 0.05),
+        "the chair never moved forward: {cmds:?}"
+    );
+
+    // The controls: an unsecured Fast DDS participant hears nothing of the secured nodes;
+    // the /plan-only identity is refused a /odom reader by its own access control.
+    let plain = out.peer("plain_odom");
+    assert_eq!(plain.code, Some(1), "{dump}");
+    assert!(json_lines(&out, "plain_odom", "ODOM").is_empty(), "{dump}");
+    let plan_only = out.peer("plan_only_odom");
+    assert_eq!(plan_only.code, Some(1), "{dump}");
+    // Fast DDS logs to stdout, the peer's own error goes to stderr.
+    assert!(
+        plan_only
+            .stdout
+            .contains("rt/odom topic not found in allow rule")
+            && plan_only
+                .stderr
+                .contains("cannot create a reader on rt/odom"),
+        "{dump}"
+    );
 }

@@ -127,6 +127,27 @@ int echo_cmd_vel(Participant& p, int count, Clock::time_point deadline) {
     return n == count ? 0 : 1;
 }
 
+int echo_odom(Participant& p, int count, Clock::time_point deadline) {
+    auto r = p.reader(p.topic<nm::Odometry_PubSubType>("rt/odom"), qos_default());
+    int n = 0;
+    while (n < count) {
+        auto got = take_next<nm::Odometry_>(r, deadline);
+        if (!got) break;
+        const nm::Odometry_& o = got->first;
+        JsonObject j;
+        j.str("frame", o.header().frame_id())
+            .str("child_frame", o.child_frame_id())
+            .num("stamp", seconds(o.header().stamp()))
+            .raw("position", xy(o.pose().pose().position().x(), o.pose().pose().position().y()))
+            .num("yaw", yaw_of(o.pose().pose().orientation()))
+            .num("v", o.twist().twist().linear().x())
+            .num("w", o.twist().twist().angular().z());
+        emit("ODOM", j);
+        ++n;
+    }
+    return n == count ? 0 : 1;
+}
+
 int echo_obstacles(Participant& p, int count, Clock::time_point deadline) {
     auto r = p.reader(p.topic<fm::ObstacleArray_PubSubType>("rt/obstacles"), qos_default());
     int n = 0;
@@ -253,7 +274,8 @@ int cmd_echo(const std::vector<std::string>& a) {
     if (a[0] == "/plan") return echo_plan(p, count, deadline);
     if (a[0] == "/cmd_vel") return echo_cmd_vel(p, count, deadline);
     if (a[0] == "/obstacles") return echo_obstacles(p, count, deadline);
-    throw std::invalid_argument("echo: topic `" + a[0] + "` is not one of /plan, /cmd_vel, /obstacles");
+    if (a[0] == "/odom") return echo_odom(p, count, deadline);
+    throw std::invalid_argument("echo: topic `" + a[0] + "` is not one of /plan, /cmd_vel, /obstacles, /odom");
 }
 
 int cmd_call_replan(const std::vector<std::string>& a) {

@@ -10,7 +10,7 @@ namespace folla_peer {
 int cmd_version();
 /// `pub-goal X Y YAW [TIMEOUT]`: `ros2 topic pub --once /goal_pose geometry_msgs/msg/PoseStamped`.
 int cmd_pub_goal(const std::vector<std::string>& args);
-/// `echo TOPIC COUNT [TIMEOUT]`: `ros2 topic echo TOPIC` for /plan, /cmd_vel, /obstacles.
+/// `echo TOPIC COUNT [TIMEOUT]`: `ros2 topic echo TOPIC` for /plan, /cmd_vel, /obstacles, /odom.
 int cmd_echo(const std::vector<std::string>& args);
 /// `call-replan REASON TRACKING_ERROR [TIMEOUT]`: `ros2 service call /replan folla_msgs/srv/Replan`.
 int cmd_call_replan(const std::vector<std::string>& args);

@@ -14,10 +14,13 @@ const char* USAGE =
     "usage: folla_fastdds_peer COMMAND [ARGS]\n"
     "  version                                   Fast DDS / Fast CDR versions\n"
     "  pub-goal X Y YAW [TIMEOUT]                one PoseStamped on /goal_pose (frame map)\n"
-    "  echo TOPIC COUNT [TIMEOUT]                COUNT messages of /plan, /cmd_vel or /obstacles\n"
+    "  echo TOPIC COUNT [TIMEOUT]                COUNT messages of /plan, /cmd_vel, /obstacles or /odom\n"
     "  call-replan REASON TRACKING_ERROR [TIMEOUT]  one call of the /replan service\n"
     "  navigate X Y YAW [TIMEOUT] [--cancel-after S]  a navigate_to_pose action goal\n"
-    "Environment: ROS_DOMAIN_ID (default 0). Exit codes: 0 done, 1 failed, 2 bad usage.\n";
+    "Environment: ROS_DOMAIN_ID (default 0); ROS_SECURITY_ENABLE=true, ROS_SECURITY_KEYSTORE,\n"
+    "  ROS_SECURITY_ENCLAVE_OVERRIDE (default /fastdds_peer) and ROS_SECURITY_STRATEGY as rcl reads\n"
+    "  them: DDS Security from <keystore>/enclaves/<enclave>/; FOLLA_FASTDDS_SECURITY_LOG=FILE logs\n"
+    "  the security plugins' events there. Exit codes: 0 done, 1 failed, 2 bad usage.\n";
 
 }  // namespace
 

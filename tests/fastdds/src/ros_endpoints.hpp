@@ -26,6 +26,8 @@
 #include <fastdds/dds/topic/TypeSupport.hpp>
 #include <fastdds/rtps/common/WriteParams.h>
 
+#include "security.hpp"
+
 namespace folla_peer {
 
 namespace dds = eprosima::fastdds::dds;
@@ -74,12 +76,21 @@ public:
         dds::DomainParticipantQos pq = dds::PARTICIPANT_QOS_DEFAULT;
         // rmw_fastrtps names the participant after its enclave and announces the enclave in
         // the participant's user data; the transports stay Fast DDS's defaults (UDPv4 and
-        // shared memory), as with ROS_AUTOMATIC_DISCOVERY_RANGE unset.
-        pq.name("/");
-        const std::string enclave = "enclave=/;";
+        // shared memory), as with ROS_AUTOMATIC_DISCOVERY_RANGE unset. With ROS_SECURITY_*
+        // set, the enclave's files secure it (security.hpp).
+        const std::optional<Enclave> secured = enclave_from_env();
+        const std::string name = secured ? secured->name : "/";
+        pq.name(name);
+        const std::string enclave = "enclave=" + name + ";";
         pq.user_data().data_vec(std::vector<eprosima::fastrtps::rtps::octet>(enclave.begin(), enclave.end()));
+        if (secured) pq.properties(security_properties(*secured));
         participant_ = dds::DomainParticipantFactory::get_instance()->create_participant(ros_domain_id(), pq);
-        if (participant_ == nullptr) throw std::runtime_error("cannot create the DDS participant");
+        if (participant_ == nullptr) {
+            throw std::runtime_error(secured ? "cannot create the secured DDS participant (enclave " + secured->dir +
+                                                   "): the security plugins refused its files"
+                                             : std::string("cannot create the DDS participant"));
+        }
+        if (secured) std::fprintf(stderr, "folla_fastdds_peer: DDS security on, enclave %s\n", secured->dir.c_str());
         publisher_ = participant_->create_publisher(dds::PUBLISHER_QOS_DEFAULT);
         subscriber_ = participant_->create_subscriber(dds::SUBSCRIBER_QOS_DEFAULT);
         if (publisher_ == nullptr || subscriber_ == nullptr) throw std::runtime_error("cannot create publisher/subscriber");
