@@ -88,6 +88,15 @@ JsonObject path_json(const nm::Path_& path) {
     return o;
 }
 
+/// An echo's exit code; short of `count`, says how far it got (no writer matched, or one
+/// matched and sent too little).
+int echo_done(dds::DataReader* r, int n, int count) {
+    if (n == count) return 0;
+    std::fprintf(stderr, "echo %s: %d of %d messages before the timeout, %d matched writer(s)\n",
+                 r->get_topicdescription()->get_name().c_str(), n, count, matched_writers(r));
+    return 1;
+}
+
 bool wait_matched_reader(dds::DataWriter* w, Clock::time_point deadline) {
     while (!timed_out(deadline)) {
         if (matched_readers(w) > 0) return true;
@@ -106,7 +115,7 @@ int echo_plan(Participant& p, int count, Clock::time_point deadline) {
         emit("PLAN", path_json(got->first));
         ++n;
     }
-    return n == count ? 0 : 1;
+    return echo_done(r, n, count);
 }
 
 int echo_cmd_vel(Participant& p, int count, Clock::time_point deadline) {
@@ -124,7 +133,7 @@ int echo_cmd_vel(Participant& p, int count, Clock::time_point deadline) {
         emit("CMD_VEL", o);
         ++n;
     }
-    return n == count ? 0 : 1;
+    return echo_done(r, n, count);
 }
 
 int echo_odom(Participant& p, int count, Clock::time_point deadline) {
@@ -145,7 +154,7 @@ int echo_odom(Participant& p, int count, Clock::time_point deadline) {
         emit("ODOM", j);
         ++n;
     }
-    return n == count ? 0 : 1;
+    return echo_done(r, n, count);
 }
 
 int echo_obstacles(Participant& p, int count, Clock::time_point deadline) {
@@ -171,7 +180,7 @@ int echo_obstacles(Participant& p, int count, Clock::time_point deadline) {
         emit("OBSTACLES", o);
         ++n;
     }
-    return n == count ? 0 : 1;
+    return echo_done(r, n, count);
 }
 
 std::string uuid_text(const std::array<uint8_t, 16>& u) {

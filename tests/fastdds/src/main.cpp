@@ -1,10 +1,13 @@
 // folla_fastdds_peer: a Fast DDS participant that talks to folla's nodes as the ROS 2
 // command-line tools do on rmw_fastrtps. Each subcommand prints `TAG {json}` lines.
 #include <cstdio>
+#include <cstdlib>
 #include <exception>
 #include <stdexcept>
 #include <string>
 #include <vector>
+
+#include <fastdds/dds/log/Log.hpp>
 
 #include "commands.hpp"
 
@@ -20,11 +23,22 @@ const char* USAGE =
     "Environment: ROS_DOMAIN_ID (default 0); ROS_SECURITY_ENABLE=true, ROS_SECURITY_KEYSTORE,\n"
     "  ROS_SECURITY_ENCLAVE_OVERRIDE (default /fastdds_peer) and ROS_SECURITY_STRATEGY as rcl reads\n"
     "  them: DDS Security from <keystore>/enclaves/<enclave>/; FOLLA_FASTDDS_SECURITY_LOG=FILE logs\n"
-    "  the security plugins' events there. Exit codes: 0 done, 1 failed, 2 bad usage.\n";
+    "  the security plugins' events there; FOLLA_FASTDDS_LOG=warning|info: Fast DDS's log beyond\n"
+    "  errors. Exit codes: 0 done, 1 failed, 2 bad usage.\n";
+
+/// FOLLA_FASTDDS_LOG=warning|info: Fast DDS's own log (to stdout) beyond its errors.
+void set_log_verbosity() {
+    using eprosima::fastdds::dds::Log;
+    const char* v = std::getenv("FOLLA_FASTDDS_LOG");
+    const std::string level = v == nullptr ? "" : v;
+    if (level == "warning") Log::SetVerbosity(Log::Kind::Warning);
+    if (level == "info") Log::SetVerbosity(Log::Kind::Info);
+}
 
 }  // namespace
 
 int main(int argc, char** argv) {
+    set_log_verbosity();
     if (argc < 2) {
         std::fputs(USAGE, stderr);
         return 2;
