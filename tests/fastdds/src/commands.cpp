@@ -88,6 +88,15 @@ JsonObject path_json(const nm::Path_& path) {
     return o;
 }
 
+/// An echo's exit code; short of `count`, says how far it got (no writer matched, or one
+/// matched and sent too little).
+int echo_done(dds::DataReader* r, int n, int count) {
+    if (n == count) return 0;
+    std::fprintf(stderr, "echo %s: %d of %d messages before the timeout, %d matched writer(s)\n",
+                 r->get_topicdescription()->get_name().c_str(), n, count, matched_writers(r));
+    return 1;
+}
+
 bool wait_matched_reader(dds::DataWriter* w, Clock::time_point deadline) {
     while (!timed_out(deadline)) {
         if (matched_readers(w) > 0) return true;
@@ -106,7 +115,7 @@ int echo_plan(Participant& p, int count, Clock::time_point deadline) {
         emit("PLAN", path_json(got->first));
         ++n;
     }
-    return n == count ? 0 : 1;
+    return echo_done(r, n, count);
 }
 
 int echo_cmd_vel(Participant& p, int count, Clock::time_point deadline) {
@@ -124,7 +133,28 @@ int echo_cmd_vel(Participant& p, int count, Clock::time_point deadline) {
         emit("CMD_VEL", o);
         ++n;
     }
-    return n == count ? 0 : 1;
+    return echo_done(r, n, count);
+}
+
+int echo_odom(Participant& p, int count, Clock::time_point deadline) {
+    auto r = p.reader(p.topic<nm::Odometry_PubSubType>("rt/odom"), qos_default());
+    int n = 0;
+    while (n < count) {
+        auto got = take_next<nm::Odometry_>(r, deadline);
+        if (!got) break;
+        const nm::Odometry_& o = got->first;
+        JsonObject j;
+        j.str("frame", o.header().frame_id())
+            .str("child_frame", o.child_frame_id())
+            .num("stamp", seconds(o.header().stamp()))
+            .raw("position", xy(o.pose().pose().position().x(), o.pose().pose().position().y()))
+            .num("yaw", yaw_of(o.pose().pose().orientation()))
+            .num("v", o.twist().twist().linear().x())
+            .num("w", o.twist().twist().angular().z());
+        emit("ODOM", j);
+        ++n;
+    }
+    return echo_done(r, n, count);
 }
 
 int echo_obstacles(Participant& p, int count, Clock::time_point deadline) {
@@ -150,7 +180,7 @@ int echo_obstacles(Participant& p, int count, Clock::time_point deadline) {
         emit("OBSTACLES", o);
         ++n;
     }
-    return n == count ? 0 : 1;
+    return echo_done(r, n, count);
 }
 
 std::string uuid_text(const std::array<uint8_t, 16>& u) {
@@ -253,7 +283,8 @@ int cmd_echo(const std::vector<std::string>& a) {
     if (a[0] == "/plan") return echo_plan(p, count, deadline);
     if (a[0] == "/cmd_vel") return echo_cmd_vel(p, count, deadline);
     if (a[0] == "/obstacles") return echo_obstacles(p, count, deadline);
-    throw std::invalid_argument("echo: topic `" + a[0] + "` is not one of /plan, /cmd_vel, /obstacles");
+    if (a[0] == "/odom") return echo_odom(p, count, deadline);
+    throw std::invalid_argument("echo: topic `" + a[0] + "` is not one of /plan, /cmd_vel, /obstacles, /odom");
 }
 
 int cmd_call_replan(const std::vector<std::string>& a) {
