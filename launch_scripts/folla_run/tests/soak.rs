@@ -33,9 +33,14 @@ fn ten_minutes_of_goals_keep_memory_flat_outputs_finite_and_end_every_goal() {
             Outcome::Unfinished => assert_eq!(i, last, "only the last goal may be unfinished"),
         }
     }
+    // Navigation still works: at least half of the finished goals are reached. This is a
+    // soak of resources, not a measure of navigation (evaluate is): 20 social-force people in
+    // a 14 × 10 m room at times block every route, and a goal then times out (the two-hour
+    // soak of the README reached 72 % of 104 goals). Eight goals are too few for a tighter
+    // bound to be a property of the system rather than of one run.
     let finished = s.goals - s.unfinished;
     assert!(
-        s.reached * 10 >= finished * 8,
+        s.reached * 2 >= finished,
         "{} of {finished} goals reached",
         s.reached
     );
