@@ -392,12 +392,11 @@ fn fastdds_keystore(name: &str, domain: u32) -> PathBuf {
     dir
 }
 
-#[test]
-#[ignore = "needs Fast DDS (launch_scripts/setup) and network namespaces: run launch_scripts/test"]
-fn a_secured_fastdds_peer_talks_to_the_secured_nodes() {
+/// The secured system on `domain` with the secured Fast DDS peer reading `/odom` and the two
+/// controls (an unsecured participant, an identity without `/odom`).
+fn secured_odom_attempt(domain: u32) -> RunOutput {
     let started = Instant::now();
-    let domain = 33;
-    let keystore = fastdds_keystore("fastdds_secure_keystore", domain);
+    let keystore = fastdds_keystore(&format!("fastdds_secure_keystore_{domain}"), domain);
     let ks = keystore.as_path();
     let out = with_secured_system(
         "scenarios/thesis_sim1.yaml",
@@ -422,7 +421,28 @@ fn a_secured_fastdds_peer_talks_to_the_secured_nodes() {
         ],
         Duration::from_secs(60),
     );
-    println!("run took {:.1} s", started.elapsed().as_secs_f64());
+    println!(
+        "domain {domain}: run took {:.1} s",
+        started.elapsed().as_secs_f64()
+    );
+    out
+}
+
+#[test]
+#[ignore = "needs Fast DDS (launch_scripts/setup) and network namespaces: run launch_scripts/test"]
+fn a_secured_fastdds_peer_talks_to_the_secured_nodes() {
+    // One fresh attempt more when the secured peer got no /odom at all: the RustDDS ↔ Fast
+    // DDS authentication handshake sometimes stalls (docs/interop.md, about 1 attempt in 20
+    // on this machine under load). Everything below is asserted on the last attempt, and a
+    // stalled first attempt is printed whole.
+    let mut out = secured_odom_attempt(33);
+    if json_lines(&out, "echo_odom", "ODOM").is_empty() {
+        println!(
+            "attempt 1: the secured Fast DDS peer got no /odom (handshake stall?); trying again\n{}",
+            out.dump()
+        );
+        out = secured_odom_attempt(34);
+    }
     let dump = out.dump();
     assert!(!out.timed_out, "{dump}");
     // Every node ran secured.
