@@ -5,19 +5,13 @@
 
 mod common;
 
-use common::{sweeps, visible_beams, Ped, SCAN_RATE};
+use common::{nearest, sweeps, visible_beams, Ped, SCAN_RATE};
 use folla_perception::{Perception, PerceptionParams};
 use folla_types::{Obstacle, Pose2, Vec2, World};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
 const SEED: u64 = 5;
-
-fn nearest(obs: &[Obstacle], p: Vec2, within: f64) -> Option<&Obstacle> {
-    obs.iter()
-        .filter(|o| (o.position - p).norm() <= within)
-        .min_by(|a, b| (a.position - p).norm().total_cmp(&(b.position - p).norm()))
-}
 
 /// One run in a 14 × 12 m room with the chair standing at the origin. `shown(k, t)`: whether
 /// pedestrian k is in the world at t (if not, the lidars see what is behind their place).

@@ -3,17 +3,11 @@
 
 mod common;
 
-use common::{sweeps, Ped, SCAN_RATE};
+use common::{nearest, sweeps, Ped, SCAN_RATE};
 use folla_perception::{Perception, PerceptionParams};
 use folla_types::{Obstacle, Pose2, Vec2};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
-
-fn nearest(obs: &[Obstacle], p: Vec2, within: f64) -> Option<&Obstacle> {
-    obs.iter()
-        .filter(|o| (o.position - p).norm() <= within)
-        .min_by(|a, b| (a.position - p).norm().total_cmp(&(b.position - p).norm()))
-}
 
 /// Runs `peds` for `duration` s in free space; `hidden(k, t)` removes pedestrian k from the
 /// lidars' view. Returns, per cycle, the time and the published obstacles.

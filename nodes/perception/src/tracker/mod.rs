@@ -390,13 +390,18 @@ mod tests {
         assert!(tr.tracks().is_empty());
     }
 
+    /// Five cycles 0.1 s apart with `at(k)` the detection: a confirmed track, last updated at
+    /// 0.4 s.
+    fn confirm(tr: &mut Tracker, at: impl Fn(usize) -> Detection) {
+        for k in 0..5 {
+            tr.step(0.1 * k as f64, &[at(k)]).unwrap();
+        }
+    }
+
     #[test]
     fn a_hidden_track_stays_published_and_alive_up_to_the_occluded_coast_time() {
         let mut tr = Tracker::new(params());
-        for k in 0..5 {
-            tr.step(0.1 * k as f64, &[det(1.0 + 0.05 * k as f64, 0.0)])
-                .unwrap();
-        }
+        confirm(&mut tr, |k| det(1.0 + 0.05 * k as f64, 0.0));
         let hidden_step = |tr: &mut Tracker, t: f64, hidden: bool| {
             tr.predict(t).unwrap();
             let mut judged = 0;
@@ -424,9 +429,7 @@ mod tests {
         let mut p = params();
         p.coast_radius_growth = 0.05;
         let mut tr = Tracker::new(p);
-        for k in 0..5 {
-            tr.step(0.1 * k as f64, &[det(1.0, 0.0)]).unwrap();
-        }
+        confirm(&mut tr, |_| det(1.0, 0.0));
         let seen = tr.obstacles()[0].radius;
         tr.step(0.4 + 0.8, &[]).unwrap();
         let unseen = tr.obstacles()[0].radius;
@@ -446,9 +449,7 @@ mod tests {
         let mut p = params();
         p.occlusion_min_seen_time = 1.0;
         let mut tr = Tracker::new(p);
-        for k in 0..5 {
-            tr.step(0.1 * k as f64, &[det(1.0, 0.0)]).unwrap();
-        }
+        confirm(&mut tr, |_| det(1.0, 0.0));
         tr.predict(0.4 + 1.5).unwrap();
         tr.correct_with(&[], |_| true);
         assert!(tr.obstacles().is_empty());
@@ -458,9 +459,7 @@ mod tests {
     #[test]
     fn a_hidden_track_dies_after_the_occluded_coast_time() {
         let mut tr = Tracker::new(params());
-        for k in 0..5 {
-            tr.step(0.1 * k as f64, &[det(1.0, 0.0)]).unwrap();
-        }
+        confirm(&mut tr, |_| det(1.0, 0.0));
         tr.predict(0.4 + 2.5).unwrap();
         tr.correct_with(&[], |_| true);
         assert_eq!(tr.obstacles().len(), 1);

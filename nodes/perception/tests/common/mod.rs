@@ -4,7 +4,7 @@
 #![allow(dead_code)]
 
 use folla_perception::{scan_to_sweep, RawScan, Sweep};
-use folla_types::{Pose2, Segment, Vec2};
+use folla_types::{Obstacle, Pose2, Segment, Vec2};
 use rand::Rng;
 use rand_distr::{Distribution, Normal};
 
@@ -183,6 +183,13 @@ pub fn visible_beams(base: &Pose2, peds: &[(Vec2, f64)], walls: &[Segment], k: u
         }
     }
     count
+}
+
+/// The obstacle nearest to `p` within `within` m, if any.
+pub fn nearest(obs: &[Obstacle], p: Vec2, within: f64) -> Option<&Obstacle> {
+    obs.iter()
+        .filter(|o| (o.position - p).norm() <= within)
+        .min_by(|a, b| (a.position - p).norm().total_cmp(&(b.position - p).norm()))
 }
 
 /// p-th percentile (0..=100) by nearest rank.
