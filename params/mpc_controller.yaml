@@ -83,11 +83,15 @@ mpc_controller:
     qp_solver: "active_set"
     # Input weight r, R = r I (eq. 5.16, 6.2). Range (0, 1e6].
     r: 1.0
-    # Beyond the thesis: added to r_c = r_wc + pedestrian radius in the pedestrian rows, m, for
-    # what they do not see (they are linearised at predicted headings; on a real chair,
-    # perception's error). 0 (the thesis): in the random crowds 0.02 m gave more contacts, not
-    # fewer (the chair then needs the slacks more often). Range [0, 0.5].
-    r_c_margin: 0.0
+    # Beyond the thesis: added to r_c = r_wc + pedestrian radius in the pedestrian rows, m: the
+    # error budget of what the rows do not see, perception's estimate of a person's centre (a few
+    # cm, more while two people overlap) and the rows' linearisation at predicted headings. The
+    # MPC holds r_c exactly against the published estimate, so without it every centimetre of
+    # error is a centimetre into r_c. Measured on `evaluate random:200:1/2/3` (full variant), 0 /
+    # 0.03 / 0.05 m: success 596 / 596 / 596, runs with a contact 34 / 23 / 23, of them the
+    # chair's 5 / 2 / 0, wall runs 2 / 0 / 2, least distance p5 0.70–0.76 / 0.77–0.78 / 0.80–0.81
+    # m, mean time to goal +0.5 s. 0 is the thesis. Range [0, 0.5].
+    r_c_margin: 0.05
     # Publish every input on `~/inputs` (`folla_msgs/InputRecord`) so that the run can be replayed
     # through the same core (`launch_scripts/replay`).
     record_inputs: false
@@ -185,6 +189,6 @@ mpc_controller:
     xy_goal_tolerance: 0.25
     # At the goal, give way to a pedestrian walking into the waiting chair (within r_c +
     # `personal_space_floor` over the horizon, at their velocity): the MPC runs again with a
-    # stationary reference where P stood, moving the chair aside or back and then back; false
+    # stationary reference beside the person's line, stepping the chair aside and then back; false
     # stands still, whatever comes.
     yield_at_goal: true

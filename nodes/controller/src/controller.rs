@@ -511,8 +511,9 @@ impl Controller {
         if self.goal_reached(t, &tracking) {
             match self.yield_at_goal(&pose, obstacles, &tracking) {
                 Some(what) => {
-                    if let Yield::To(_) = what {
-                        tracking = self.standing_reference(&tracking);
+                    if let Yield::To(id) = what {
+                        let walker = obstacles.iter().find(|o| o.id == id);
+                        tracking = self.aside_reference(&tracking, &pose, walker);
                     }
                     diag.yielding = Some(what);
                 }
@@ -764,11 +765,24 @@ impl Controller {
         (from_goal > arrived_at + HOLD_RETURN_TOLERANCE).then_some(Yield::Returning)
     }
 
-    /// While giving way, the reference is where P is, so that only the pedestrian rows move
-    /// the chair (a reference at the goal would pull it back into their way).
-    fn standing_reference(&self, tracking: &Tracking) -> Tracking {
+    /// While giving way, the reference is P's place at the goal stepped across the walker's
+    /// line, clear of it by what makes them no longer walking into the chair (r_c, the r_c
+    /// margin and the personal space floor), and held there (the goal itself would pull the
+    /// chair back into their way).
+    fn aside_reference(
+        &self,
+        tracking: &Tracking,
+        pose: &Pose2,
+        walker: Option<&Obstacle>,
+    ) -> Tracking {
         let n = self.params.horizon;
-        let here = tracking.xi;
+        let p = &self.params;
+        // Anchored where the chair waits: P's reference at the goal, C at the goal.
+        let step = walker.map_or(Vec2::zeros(), |w| {
+            let clearance = p.wheelchair_radius + w.radius + p.r_c_margin + p.personal_space_floor;
+            yielding::step_aside(tracking.goal, pose.position(), w, clearance)
+        });
+        let here = tracking.reference + step;
         Tracking {
             error: 0.0,
             reference: here,

@@ -130,8 +130,8 @@ pub struct ControllerParams {
     pub arrival_blend: f64,
     /// At the goal, give way to a pedestrian walking into the waiting chair (within r_c +
     /// `personal_space_floor` over the horizon, at their velocity): the MPC runs again with a
-    /// stationary reference where P stood, moving the chair aside or back and then back; false
-    /// stands still, whatever comes.
+    /// stationary reference beside the person's line, stepping the chair aside and then back;
+    /// false stands still, whatever comes.
     pub yield_at_goal: bool,
     /// Beyond the thesis: solves the QP again this many times, its rows and steering cost
     /// linearised at headings nearer the last solution's (rather than the previous tick's
@@ -157,10 +157,15 @@ pub struct ControllerParams {
     /// r_c + this margin gets a separating half-plane even when the relative velocity lies
     /// outside the collision cone, m. 0 disables it (thesis behaviour). Range [0, 5].
     pub proximity_margin: f64,
-    /// Beyond the thesis: added to r_c = r_wc + pedestrian radius in the pedestrian rows, m,
-    /// for what they do not see (they are linearised at predicted headings; on a real chair,
-    /// perception's error). 0 (the thesis): in the random crowds 0.02 m gave more contacts,
-    /// not fewer (the chair then needs the slacks more often). Range [0, 0.5].
+    /// Beyond the thesis: added to r_c = r_wc + pedestrian radius in the pedestrian rows, m:
+    /// the error budget of what the rows do not see, perception's estimate of a person's
+    /// centre (a few cm, more while two people overlap) and the rows' linearisation at
+    /// predicted headings. The MPC holds r_c exactly against the published estimate, so
+    /// without it every centimetre of error is a centimetre into r_c. Measured on
+    /// `evaluate random:200:1/2/3` (full variant), 0 / 0.03 / 0.05 m: success 596 / 596 / 596,
+    /// runs with a contact 34 / 23 / 23, of them the chair's 5 / 2 / 0, wall runs 2 / 0 / 2,
+    /// least distance p5 0.70–0.76 / 0.77–0.78 / 0.80–0.81 m, mean time to goal +0.5 s. 0 is
+    /// the thesis. Range [0, 0.5].
     pub r_c_margin: f64,
     /// Most pedestrians given constraints (the nearest ones); fixes the QP's largest shape.
     /// Range [0, 64].
@@ -250,7 +255,7 @@ impl Default for ControllerParams {
             personal_space_front_ratio: 1.5,
             personal_space_floor: 0.45,
             proximity_margin: 0.3,
-            r_c_margin: 0.0,
+            r_c_margin: 0.05,
             max_pedestrians: 20,
             wall_radius: 1.2,
             wall_constraints_per_step: 3,

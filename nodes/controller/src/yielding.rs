@@ -3,9 +3,16 @@
 //! Once the goal is reached the controller stands (exactly zero command). A pedestrian walking
 //! on a line that would bring them within r_c + `personal_space_floor` of the standing chair
 //! within the MPC's horizon is "walking into it": the MPC then runs again with a stationary
-//! reference at the point P stood at on arrival, so its pedestrian rows (eq. 5.79–5.82) move
-//! the chair aside or back within the chair's limits while the reference draws it back once
-//! the way is clear. Beyond the thesis, whose runs end at arrival.
+//! reference beside that person's line ([`step_aside`]), so the chair steps out of their way
+//! within its limits while its pedestrian rows (eq. 5.79–5.82) keep r_c; once the way is clear
+//! the reference draws it back to where it waited. Beyond the thesis, whose runs end at
+//! arrival.
+//!
+//! Why aside and not in place: with a reference where the chair stands, only the pedestrian
+//! rows move it, and they may just as well move it along the person's line, away from them.
+//! Someone walking faster than the chair's v_max then catches up with it (a person at 0.8 m/s
+//! coming diagonally reached 0.22 m in a closed-loop test); a step across their line clears it
+//! within a metre.
 
 use folla_types::{Obstacle, Vec2};
 
@@ -51,6 +58,27 @@ pub fn walking_into(
         .min_by(|a, b| a.1.total_cmp(&b.1))
 }
 
+/// The displacement that moves `anchor` (where the chair waits) straight across `walker`'s
+/// line of walking until it is `clearance` from that line (zero if it already is), on the side
+/// the chair at `c` is on (the walker's right when it stands on the line). The target is
+/// anchored, not taken from where the chair is now: a reference that moved with the chair
+/// would let it flee along the line. A walker standing still (below [`WALKING_SPEED_MIN`])
+/// needs no step.
+pub fn step_aside(anchor: Vec2, c: Vec2, walker: &Obstacle, clearance: f64) -> Vec2 {
+    let speed = walker.velocity.norm();
+    if speed.is_nan() || speed < WALKING_SPEED_MIN {
+        return Vec2::zeros();
+    }
+    let along = walker.velocity / speed;
+    let right = Vec2::new(along.y, -along.x);
+    let side = if (c - walker.position).dot(&right) < 0.0 {
+        -right
+    } else {
+        right
+    };
+    side * (clearance - (anchor - walker.position).dot(&side)).max(0.0)
+}
+
 /// Time in [0, horizon] and distance of the closest approach to the origin of a point at
 /// `r` moving at `v`.
 fn closest_approach(r: Vec2, v: Vec2, horizon: f64) -> (f64, f64) {
@@ -69,6 +97,28 @@ mod tests {
 
     fn ped(id: u32, x: f64, y: f64, vx: f64, vy: f64) -> Obstacle {
         Obstacle::new(id, Vec2::new(x, y), Vec2::new(vx, vy), 0.3)
+    }
+
+    #[test]
+    fn the_step_aside_crosses_the_walkers_line_on_the_chairs_side() {
+        // Walking west along y = 0.2: a chair at the origin is 0.2 m right of the line (south).
+        let w = ped(1, 3.0, 0.2, -0.8, 0.0);
+        let o = Vec2::zeros();
+        let s = step_aside(o, o, &w, 1.25);
+        assert!((s - Vec2::new(0.0, -1.05)).norm() < 1e-12, "{s:?}");
+        // Anchored: a chair that has fled west along the line still gets the same target.
+        assert_eq!(step_aside(o, Vec2::new(-2.0, 0.1), &w, 1.25), s);
+        // On the line: to the walker's right (north, walking west).
+        let on = ped(1, 3.0, 0.0, -0.8, 0.0);
+        assert!((step_aside(o, o, &on, 1.0) - Vec2::new(0.0, 1.0)).norm() < 1e-12);
+        // The chair already across the line from its anchor: the whole way to its side.
+        let across = step_aside(o, Vec2::new(0.0, 0.5), &w, 1.25);
+        assert!((across - Vec2::new(0.0, 1.45)).norm() < 1e-12, "{across:?}");
+        // Already clear, or a person standing: no step.
+        let far = Vec2::new(0.0, -2.0);
+        assert_eq!(step_aside(far, far, &w, 1.25), Vec2::zeros());
+        let standing = ped(1, 3.0, 0.0, 0.0, 0.0);
+        assert_eq!(step_aside(o, o, &standing, 1.0), Vec2::zeros());
     }
 
     #[test]

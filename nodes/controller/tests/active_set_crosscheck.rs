@@ -568,11 +568,12 @@ fn the_emergency_qp_starts_from_the_first_and_leaves_its_memory() {
     // emergency QP must start from the same tick's QP solved before it (the first QP or its
     // re-linearisation; all of its final rows guessed),
     // and solving it must not change what the next first QP starts from (the first QP solved
-    // again after it, warm-started at the same step, stops at once).
+    // again after it, warm-started at the same step, runs as it does without the emergency QP
+    // in between: one iteration, unless its final rows are degenerate).
     let s = room_crowd(20);
     let params = ControllerParams::default();
     let log = recorded_run(&s, &params);
-    let mut ticks = 0;
+    let (mut ticks, mut restarts) = (0, 0);
     for l in &log {
         // The tick's solves: the first QP, its re-linearisation, then the emergency QP, which
         // starts from the one solved just before it.
@@ -586,18 +587,25 @@ fn the_emergency_qp_starts_from_the_first_and_leaves_its_memory() {
         let (Some(fq), Some(eq)) = (&first.qp, &emergency.qp) else {
             panic!("recording is on");
         };
-        let mut solver = MpcQpSolver::new(
-            QpSolverKind::ActiveSet,
-            params.max_iterations,
-            params.solution_tolerance,
-        );
-        solver.set_warm_start_mode(WarmStartMode::SameStep);
+        let new_solver = || {
+            let mut solver = MpcQpSolver::new(
+                QpSolverKind::ActiveSet,
+                params.max_iterations,
+                params.solution_tolerance,
+            );
+            solver.set_warm_start_mode(WarmStartMode::SameStep);
+            solver
+        };
+        // `solver` solves the emergency QP in between, `twin` does not.
+        let (mut solver, mut twin) = (new_solver(), new_solver());
         let f = solver.solve_as(fq, QpRole::First).unwrap();
         if f.solver != QpSolverKind::ActiveSet {
             continue;
         }
+        twin.solve_as(fq, QpRole::First).unwrap();
         let e = solver.solve_as(eq, QpRole::Emergency).unwrap();
         let again = solver.solve_as(fq, QpRole::First).unwrap();
+        let unchanged = twin.solve_as(fq, QpRole::First).unwrap();
         let (fs, es) = (f.active_set.unwrap(), e.active_set.unwrap());
         assert_eq!(
             es.guessed_active + es.guessed_saturated,
@@ -605,13 +613,22 @@ fn the_emergency_qp_starts_from_the_first_and_leaves_its_memory() {
             "t = {}: the emergency QP's guess is not the first QP's final rows",
             l.t
         );
+        // Solved again from its own final rows, the first QP stops at once, unless those rows
+        // are degenerate (dependent rows swapped in and out); either way it must start where
+        // it would have without the emergency QP.
         assert_eq!(
-            again.iterations, 1,
-            "t = {}: the first QP restarted after the emergency QP",
+            (again.iterations, again.active_set),
+            (unchanged.iterations, unchanged.active_set),
+            "t = {}: the emergency QP changed where the first QP starts",
             l.t
         );
+        restarts += usize::from(again.iterations > 1);
         ticks += 1;
     }
-    println!("{ticks} ticks with an emergency QP replayed");
+    println!("{ticks} ticks with an emergency QP replayed, {restarts} degenerate");
     assert!(ticks >= 3, "only {ticks} ticks with an emergency QP");
+    assert!(
+        restarts * 4 <= ticks,
+        "{restarts} of {ticks} first QPs restarted"
+    );
 }

@@ -403,27 +403,30 @@ fn walked_into_at_the_goal(params: &ControllerParams, from: Vec2, speed: f64) ->
 fn a_waiting_chair_gives_way_to_someone_walking_into_it() {
     let params = ControllerParams::default();
     let r_c = params.wheelchair_radius + 0.3;
-    // Head-on, from behind and across, at a stroll and at a walk.
-    for (from, speed) in [
-        (Vec2::new(6.0, 0.0), 0.5),
-        (Vec2::new(-6.0, 0.0), 0.5),
-        (Vec2::new(0.0, 6.0), 0.8),
-        (Vec2::new(4.0, 4.0), 0.8),
-    ] {
-        let (min_d, back) = walked_into_at_the_goal(&params, from, speed);
-        println!("from {from:?} at {speed} m/s: least distance {min_d:.3} m, {back:.3} m from the goal at the end");
-        // What the controller promises (as in the corridor test): r_c, less what its rows,
-        // linearised at predicted headings, cannot see.
-        assert!(
-            min_d >= r_c - LINEARISATION_ALLOWANCE,
-            "from {from:?}: least distance {min_d} < r_c {r_c}"
-        );
-        // Once the person has passed, it is back where it waited.
-        assert!(
-            back <= params.xy_goal_tolerance,
-            "from {from:?}: {back} m off at the end"
-        );
+    // From sixteen directions (off the axes, so that no case is symmetric), at a stroll, a
+    // walk and a brisk walk. Faster walkers (1.2 m/s) are a known limit: the chair, at
+    // v_max = 0.6 m/s and a_max = 0.3 m/s², cannot always get out of the way in time.
+    let mut worst = f64::INFINITY;
+    for k in 0..16 {
+        let a = f64::from(k) * std::f64::consts::PI / 8.0 + 0.1;
+        let from = Vec2::new(a.cos(), a.sin()) * 6.0;
+        for speed in [0.5, 0.8, 1.0] {
+            let (min_d, back) = walked_into_at_the_goal(&params, from, speed);
+            worst = worst.min(min_d);
+            // What the controller promises (as in the corridor test): r_c, less what its
+            // rows, linearised at predicted headings, cannot see.
+            assert!(
+                min_d >= r_c - LINEARISATION_ALLOWANCE,
+                "from {from:?} at {speed} m/s: least distance {min_d} < r_c {r_c}"
+            );
+            // Once the person has passed, it is back where it waited.
+            assert!(
+                back <= params.xy_goal_tolerance,
+                "from {from:?} at {speed} m/s: {back} m off at the end"
+            );
+        }
     }
+    println!("48 walkers into the waiting chair: least distance {worst:.3} m");
     // Without yielding the same people walk into it.
     let standing = ControllerParams {
         yield_at_goal: false,

@@ -122,8 +122,8 @@ fn algorithm_2(
     params: &ControllerParams,
 ) -> PedestrianConstraints {
     let n = params.horizon;
-    // r_c of eq. 5.3 and a margin for what the rows, linearised at predicted headings, do
-    // not see of the centre's motion.
+    // r_c of eq. 5.3 and a margin for what the rows do not see: perception's error and the
+    // centre's motion between the predicted headings.
     let r_c = ped.radius + params.wheelchair_radius + params.r_c_margin;
     let mut steps = Vec::with_capacity(n);
     let mut sources = Vec::with_capacity(n);
@@ -354,14 +354,16 @@ mod tests {
     #[test]
     fn a_prediction_through_the_pedestrian_keeps_the_near_side() {
         // Regression (soft r_c): the prediction at 0.6 m/s runs straight through a standing
-        // pedestrian 0.9 m ahead. Steps past it used to get radial planes through the far
-        // side (C_x ≥ 1.65), which the chair's own position violates; every row must leave
-        // the current position admissible and forbid the pedestrian's centre.
+        // pedestrian 0.9 m ahead (plus the r_c margin). Steps past it used to get radial
+        // planes through the far side (C_x ≥ 1.65), which the chair's own position violates;
+        // every row must leave the current position admissible and forbid the pedestrian's
+        // centre.
         let params = ControllerParams::default();
         let pose = Pose2::new(0.0, 0.0, 0.0);
         let u = vec![Vec2::new(0.6, 0.0); params.horizon];
         let pred = predict(&pose, &u, &params);
-        let ped = Obstacle::new(1, Vec2::new(0.9, 0.0), Vec2::zeros(), 0.3);
+        let m = params.r_c_margin;
+        let ped = Obstacle::new(1, Vec2::new(0.9 + m, 0.0), Vec2::zeros(), 0.3);
         let pc = pedestrian_constraints(&ped, &pred, &params);
         assert!(pc.sources.contains(&StepSource::Cone));
         assert!(pc.sources.contains(&StepSource::Memory));
@@ -375,7 +377,7 @@ mod tests {
                 "step {}: {s:?}",
                 i + 1
             );
-            beyond += usize::from(pred.c[i + 1].x > 1.65);
+            beyond += usize::from(pred.c[i + 1].x > 1.65 + 2.0 * m);
         }
         assert!(beyond > 0, "no constrained step beyond the pedestrian");
     }
