@@ -3,10 +3,14 @@
 # edit values freely — a test checks the names and types against the struct.
 collision_monitor:
   ros__parameters:
-    # Deceleration the monitor brakes with, m/s² (the controller's `a_brake`): it lowers the speed
-    # by at most this rate while the chair can still stop before the nearest point at this rate,
-    # harder only when it cannot. Range (0, 10].
+    # Deceleration the monitor may brake with, m/s² (the controller's `a_brake`): whatever the
+    # approach law asks, the chair is kept able to stop before the nearest point at this rate.
+    # Range (0, 10].
     a_brake: 0.6
+    # Deceleration the monitor slows the chair with while a stop at `a_brake` is still possible,
+    # m/s² (the controller's `a_max`): what a passenger accepts; harder only when the point leaves
+    # no other choice. Range (0, a_brake].
+    a_max: 0.3
     # The chair's frame: the footprint is centred on its origin (the axle midpoint C).
     base_frame: "base_link"
     # PointCloud2 topics whose points are checked too when they are fresh (fields x, y at least);

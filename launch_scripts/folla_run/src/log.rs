@@ -20,6 +20,16 @@ pub struct PlanEvent {
     pub trajectory: Trajectory,
 }
 
+/// A planner status with `success: false`: a goal refused or a plan not found.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct PlannerFailure {
+    /// Its stamp, s.
+    pub t: f64,
+    /// "goal_refused", "goal", "replan", …
+    pub event: String,
+    pub message: String,
+}
+
 /// One controller step, reduced to what the plots and the report need.
 #[derive(Debug, Clone, Serialize)]
 pub struct StepRecord {
@@ -77,12 +87,18 @@ pub struct RunLog {
     pub steps: Vec<StepRecord>,
     /// Times of the controller's replan requests, s.
     pub replan_times: Vec<f64>,
+    /// The controller's (cumulative) replan count when this log began: 0 for a run, the
+    /// previous leg's count for a soak's next leg ([`RunLog::next_leg`]).
+    #[serde(skip)]
+    replan_base: usize,
     /// Wall time of each controller step, ms.
     pub controller_step_ms: Vec<f64>,
     /// Wall time of each plan (first and replans), ms.
     pub planner_replan_ms: Vec<f64>,
     /// The planner's count of plans whose route changed side (its latest diagnostics).
     pub side_changes: Option<u32>,
+    /// Goals refused and plans that failed, as the planner reported them.
+    pub planner_failures: Vec<PlannerFailure>,
     /// Ground truth time series (pose, P, pedestrians, commands, wheel speeds).
     pub samples: Vec<Sample>,
     /// The report, filled by [`RunLog::finish`].
@@ -101,13 +117,23 @@ impl RunLog {
             plans: Vec::new(),
             steps: Vec::new(),
             replan_times: Vec::new(),
+            replan_base: 0,
             controller_step_ms: Vec::new(),
             planner_replan_ms: Vec::new(),
             side_changes: None,
+            planner_failures: Vec::new(),
             samples: Vec::new(),
             report: None,
             collision_monitor: None,
         }
+    }
+
+    /// An empty log for the next leg of a continuing run (same scenario, variant and limits),
+    /// counting only the replans made from now on.
+    pub fn next_leg(&self) -> Self {
+        let mut next = Self::new(&self.scenario, self.variant, self.limits);
+        next.replan_base = self.replan_base + self.replan_times.len();
+        next
     }
 
     /// A `/plan` heard at `t`: the first is the initial plan, later ones replans. The
@@ -139,6 +165,7 @@ impl RunLog {
                 self.controller_step_ms.push(ms);
             }
             let n = number(s, keys::REPLANS).map_or(0, |n| n as usize);
+            let n = n.saturating_sub(self.replan_base);
             while self.replan_times.len() < n {
                 self.replan_times.push(r.t);
             }
@@ -147,7 +174,8 @@ impl RunLog {
     }
 
     /// The planner's `~/diagnostics`: the time of every plan made for a goal or a replan,
-    /// and its count of side changes (each plan status carries the count so far).
+    /// its count of side changes (each plan status carries the count so far) and its
+    /// failures.
     pub fn on_planner_diagnostics(&mut self, d: &DiagnosticArray) {
         for s in d.status.iter().filter(|s| s.name == "rrtx") {
             if matches!(value(s, "event"), Some("goal" | "replan")) {
@@ -157,6 +185,13 @@ impl RunLog {
             }
             if let Some(n) = number(s, "side_changes") {
                 self.side_changes = Some(n as u32);
+            }
+            if value(s, "success") == Some("false") {
+                self.planner_failures.push(PlannerFailure {
+                    t: d.header.stamp.as_seconds(),
+                    event: value(s, "event").unwrap_or("?").to_string(),
+                    message: value(s, "message").unwrap_or("").to_string(),
+                });
             }
         }
     }

@@ -14,6 +14,7 @@
 //! - [`Clock`]: wall or `/clock` time; [`tf`]: the tf buffer (pure) and its listener.
 //! - [`logging`]: `tracing` to stderr and `/rosout`, [`Throttle`]/[`warn_throttled!`].
 //! - [`Shutdown`]: SIGINT/SIGTERM → one cancellation signal.
+//! - [`security`]: the SROS2 variables (`ROS_SECURITY_*`) → the enclave the context uses.
 //! - [`NodeRuntime`] / [`run_node`]: the fixed start-up order, so each `main.rs` stays thin.
 //!
 //! Feature `dds` (default) brings in ros2-client and everything that talks to DDS (runtime,
@@ -60,6 +61,8 @@
 //! # }
 //! ```
 
+#[cfg(feature = "dds")]
+pub mod action;
 pub mod args;
 pub mod cli;
 pub mod clock;
@@ -78,11 +81,14 @@ pub mod params;
 pub mod qos;
 #[cfg(feature = "dds")]
 mod runtime;
+pub mod security;
 #[cfg(feature = "dds")]
 pub mod shutdown;
 pub mod tf;
 mod throttle;
 
+#[cfg(feature = "dds")]
+pub use action::{ActionClient, ActionServer};
 pub use args::{parse_args, ParsedArgs, RosArgs};
 pub use clock::Clock;
 #[cfg(feature = "dds")]

@@ -6,8 +6,9 @@
 //!   the commanded (v, ω) arc for `time_before_collision`; the arc length it travels before a
 //!   point enters it is the free distance d. Beyond the distance the command covers in that
 //!   time nothing changes; within it the speed becomes d / `time_before_collision` (the point
-//!   is then reached no sooner than that time), lowered no faster than `a_brake` as long as
-//!   the chair can still stop within d at `a_brake` (then faster: contact is worse). The
+//!   is then reached no sooner than that time), lowered no faster than `a_max` (what a
+//!   passenger accepts) as long as the chair can still stop within d at `a_brake` (then
+//!   faster, up to that stop: contact is worse). The
 //!   command is scaled as a whole (v and ω by the same factor), so the chair stays on the arc
 //!   the controller chose.
 //!
@@ -194,9 +195,9 @@ fn limited(cmd: Twist2, limit: Limit, from: Option<BrakeFrom>, p: &MonitorParams
     let speed = cmd.v.abs();
     let d = limit.free_distance;
     let approach = d / p.time_before_collision;
-    // Braking at a_brake from the speed sent last, while a stop within d at a_brake is left.
+    // Slowing at a_max from the speed sent last, while a stop within d at a_brake is left.
     let can_stop = (2.0 * p.a_brake * d).sqrt();
-    let ramp = from.map_or(0.0, |f| (f.speed - p.a_brake * f.elapsed).max(0.0));
+    let ramp = from.map_or(0.0, |f| (f.speed - p.a_max * f.elapsed).max(0.0));
     let allowed = approach.max(ramp.min(can_stop)).min(speed);
     if allowed < p.stop_speed {
         return Decision::scaled(Model::Stop, 0.0, Some(limit), cmd);
@@ -256,10 +257,10 @@ mod tests {
             speed: 0.6,
             elapsed: 0.1,
         };
-        // d = 0.3 m: a stop at 0.6 m/s² needs ≤ 0.6 m/s; the ramp allows 0.54 m/s.
+        // d = 0.3 m: a stop at 0.6 m/s² needs ≤ 0.6 m/s; the ramp at a_max allows 0.57 m/s.
         let d = decide(&wall_ahead(0.8), cmd, Some(from), &params());
         assert_eq!(d.model, Model::Approach);
-        assert!((d.cmd.v - 0.54).abs() < 1e-9, "{d:?}");
+        assert!((d.cmd.v - 0.57).abs() < 1e-9, "{d:?}");
         // d ≈ 0.1 m: a stop at a_brake needs ≤ 0.35 m/s, so the ramp gives way.
         let d = decide(&wall_ahead(0.6), cmd, Some(from), &params());
         let f = d.limit.unwrap().free_distance;

@@ -9,7 +9,7 @@
 //! - [`approach`]: the models on points in the chair's frame: "stop" (a point inside a circle
 //!   just around the footprint, ahead of the motion) and "approach" (the footprint simulated
 //!   along the commanded arc for `time_before_collision`, the command scaled so that no point
-//!   enters it within that time, braking within `a_brake`);
+//!   enters it within that time, slowing at `a_max` while a stop within `a_brake` is left);
 //! - [`node`]: [`MonitorNode`], the whole node sans IO (scans through the static transforms,
 //!   stale scans, the re-check at each scan, `~/state`, `~/markers`); the `folla_safety`
 //!   binary and the headless runner drive it;

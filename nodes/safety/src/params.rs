@@ -27,10 +27,14 @@ pub struct MonitorParams {
     /// The approach model simulates the commanded (v, ω) arc for this long and scales the
     /// command so that no scan point enters the footprint within it, s. Range (0, 10].
     pub time_before_collision: f64,
-    /// Deceleration the monitor brakes with, m/s² (the controller's `a_brake`): it lowers the
-    /// speed by at most this rate while the chair can still stop before the nearest point at
-    /// this rate, harder only when it cannot. Range (0, 10].
+    /// Deceleration the monitor may brake with, m/s² (the controller's `a_brake`): whatever
+    /// the approach law asks, the chair is kept able to stop before the nearest point at this
+    /// rate. Range (0, 10].
     pub a_brake: f64,
+    /// Deceleration the monitor slows the chair with while a stop at `a_brake` is still
+    /// possible, m/s² (the controller's `a_max`): what a passenger accepts; harder only when
+    /// the point leaves no other choice. Range (0, a_brake].
+    pub a_max: f64,
     /// Below this speed a scaled command becomes a stop, m/s (the approach law only tends to
     /// zero). Range [0, 0.5].
     pub stop_speed: f64,
@@ -65,6 +69,7 @@ impl Default for MonitorParams {
             stop_margin: 0.03,
             time_before_collision: 1.5,
             a_brake: 0.6,
+            a_max: 0.3,
             stop_speed: 0.01,
             path_step: 0.01,
             scan_timeout: 0.3,
@@ -106,6 +111,7 @@ impl NodeParameters for MonitorParams {
             10.0,
         )?;
         check_range("a_brake", self.a_brake, 1e-6, 10.0)?;
+        check_range("a_max", self.a_max, 1e-6, self.a_brake)?;
         check_range("stop_speed", self.stop_speed, 0.0, 0.5)?;
         check_range("path_step", self.path_step, 0.001, 0.2)?;
         check_positive("scan_timeout", self.scan_timeout)?;
@@ -164,7 +170,9 @@ mod tests {
         );
         let doc: serde_yaml_ng::Value =
             serde_yaml_ng::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
-        let a = doc["mpc_controller"]["ros__parameters"]["a_brake"].as_f64();
-        assert_eq!(a, Some(MonitorParams::default().a_brake));
+        let ros = &doc["mpc_controller"]["ros__parameters"];
+        let p = MonitorParams::default();
+        assert_eq!(ros["a_brake"].as_f64(), Some(p.a_brake));
+        assert_eq!(ros["a_max"].as_f64(), Some(p.a_max));
     }
 }
