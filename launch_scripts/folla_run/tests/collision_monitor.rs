@@ -147,25 +147,36 @@ fn a_faulty_controller_driving_at_a_wall_is_stopped_clear_of_it() {
 
 #[test]
 fn with_perception_dead_mid_run_the_chair_hits_nothing() {
-    let sc = scenario("thesis_sim3.yaml");
-    let faults = Faults {
-        perception_dies_at: Some(4.0),
-        ..Faults::default()
-    };
-    let off = run(&sc, false, faults);
-    let r_off = off.report.as_ref().unwrap();
-    println!("perception dead, no monitor: {r_off:?}");
-    let on = run(&sc, true, faults);
-    let r = on.report.as_ref().unwrap();
-    println!(
-        "perception dead, monitor: gap {:.3} m, {:?}, {r:?}",
-        min_gap_to_people(&on),
-        on.collision_monitor
-    );
+    // Perception dies at one of seven instants of thesis Sims 1 and 3: the controller drives
+    // on its last obstacles. Whether the chair then hits someone depends on where the crowd
+    // was at that instant, so the test takes all fourteen runs: without the monitor the chair
+    // drives into someone in several (the negative control), with it in none.
+    let mut hit_without = 0;
+    for name in ["thesis_sim1.yaml", "thesis_sim3.yaml"] {
+        let sc = scenario(name);
+        for dies in [2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0] {
+            let faults = Faults {
+                perception_dies_at: Some(dies),
+                ..Faults::default()
+            };
+            let off = run(&sc, false, faults);
+            let r_off = off.report.as_ref().unwrap();
+            hit_without += usize::from(r_off.collisions_by_wheelchair > 0);
+            let on = run(&sc, true, faults);
+            let r = on.report.as_ref().unwrap();
+            println!(
+                "{name}, perception dead at {dies} s: without the monitor {} contacts of the \
+                 chair's, with it gap {:.3} m, {:?}",
+                r_off.collisions_by_wheelchair,
+                min_gap_to_people(&on),
+                on.collision_monitor
+            );
+            assert_eq!(r.collisions_by_wheelchair, 0, "{name} at {dies} s: {r:?}");
+            assert_eq!(r.wall_collisions, 0, "{name} at {dies} s: {r:?}");
+        }
+    }
     assert!(
-        r_off.collisions_by_wheelchair > 0,
-        "without the monitor the chair must hit someone: {r_off:?}"
+        hit_without >= 5,
+        "without the monitor the chair hit someone in only {hit_without} of 14 runs"
     );
-    assert_eq!(r.collisions_by_wheelchair, 0, "{r:?}");
-    assert_eq!(r.wall_collisions, 0, "{r:?}");
 }
