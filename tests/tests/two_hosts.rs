@@ -437,14 +437,24 @@ fn times_of(log: &str, needles: &[&str]) -> Vec<f64> {
         .collect()
 }
 
+/// How much later than the other host's line a plan's "published" log line may be stamped,
+/// s: the planner writes it after the publish, and across a clean link the controller can
+/// adopt the plan (and log so) first.
+const LOG_ORDER_SLACK: f64 = 0.05;
+
 /// Plan latencies across the link, ms: each plan the controller adopted, from the last plan
-/// the planner published before it.
+/// the planner published before it (or within [`LOG_ORDER_SLACK`] after it: latency 0).
 fn plan_latencies(run: &HostRun) -> Vec<f64> {
     let published = times_of(run.log("planner"), &["plan published (", "replan ("]);
     let adopted = times_of(run.log("controller"), &["new plan adopted"]);
     adopted
         .iter()
-        .filter_map(|a| published.iter().rfind(|p| *p <= a).map(|p| (a - p) * 1e3))
+        .filter_map(|a| {
+            published
+                .iter()
+                .rfind(|p| **p <= a + LOG_ORDER_SLACK)
+                .map(|p| ((a - p) * 1e3).max(0.0))
+        })
         .collect()
 }
 
