@@ -279,9 +279,17 @@ fn a_stale_scan_is_dropped_without_resetting_the_tracks() {
     let o = outcome();
     assert_phase_healthy(o, "stale_stamp");
     assert_warned_once(o, "stale_stamp", "/scan_rear: stale input dropped: stamp");
+    // The scan is stamped 30 s before the peer's clock; the node reads the age against the
+    // last `/clock` it has, which is best effort: one clock message lost or late under load
+    // is a tick (1/15 s) less.
+    let warnings = o.warnings_with("stale input dropped");
+    let age = warnings.first().and_then(|w| {
+        let (before, _) = w.split_once(" s old")?;
+        before.rsplit(' ').next()?.parse::<f64>().ok()
+    });
     assert!(
-        o.warnings_with("30.000 s old").len() == 1,
-        "the stale warning should give the age:\n{}",
+        age.is_some_and(|a| (a - 30.0).abs() <= 0.2),
+        "the stale warning should give the age, 30 s within 3 clock ticks ({age:?}):\n{}",
         o.node_stderr()
     );
 }
