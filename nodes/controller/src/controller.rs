@@ -236,6 +236,13 @@ const WARN_PERIOD: f64 = 5.0;
 /// back, m.
 const HOLD_RETURN_TOLERANCE: f64 = 0.05;
 
+/// What a waiting chair does ([`Controller::yield_at_goal`]), with the pedestrian it gives way
+/// to when it does.
+struct Yielding<'o> {
+    state: Yield,
+    walker: Option<&'o Obstacle>,
+}
+
 /// The reference at this step: what P must track now and over the horizon.
 struct Tracking {
     /// ξ(k): P now.
@@ -509,13 +516,12 @@ impl Controller {
         };
         let mut replan_request = None;
         if self.goal_reached(t, &tracking) {
-            match self.yield_at_goal(&pose, obstacles, &tracking) {
+            match self.yield_at_goal(obstacles, &tracking) {
                 Some(what) => {
-                    if let Yield::To(id) = what {
-                        let walker = obstacles.iter().find(|o| o.id == id);
-                        tracking = self.aside_reference(&tracking, &pose, walker);
+                    if let Some(walker) = what.walker {
+                        tracking = self.aside_reference(&tracking, walker);
                     }
-                    diag.yielding = Some(what);
+                    diag.yielding = Some(what.state);
                 }
                 None => {
                     diag.p = Some(tracking.xi);
@@ -738,12 +744,11 @@ impl Controller {
 
     /// At the goal: whom the waiting chair gives way to, or that it returns to the goal (the
     /// time law's end, shifted for C, [`ArrivalShift`]); None to stand still.
-    fn yield_at_goal(
+    fn yield_at_goal<'o>(
         &mut self,
-        pose: &Pose2,
-        obstacles: &[Obstacle],
+        obstacles: &'o [Obstacle],
         tracking: &Tracking,
-    ) -> Option<Yield> {
+    ) -> Option<Yielding<'o>> {
         let p = &self.params;
         let from_goal = (tracking.c - tracking.goal).norm();
         let arrived_at = *self.hold_distance.get_or_insert(from_goal);
@@ -752,36 +757,30 @@ impl Controller {
         }
         let horizon = p.horizon as f64 * p.tau;
         let margin = p.personal_space_floor;
-        let threat = yielding::walking_into(
-            pose.position(),
-            obstacles,
-            p.wheelchair_radius,
-            margin,
-            horizon,
-        );
-        if let Some((id, _)) = threat {
-            return Some(Yield::To(id));
+        let threat =
+            yielding::walking_into(tracking.c, obstacles, p.wheelchair_radius, margin, horizon);
+        if let Some((walker, _)) = threat {
+            return Some(Yielding {
+                state: Yield::To(walker.id),
+                walker: Some(walker),
+            });
         }
-        (from_goal > arrived_at + HOLD_RETURN_TOLERANCE).then_some(Yield::Returning)
+        (from_goal > arrived_at + HOLD_RETURN_TOLERANCE).then_some(Yielding {
+            state: Yield::Returning,
+            walker: None,
+        })
     }
 
     /// While giving way, the reference is P's place at the goal stepped across the walker's
-    /// line, clear of it by what makes them no longer walking into the chair (r_c, the r_c
-    /// margin and the personal space floor), and held there (the goal itself would pull the
-    /// chair back into their way).
-    fn aside_reference(
-        &self,
-        tracking: &Tracking,
-        pose: &Pose2,
-        walker: Option<&Obstacle>,
-    ) -> Tracking {
+    /// line until C would be the rows' r_c (with its margin) plus the personal-space floor
+    /// from it, and held there (the goal itself would pull the chair back into their way). That
+    /// is `r_c_margin` beyond the walking-into test's distance, so the step ends clear of it.
+    fn aside_reference(&self, tracking: &Tracking, walker: &Obstacle) -> Tracking {
         let n = self.params.horizon;
         let p = &self.params;
         // Anchored where the chair waits: P's reference at the goal, C at the goal.
-        let step = walker.map_or(Vec2::zeros(), |w| {
-            let clearance = p.wheelchair_radius + w.radius + p.r_c_margin + p.personal_space_floor;
-            yielding::step_aside(tracking.goal, pose.position(), w, clearance)
-        });
+        let clearance = p.r_c(walker.radius) + p.personal_space_floor;
+        let step = yielding::step_aside(tracking.goal, tracking.c, walker, clearance);
         let here = tracking.reference + step;
         Tracking {
             error: 0.0,

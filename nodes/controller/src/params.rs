@@ -279,6 +279,13 @@ impl Default for ControllerParams {
 }
 
 impl ControllerParams {
+    /// r_c of a pedestrian of `radius` as the pedestrian rows hold it, m: the enlarged virtual
+    /// box (eq. 5.3, the pedestrian's radius plus the chair's) and the error budget
+    /// `r_c_margin`.
+    pub fn r_c(&self, radius: f64) -> f64 {
+        radius + self.wheelchair_radius + self.r_c_margin
+    }
+
     /// Largest speed change of P per step and axis, Δv_max = ā_max τ, m/s.
     pub fn delta_v_max(&self) -> f64 {
         self.a_max * self.tau

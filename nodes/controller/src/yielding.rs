@@ -47,13 +47,13 @@ pub fn walking_into(
     radius: f64,
     margin: f64,
     horizon: f64,
-) -> Option<(u32, f64)> {
+) -> Option<(&Obstacle, f64)> {
     obstacles
         .iter()
         .filter(|o| o.validate().is_ok() && o.velocity.norm() >= WALKING_SPEED_MIN)
         .filter_map(|o| {
             let (t, d) = closest_approach(o.position - c, o.velocity, horizon);
-            (d < radius + o.radius + margin).then_some((o.id, t))
+            (d < radius + o.radius + margin).then_some((o, t))
         })
         .min_by(|a, b| a.1.total_cmp(&b.1))
 }
@@ -124,8 +124,8 @@ mod tests {
     #[test]
     fn someone_walking_straight_at_the_chair_is_walking_into_it() {
         let peds = [ped(4, 3.0, 0.0, -1.0, 0.0)];
-        let (id, t) = walking_into(Vec2::zeros(), &peds, 0.45, 0.45, 4.0).unwrap();
-        assert_eq!(id, 4);
+        let (o, t) = walking_into(Vec2::zeros(), &peds, 0.45, 0.45, 4.0).unwrap();
+        assert_eq!(o.id, 4);
         assert!((t - 3.0).abs() < 1e-12);
     }
 
@@ -149,7 +149,7 @@ mod tests {
             ped(2, 0.0, 2.0, 0.0, -1.0),
             ped(3, f64::NAN, 0.0, -1.0, 0.0),
         ];
-        let (id, _) = walking_into(Vec2::zeros(), &peds, 0.45, 0.45, 4.0).unwrap();
-        assert_eq!(id, 2);
+        let (o, _) = walking_into(Vec2::zeros(), &peds, 0.45, 0.45, 4.0).unwrap();
+        assert_eq!(o.id, 2);
     }
 }

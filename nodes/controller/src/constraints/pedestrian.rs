@@ -124,7 +124,7 @@ fn algorithm_2(
     let n = params.horizon;
     // r_c of eq. 5.3 and a margin for what the rows do not see: perception's error and the
     // centre's motion between the predicted headings.
-    let r_c = ped.radius + params.wheelchair_radius + params.r_c_margin;
+    let r_c = params.r_c(ped.radius);
     let mut steps = Vec::with_capacity(n);
     let mut sources = Vec::with_capacity(n);
     let mut personal_space = None;
