@@ -16,13 +16,18 @@ collision_monitor:
     # PointCloud2 topics whose points are checked too when they are fresh (fields x, y at least);
     # a silent cloud is not a fault.
     cloud_topics: []
-    # The last command is re-checked on every new scan (and republished, scaled, when the scan
-    # tightens the limit) only while it is younger than this, s (the base's own command timeout
-    # stops a chair whose controller fell silent). Range (0, 10].
+    # The last command is re-checked on every new scan (and republished, lower, when the scan
+    # leaves no stop at `a_brake`) only while it is younger than this, s (the base's own command
+    # timeout stops a chair whose controller fell silent). It is also how recent the last command
+    # sent must be to brake from its speed. Range (0, 10].
     cmd_timeout: 0.5
-    # The "approach" footprint is the chair's circle enlarged by this, m. Range [0, 1].
-    footprint_margin: 0.05
-    # Odometry older than this is not used for the current speed, s. Range (0, 10].
+    # The "approach" footprint is the chair's circle enlarged by this, m. 0 by default: the
+    # monitor's footprint must lie inside the controller's keep-out (`r_c_margin`, 0.05 m beyond
+    # the chair for a person where perception puts them) by the lidar's range noise, or the two
+    # layers fight over every person the controller passes at its margin. Range [0, 1].
+    footprint_margin: 0.0
+    # Odometry older than this is not used for the current speed (the speed braked from when no
+    # command was sent within `cmd_timeout`), s. Range (0, 10].
     odom_timeout: 0.5
     # Arc length between two footprint positions of the simulated path, m. Range [0.001, 0.2].
     path_step: 0.01
@@ -39,14 +44,18 @@ collision_monitor:
     # `stamped_cmd_vel`).
     stamped_cmd_vel: false
     # The "stop" circle is the chair's circle enlarged by this, m: a point inside it ahead of the
-    # chair's motion stops the chair at once. Range [0, footprint_margin].
-    stop_margin: 0.03
+    # chair's motion stops the chair at once (0 by default, as `footprint_margin`: the chair's own
+    # circle). Range [0, footprint_margin].
+    stop_margin: 0.0
     # Below this speed a scaled command becomes a stop, m/s (the approach law only tends to zero).
     # Range [0, 0.5].
     stop_speed: 0.01
     # The approach model simulates the commanded (v, ω) arc for this long and scales the command
-    # so that no scan point enters the footprint within it, s. Range (0, 10].
-    time_before_collision: 1.5
+    # so that no scan point enters the footprint within it, s. The points are taken as standing
+    # still, so every person walking ahead within v · this of the footprint slows the chair: 1 s
+    # reaches 0.6 m at v_max, twice the stop at `a_brake`, without braking behind everyone the
+    # controller follows at a distance it judged safe from their motion. Range (0, 10].
+    time_before_collision: 1.0
     # Radius of the circle enclosing the wheelchair, m (the controller's `wheelchair_radius`).
     # Range (0, 5].
     wheelchair_radius: 0.45

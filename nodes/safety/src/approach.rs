@@ -1,7 +1,8 @@
 //! The monitor's two models on a set of points in the chair's frame (origin at C, x forward):
 //!
 //! - **stop**: a point inside the stop circle (the chair's circle plus `stop_margin`) that the
-//!   commanded motion moves towards stops the chair at once;
+//!   commanded motion moves towards stops the chair at once (v = 0; the commanded turn rate
+//!   stays, since a turn in place cannot hit anything the circle does not already touch);
 //! - **approach**: the footprint (the chair's circle plus `footprint_margin`) is moved along
 //!   the commanded (v, ω) arc for `time_before_collision`; the arc length it travels before a
 //!   point enters it is the free distance d. Beyond the distance the command covers in that
@@ -19,6 +20,11 @@
 use folla_types::{Twist2, Vec2};
 
 use crate::MonitorParams;
+
+/// A limit less than this below the command's speed lets it pass unchanged, m/s: no base
+/// renders the difference, and it covers the rounding of a controller that itself brakes at
+/// exactly `a_max` from the speed sent last (its command then equals the ramp).
+pub const NEGLIGIBLE_SPEED: f64 = 1e-3;
 
 /// Which model decided a command.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -66,6 +72,9 @@ pub struct Decision {
     pub limit: Option<Limit>,
     /// The command to send (equal to the input when `model` is [`Model::Pass`]).
     pub cmd: Twist2,
+    /// The chair must slow before the controller's next command: the stop circle, or the
+    /// bound of a stop within the free distance at `a_brake`, set the speed.
+    pub urgent: bool,
 }
 
 impl Decision {
@@ -75,15 +84,30 @@ impl Decision {
             scale: 1.0,
             limit: None,
             cmd,
+            urgent: false,
         }
     }
 
-    fn scaled(model: Model, scale: f64, limit: Option<Limit>, cmd: Twist2) -> Self {
+    /// The approach model's command: v and ω by the same factor, on the commanded arc.
+    fn scaled(scale: f64, limit: Limit, cmd: Twist2, urgent: bool) -> Self {
         Self {
-            model,
+            model: Model::Approach,
             scale,
-            limit,
+            limit: Some(limit),
             cmd: Twist2::new(cmd.v * scale, cmd.omega * scale),
+            urgent,
+        }
+    }
+
+    /// A stop: no speed, the turn rate as commanded (a turn in place never moves the circle,
+    /// and it is how the controller gets the chair out of a corner it stopped in).
+    fn stop(limit: Limit, cmd: Twist2, urgent: bool) -> Self {
+        Self {
+            model: Model::Stop,
+            scale: 0.0,
+            limit: Some(limit),
+            cmd: Twist2::new(0.0, cmd.omega),
+            urgent,
         }
     }
 
@@ -94,6 +118,7 @@ impl Decision {
             scale: 0.0,
             limit: None,
             cmd: Twist2::new(0.0, 0.0),
+            urgent: true,
         }
     }
 }
@@ -142,14 +167,13 @@ pub fn decide(
         }
         let approaching = (first - q).norm() < d0;
         if d0 < rs && approaching {
-            return Decision::scaled(
-                Model::Stop,
-                0.0,
-                Some(Limit {
+            return Decision::stop(
+                Limit {
                     point: q,
                     free_distance: 0.0,
-                }),
+                },
                 cmd,
+                true,
             );
         }
         let free = if d0 < ra {
@@ -175,8 +199,10 @@ pub fn decide(
     }
 }
 
-/// The arc length after which `q` (outside the footprint at the start) is inside it, taken at
-/// the last footprint position still clear of it; `None` within `steps` steps.
+/// The arc length after which `q` (outside the footprint at the start) is inside it: the
+/// first of `steps` steps that puts it inside, then bisected within that step to 1e-4 of it
+/// (a free distance in whole steps would make the bound of a stop within it jump, and the
+/// last step before a wall a stop from √(2 a_brake · step)); `None` within `steps` steps.
 fn entry_distance(
     q: Vec2,
     cmd: Twist2,
@@ -185,9 +211,18 @@ fn entry_distance(
     step: f64,
     radius: f64,
 ) -> Option<f64> {
-    (1..=steps)
-        .find(|&k| (centre_along(cmd, sign * k as f64 * step) - q).norm() < radius)
-        .map(|k| (k - 1) as f64 * step)
+    let inside = |u: f64| (centre_along(cmd, sign * u) - q).norm() < radius;
+    let k = (1..=steps).find(|&k| inside(k as f64 * step))?;
+    let (mut clear, mut hit) = ((k - 1) as f64 * step, k as f64 * step);
+    while hit - clear > 1e-4 * step {
+        let mid = 0.5 * (clear + hit);
+        if inside(mid) {
+            hit = mid;
+        } else {
+            clear = mid;
+        }
+    }
+    Some(clear)
 }
 
 /// The approach law for a command whose footprint meets `limit` within its reach.
@@ -199,21 +234,30 @@ fn limited(cmd: Twist2, limit: Limit, from: Option<BrakeFrom>, p: &MonitorParams
     let can_stop = (2.0 * p.a_brake * d).sqrt();
     let ramp = from.map_or(0.0, |f| (f.speed - p.a_max * f.elapsed).max(0.0));
     let allowed = approach.max(ramp.min(can_stop)).min(speed);
+    let urgent = can_stop < ramp && allowed < speed;
     if allowed < p.stop_speed {
-        return Decision::scaled(Model::Stop, 0.0, Some(limit), cmd);
+        return Decision::stop(limit, cmd, urgent);
     }
-    if allowed >= speed {
+    if allowed >= speed - NEGLIGIBLE_SPEED {
         return Decision::pass(cmd);
     }
-    Decision::scaled(Model::Approach, allowed / speed, Some(limit), cmd)
+    Decision::scaled(allowed / speed, limit, cmd, urgent)
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
 
+    /// The figures below are worked out for these, whatever the defaults.
     fn params() -> MonitorParams {
-        MonitorParams::default()
+        MonitorParams {
+            footprint_margin: 0.05,
+            stop_margin: 0.03,
+            time_before_collision: 1.5,
+            a_brake: 0.6,
+            a_max: 0.3,
+            ..MonitorParams::default()
+        }
     }
 
     /// A wall across the path at x = `x`, points every 2 cm over |y| ≤ 2 m.
@@ -261,10 +305,34 @@ mod tests {
         let d = decide(&wall_ahead(0.8), cmd, Some(from), &params());
         assert_eq!(d.model, Model::Approach);
         assert!((d.cmd.v - 0.57).abs() < 1e-9, "{d:?}");
+        assert!(!d.urgent, "the controller's next command may wait: {d:?}");
         // d ≈ 0.1 m: a stop at a_brake needs ≤ 0.35 m/s, so the ramp gives way.
         let d = decide(&wall_ahead(0.6), cmd, Some(from), &params());
         let f = d.limit.unwrap().free_distance;
         assert!((d.cmd.v - (2.0 * 0.6 * f).sqrt()).abs() < 1e-9, "{d:?}");
+        assert!(d.urgent, "{d:?}");
+    }
+
+    #[test]
+    fn a_controller_braking_at_a_max_is_not_braked_again() {
+        // The controller sent 0.6 m/s 0.2 s ago and now 0.6 − a_max · 0.2: the ramp allows
+        // exactly that (up to rounding), so the command passes as it came.
+        let from = BrakeFrom {
+            speed: 0.6,
+            elapsed: 0.2,
+        };
+        let cmd = Twist2::new(0.6 - 0.3 * 0.2, 0.1);
+        let d = decide(&wall_ahead(0.8), cmd, Some(from), &params());
+        assert_eq!(
+            (d.model, d.cmd, d.urgent),
+            (Model::Pass, cmd, false),
+            "{d:?}"
+        );
+        // 2 mm/s more is limited to the ramp.
+        let cmd = Twist2::new(0.542, 0.1);
+        let d = decide(&wall_ahead(0.8), cmd, Some(from), &params());
+        assert_eq!(d.model, Model::Approach);
+        assert!((d.cmd.v - 0.54).abs() < 1e-12, "{d:?}");
     }
 
     #[test]
@@ -272,6 +340,9 @@ mod tests {
         let near = vec![Vec2::new(0.47, 0.0)];
         let d = decide(&near, Twist2::new(0.3, 0.0), None, &params());
         assert_eq!((d.model, d.cmd), (Model::Stop, Twist2::new(0.0, 0.0)));
+        // A stop keeps the turn: turning in place never moves the circle.
+        let d = decide(&near, Twist2::new(0.3, 0.5), None, &params());
+        assert_eq!((d.model, d.cmd), (Model::Stop, Twist2::new(0.0, 0.5)));
         // Backing off, or turning in place, is free.
         let d = decide(&near, Twist2::new(-0.3, 0.0), None, &params());
         assert_eq!(d.model, Model::Pass);

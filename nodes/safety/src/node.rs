@@ -11,8 +11,9 @@
 //! - each command on `/cmd_vel_nav` goes through the models of [`crate::approach`]: unchanged
 //!   (the same message, bit for bit), scaled, or zero; the result goes out on `/cmd_vel`;
 //! - each new scan re-checks the last command while it is fresh (`cmd_timeout`), and sends it
-//!   again when the new points change what may be sent (a person stepping out is seen within
-//!   one scan, not at the next command);
+//!   again, lower, when the new points leave no stop at `a_brake` at the speed sent (a person
+//!   stepping out close is acted on within one scan); a gentler limit waits for the
+//!   controller's next command;
 //! - with any of `scan_topics` stale (`scan_timeout`) every command becomes zero, and the
 //!   timer sends one zero when a topic goes stale between commands;
 //! - `~/state` (diagnostics: the model, the scale, the limiting point) and `~/markers` with
@@ -42,6 +43,8 @@ use std::collections::BTreeMap;
 const WARN_PERIOD: f64 = 5.0;
 /// A scan stamped ahead of the node clock by more than this is dropped, s.
 const MAX_LEAD: f64 = 0.5;
+/// How far inside the chair's circle the point of a covered sensor is put, m.
+const TOUCH_DEPTH: f64 = 1e-3;
 
 /// The `input` names of the records (the names in docs/interfaces.md, whatever the
 /// remapping). Scans and clouds are recorded under their topic as written in the parameters.
@@ -153,8 +156,8 @@ pub struct MonitorNode {
     /// The last command received and when.
     last_in: Option<(f64, Command)>,
     last_out: Option<Sent>,
-    /// The latest odometry: forward speed and stamp, s.
-    odom: Option<(f64, f64)>,
+    /// The latest odometry: the twist and its stamp, s.
+    odom: Option<(Twist2, f64)>,
     throttle: LogThrottle,
     counts: MonitorCounts,
 }
@@ -202,7 +205,7 @@ impl MonitorNode {
             }
             MonitorInput::Cmd(cmd) => self.on_cmd(now, cmd, &mut out),
             MonitorInput::Odom(msg) => match convert::odometry::twist(&msg) {
-                Ok((twist, stamp)) => self.odom = Some((twist.v, stamp)),
+                Ok((twist, stamp)) => self.odom = Some((twist, stamp)),
                 Err(e) => self.warn(inputs::ODOM, t, format!("/odom dropped: {e}"), &mut out),
             },
             MonitorInput::TfStatic(msg) => {
@@ -252,7 +255,17 @@ impl MonitorNode {
             return false;
         };
         match ros_convert::scan_points(msg, &pose) {
-            Ok(points) => self.store(topic, stamp, points),
+            Ok(mut points) => {
+                if ros_convert::is_covered(msg) {
+                    let text = format!(
+                        "{topic}: the lidar is covered (most readings too close to range): \
+                         the chair is taken to touch something at its bearing"
+                    );
+                    self.warn(&format!("{topic}:covered"), t, text, out);
+                    points.push(touching(pose.position(), self.params.wheelchair_radius));
+                }
+                self.store(topic, stamp, points)
+            }
             Err(e) => {
                 self.warn(
                     &format!("{topic}:malformed"),
@@ -378,8 +391,10 @@ impl MonitorNode {
         self.send(now, &cmd, decision, out);
     }
 
-    /// A new scan: the last command again, when it is fresh and the new points change what
-    /// may be sent.
+    /// A new scan: the last command again, when it is fresh and the new points leave the chair
+    /// unable to stop in time at the speed sent ([`Decision::urgent`]). A gentler limit, or a
+    /// looser one, waits for the controller's next command: re-scaling at the scan rate would
+    /// add its steps to the controller's own braking within one period.
     fn recheck(&mut self, now: Option<Time>, out: &mut Vec<MonitorOutput>) {
         let t = seconds(now);
         let Some((at, cmd)) = self.last_in.clone() else {
@@ -390,11 +405,11 @@ impl MonitorNode {
             return;
         }
         let decision = self.judge(t, &cmd, out);
-        let unchanged = self
+        let tightens = self
             .last_out
             .as_ref()
-            .is_some_and(|s| s.cmd == decision.cmd && s.model == decision.model);
-        if !unchanged {
+            .is_none_or(|s| decision.cmd.v.abs() < s.cmd.v.abs());
+        if decision.urgent && tightens {
             self.send(now, &cmd, decision, out);
         }
     }
@@ -448,22 +463,21 @@ impl MonitorNode {
         decide(&self.points(t), twist, from, &self.params)
     }
 
-    /// The speed sent last along the command's direction (the measured one when lower), and
-    /// how long ago.
+    /// The speed the chair brakes from, along the command's direction: the one sent last, and
+    /// how long ago; after a silence of the controller (`cmd_timeout`) the measured one.
     fn brake_from(&self, t: Option<f64>, cmd: Twist2) -> Option<BrakeFrom> {
+        let along = |was: Twist2, elapsed: f64| BrakeFrom {
+            speed: (was.v * cmd.v.signum()).max(0.0),
+            elapsed,
+        };
         let sent = self.last_out.as_ref()?;
-        let sign = cmd.v.signum();
-        let mut speed = (sent.cmd.v * sign).max(0.0);
         let now = t.unwrap_or(sent.at);
-        if let Some((v, stamp)) = self.odom {
-            if now - stamp <= self.params.odom_timeout {
-                speed = speed.min((v * sign).max(0.0));
-            }
+        let elapsed = (now - sent.at).max(0.0);
+        if elapsed <= self.params.cmd_timeout {
+            return Some(along(sent.cmd, elapsed));
         }
-        Some(BrakeFrom {
-            speed,
-            elapsed: (now - sent.at).max(0.0),
-        })
+        let (twist, stamp) = self.odom?;
+        (now - stamp <= self.params.odom_timeout).then(|| along(twist, (now - stamp).max(0.0)))
     }
 
     fn send(
@@ -573,4 +587,15 @@ impl RecordedInput for MonitorInput {
             _ => return Err(p.unknown()),
         })
     }
+}
+
+/// Where a covered sensor at `sensor` (base frame) says the chair touches something: on the
+/// chair's circle at the sensor's bearing, just inside it, so that the stop model stops any
+/// motion of C towards it (turning, and moving away, stay free). A sensor at C says nothing.
+fn touching(sensor: Vec2, radius: f64) -> Vec2 {
+    let d = sensor.norm();
+    if d < 1e-9 {
+        return sensor;
+    }
+    sensor * ((radius - TOUCH_DEPTH) / d)
 }

@@ -19,13 +19,22 @@ pub struct MonitorParams {
     /// Radius of the circle enclosing the wheelchair, m (the controller's
     /// `wheelchair_radius`). Range (0, 5].
     pub wheelchair_radius: f64,
-    /// The "approach" footprint is the chair's circle enlarged by this, m. Range [0, 1].
+    /// The "approach" footprint is the chair's circle enlarged by this, m. 0 by default: the
+    /// monitor's footprint must lie inside the controller's keep-out (`r_c_margin`, 0.05 m
+    /// beyond the chair for a person where perception puts them) by the lidar's range noise,
+    /// or the two layers fight over every person the controller passes at its margin.
+    /// Range [0, 1].
     pub footprint_margin: f64,
     /// The "stop" circle is the chair's circle enlarged by this, m: a point inside it ahead
-    /// of the chair's motion stops the chair at once. Range [0, footprint_margin].
+    /// of the chair's motion stops the chair at once (0 by default, as `footprint_margin`:
+    /// the chair's own circle). Range [0, footprint_margin].
     pub stop_margin: f64,
     /// The approach model simulates the commanded (v, ω) arc for this long and scales the
-    /// command so that no scan point enters the footprint within it, s. Range (0, 10].
+    /// command so that no scan point enters the footprint within it, s. The points are taken
+    /// as standing still, so every person walking ahead within v · this of the footprint slows
+    /// the chair: 1 s reaches 0.6 m at v_max, twice the stop at `a_brake`, without braking
+    /// behind everyone the controller follows at a distance it judged safe from their
+    /// motion. Range (0, 10].
     pub time_before_collision: f64,
     /// Deceleration the monitor may brake with, m/s² (the controller's `a_brake`): whatever
     /// the approach law asks, the chair is kept able to stop before the nearest point at this
@@ -44,11 +53,13 @@ pub struct MonitorParams {
     /// A scan (or cloud) stamped longer ago than this by the node clock is stale; with a
     /// stale scan topic the monitor publishes zero, s. Range (0, 10].
     pub scan_timeout: f64,
-    /// The last command is re-checked on every new scan (and republished, scaled, when the
-    /// scan tightens the limit) only while it is younger than this, s (the base's own
-    /// command timeout stops a chair whose controller fell silent). Range (0, 10].
+    /// The last command is re-checked on every new scan (and republished, lower, when the
+    /// scan leaves no stop at `a_brake`) only while it is younger than this, s (the base's own
+    /// command timeout stops a chair whose controller fell silent). It is also how recent the
+    /// last command sent must be to brake from its speed. Range (0, 10].
     pub cmd_timeout: f64,
-    /// Odometry older than this is not used for the current speed, s. Range (0, 10].
+    /// Odometry older than this is not used for the current speed (the speed braked from
+    /// when no command was sent within `cmd_timeout`), s. Range (0, 10].
     pub odom_timeout: f64,
     /// `geometry_msgs/TwistStamped` instead of `Twist` on both command topics (the
     /// controller's `stamped_cmd_vel`).
@@ -65,9 +76,9 @@ impl Default for MonitorParams {
             cloud_topics: Vec::new(),
             base_frame: "base_link".into(),
             wheelchair_radius: 0.45,
-            footprint_margin: 0.05,
-            stop_margin: 0.03,
-            time_before_collision: 1.5,
+            footprint_margin: 0.0,
+            stop_margin: 0.0,
+            time_before_collision: 1.0,
             a_brake: 0.6,
             a_max: 0.3,
             stop_speed: 0.01,

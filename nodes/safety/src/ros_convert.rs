@@ -28,8 +28,11 @@ pub mod state_keys {
     pub const STALE: &str = "stale";
 }
 
-/// The valid returns of a scan as points in the frame of `sensor` (the sensor's pose in the
-/// chair's frame). Readings outside `[range_min, range_max]` or not finite are no return.
+/// The returns of a scan as points in the frame of `sensor` (the sensor's pose in the
+/// chair's frame). A reading within `[range_min, range_max]` is a point; −∞ (REP 117: an
+/// object too close to the sensor to range, e.g. a person pressed against its window) is a
+/// point at `range_min` along its beam, since what covers a lidar is what the chair would hit
+/// first; +∞, NaN and readings outside the limits are no return.
 pub fn scan_points(scan: &LaserScan, sensor: &Pose2) -> Result<Vec<Vec2>, ScanError> {
     let (a0, inc) = (f64::from(scan.angle_min), f64::from(scan.angle_increment));
     if !(a0.is_finite() && inc.is_finite() && inc != 0.0) {
@@ -45,12 +48,28 @@ pub fn scan_points(scan: &LaserScan, sensor: &Pose2) -> Result<Vec<Vec2>, ScanEr
         .enumerate()
         .filter_map(|(i, &r)| {
             let r = f64::from(r);
+            let r = if r == f64::NEG_INFINITY { lo } else { r };
             (r.is_finite() && r >= lo && r <= hi).then(|| {
                 let a = a0 + i as f64 * inc;
                 sensor.transform_point(Vec2::new(r * a.cos(), r * a.sin()))
             })
         })
         .collect())
+}
+
+/// At least this share of a scan's readings −∞ makes its lidar covered.
+pub const COVERED_SHARE: f64 = 0.5;
+
+/// Whether the lidar is covered: at least [`COVERED_SHARE`] of its readings are −∞ (REP 117:
+/// too close to range), as when a person leans on it or stands over it.
+pub fn is_covered(scan: &LaserScan) -> bool {
+    let n = scan.ranges.len();
+    let close = scan
+        .ranges
+        .iter()
+        .filter(|&&r| r == f32::NEG_INFINITY)
+        .count();
+    n > 0 && close as f64 >= COVERED_SHARE * n as f64
 }
 
 /// The log line when the monitor starts changing commands.
@@ -224,10 +243,26 @@ mod tests {
             ..LaserScan::default()
         };
         // A sensor 0.3 m ahead of C, facing backwards.
-        let pts = scan_points(&scan, &Pose2::new(0.3, 0.0, std::f64::consts::PI)).unwrap();
+        let sensor = Pose2::new(0.3, 0.0, std::f64::consts::PI);
+        let pts = scan_points(&scan, &sensor).unwrap();
         assert_eq!(pts.len(), 2);
         assert!((pts[0] - Vec2::new(-0.7, 0.0)).norm() < 1e-6);
         assert!((pts[1] - Vec2::new(0.3, -2.0)).norm() < 1e-6);
+        // Too close to range (−∞): at range_min; beyond range (+∞): nothing.
+        let covered = LaserScan {
+            ranges: vec![f32::NEG_INFINITY, f32::INFINITY],
+            ..scan.clone()
+        };
+        let pts = scan_points(&covered, &sensor).unwrap();
+        assert_eq!(pts.len(), 1);
+        assert!((pts[0] - Vec2::new(0.25, 0.0)).norm() < 1e-6, "{pts:?}");
+        // Half of it −∞: covered; less: not.
+        assert!(is_covered(&covered));
+        let partly = LaserScan {
+            ranges: vec![f32::NEG_INFINITY, 1.0, 1.0],
+            ..scan.clone()
+        };
+        assert!(!is_covered(&partly));
         let bad = LaserScan {
             angle_increment: f32::NAN,
             ..scan

@@ -26,21 +26,20 @@ fn monitor() -> MonitorNode {
 }
 
 fn monitor_with(params: MonitorParams) -> MonitorNode {
+    monitor_mounted(
+        params,
+        Pose2::default(),
+        Pose2::new(0.0, 0.0, std::f64::consts::PI),
+    )
+}
+
+/// A monitor with the lidars at `front` and `rear` in base_link.
+fn monitor_mounted(params: MonitorParams, front: Pose2, rear: Pose2) -> MonitorNode {
     let mut m = MonitorNode::new(params).unwrap();
     let statics = TFMessage {
         transforms: vec![
-            transform_stamped(
-                Time::default(),
-                "base_link",
-                "laser_front",
-                &Pose2::default(),
-            ),
-            transform_stamped(
-                Time::default(),
-                "base_link",
-                "laser_rear",
-                &Pose2::new(0.0, 0.0, std::f64::consts::PI),
-            ),
+            transform_stamped(Time::default(), "base_link", "laser_front", &front),
+            transform_stamped(Time::default(), "base_link", "laser_rear", &rear),
         ],
     };
     assert!(m
@@ -154,35 +153,104 @@ fn below_its_limits_the_command_passes_byte_for_byte() {
 }
 
 #[test]
-fn a_wall_ahead_scales_the_command_and_a_new_scan_rechecks_it() {
+fn a_person_ahead_slows_the_next_command_and_one_too_near_to_wait_for_is_rechecked_at_once() {
+    let p = MonitorParams::default();
     let mut m = monitor();
     scans(&mut m, 1.0, 5.0);
     let out = m.handle(at(1.0), MonitorInput::Cmd(Command::Plain(twist(0.6, 0.0))));
     assert_eq!(plain(&cmds(&out)[0]).linear.x, 0.6);
-    // A person appears 1 m ahead at the next scan: the command is sent again, slower, without
-    // waiting for the controller.
+    // Someone 1 m ahead at the next scan: inside the command's reach (0.6 m/s for 1 s, plus the
+    // footprint), but a stop at a_brake within the free distance is still possible, so the
+    // limit waits for the controller's next command.
     let out = scans(&mut m, 1.067, 1.0);
-    let c = cmds(&out);
-    assert_eq!(c.len(), 1, "{out:?}");
-    let v = plain(&c[0]).linear.x;
+    assert!(cmds(&out).is_empty(), "{out:?}");
+    let out = m.handle(at(1.2), MonitorInput::Cmd(Command::Plain(twist(0.6, 0.0))));
+    let v = plain(&cmds(&out)[0]).linear.x;
     assert!(v < 0.6 && v > 0.0, "v {v}");
-    // Within a_brake of the 0.6 m/s sent 0.067 s before.
-    assert!(v >= 0.6 - 0.6 * 0.067 - 1e-9, "v {v}");
+    // No harder than a_max from the 0.6 m/s sent 0.2 s before.
+    assert!(v >= 0.6 - p.a_max * 0.2 - 1e-9, "v {v}");
     assert_eq!(
         state_value(&out, state_keys::MODEL).as_deref(),
         Some("approach")
     );
-    let counts = out
-        .iter()
-        .find_map(|o| match o {
-            MonitorOutput::State(d) => counts_of(d),
-            _ => None,
-        })
+    let counts = |out: &[MonitorOutput]| {
+        out.iter()
+            .find_map(|o| match o {
+                MonitorOutput::State(d) => counts_of(d),
+                _ => None,
+            })
+            .unwrap()
+    };
+    assert_eq!((counts(&out).activations, counts(&out).limited), (1, 1));
+    // Someone at 0.15 m beyond the footprint at the next scan leaves no time for the
+    // controller. The command is sent again at once, as fast as a stop within that distance at
+    // a_brake allows.
+    let near = p.approach_radius() + 0.15;
+    let out = scans(&mut m, 1.267, near as f32);
+    let c = cmds(&out);
+    assert_eq!(c.len(), 1, "{out:?}");
+    let v2 = plain(&c[0]).linear.x;
+    let free: f64 = state_value(&out, state_keys::FREE_DISTANCE)
+        .unwrap()
+        .parse()
         .unwrap();
-    assert_eq!((counts.activations, counts.limited), (1, 1));
+    assert!((free - 0.15).abs() < 1e-3, "free {free}");
+    assert!(
+        (v2 - (2.0 * p.a_brake * free).sqrt()).abs() < 1e-3,
+        "v {v2}, free {free}"
+    );
+    assert!(v2 < v, "{v2} after {v}");
+    assert_eq!((counts(&out).activations, counts(&out).limited), (1, 2));
     // The same scan again changes nothing: nothing is sent.
-    let out = scans(&mut m, 1.067, 1.0);
+    let out = scans(&mut m, 1.267, near as f32);
     assert!(cmds(&out).is_empty(), "{out:?}");
+}
+
+#[test]
+fn a_covered_lidar_stops_motion_towards_it_but_not_a_turn_or_moving_away() {
+    // The chair's mounts: front-left and rear-right corners, outside its circle.
+    let mut m = monitor_mounted(
+        MonitorParams::default(),
+        Pose2::new(0.45, 0.30, 45f64.to_radians()),
+        Pose2::new(-0.45, -0.30, (-135f64).to_radians()),
+    );
+    // Someone stands over the rear lidar: every reading too close to range.
+    let covered = |m: &mut MonitorNode, t: f64| {
+        let mut out = m.handle(
+            at(t),
+            MonitorInput::Scan {
+                topic: FRONT.into(),
+                msg: scan("laser_front", t, f32::INFINITY),
+            },
+        );
+        out.extend(m.handle(
+            at(t),
+            MonitorInput::Scan {
+                topic: REAR.into(),
+                msg: scan("laser_rear", t, f32::NEG_INFINITY),
+            },
+        ));
+        out
+    };
+    let out = covered(&mut m, 1.0);
+    let warned = out.iter().any(|o| {
+        matches!(o, MonitorOutput::Log(e) if e.level == Level::Warn && e.message.contains("covered"))
+    });
+    assert!(warned, "{out:?}");
+    // Backing towards it: stopped, the turn kept.
+    let out = m.handle(at(1.0), MonitorInput::Cmd(Command::Plain(twist(-0.3, 0.2))));
+    let c = *plain(&cmds(&out)[0]);
+    assert_eq!((c.linear.x, c.angular.z), (0.0, 0.2), "{c:?}");
+    assert_eq!(
+        state_value(&out, state_keys::MODEL).as_deref(),
+        Some("stop")
+    );
+    // Driving away from it, and turning in place, pass unchanged.
+    for cmd in [twist(0.3, 0.0), twist(0.0, 0.5)] {
+        covered(&mut m, 1.2);
+        let out = m.handle(at(1.2), MonitorInput::Cmd(Command::Plain(cmd)));
+        assert_eq!(plain(&cmds(&out)[0]), &cmd);
+    }
 }
 
 #[test]
