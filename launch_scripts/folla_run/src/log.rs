@@ -103,6 +103,9 @@ pub struct RunLog {
     pub samples: Vec<Sample>,
     /// The report, filled by [`RunLog::finish`].
     pub report: Option<RunReport>,
+    /// What the collision monitor counted (`None`: the run had none, or its counts are
+    /// unknown).
+    pub collision_monitor: Option<folla_safety::MonitorCounts>,
 }
 
 impl RunLog {
@@ -121,6 +124,7 @@ impl RunLog {
             planner_failures: Vec::new(),
             samples: Vec::new(),
             report: None,
+            collision_monitor: None,
         }
     }
 

@@ -240,9 +240,10 @@ mod tests {
         let stats = summary.stats.expect("statistics");
         assert_eq!(stats.message_count, 3);
         assert_eq!(stats.channel_count as usize, CONTRACT_TOPICS.len());
-        // 23 topics of 15 types (LaserScan, TFMessage, ObstacleArray and DiagnosticArray
-        // twice, MarkerArray and InputRecord three times): one schema per type.
-        assert_eq!(CONTRACT_TOPICS.len(), 23);
+        // 27 topics of 15 types (Twist, LaserScan, TFMessage and ObstacleArray twice,
+        // DiagnosticArray three times, MarkerArray and InputRecord four times): one schema per
+        // type.
+        assert_eq!(CONTRACT_TOPICS.len(), 27);
         assert_eq!(stats.schema_count, 15);
         let mut n = 0;
         for m in mcap::MessageStream::new(&buf).unwrap() {

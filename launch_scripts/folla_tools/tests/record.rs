@@ -81,9 +81,9 @@ fn recorded_mcap_decodes_completely_with_the_python_reader() {
     assert_eq!(j["profile"], "ros2");
     assert!(j["chunks"].as_u64().unwrap() >= 1, "{j}");
     let channels = j["channels"].as_object().unwrap();
-    // The 19 topics of docs/interfaces.md, the three nodes' ~/inputs records and the
+    // The 23 topics of docs/interfaces.md, the four nodes' ~/inputs records and the
     // navigate_to_pose action's status.
-    assert_eq!(channels.len(), 23, "{j}");
+    assert_eq!(channels.len(), 27, "{j}");
     for (topic, c) in channels {
         assert_eq!(c["schema_encoding"], "ros2msg", "{topic}");
         assert_eq!(c["message_encoding"], "cdr", "{topic}");
