@@ -3,8 +3,8 @@ client (Cyclone DDS's Python binding), inside ONE private network namespace:
 
     launch_scripts/netns .venv/bin/python tests/dds/navigate_check.py BIN_DIR
 
-BIN_DIR holds folla_sim, folla_perception, folla_controller, folla_planner (and folla_goal
-for the last check). Each run starts the four on scenarios/thesis_sim1.yaml (the chair at
+BIN_DIR holds folla_sim, folla_perception, folla_controller, folla_planner, folla_safety
+(and folla_goal for the last check). Each run starts the five on scenarios/thesis_sim1.yaml (the chair at
 (0.5, 2.0) in a 10 × 5 m hallway, three pedestrians ahead) with their params/*.yaml and
 `use_sim_time:=true`, and talks to `/navigate_to_pose` over the action protocol's topics.
 
@@ -51,11 +51,12 @@ NODES = [
     ("folla_perception", "perception.yaml"),
     ("folla_controller", "mpc_controller.yaml"),
     ("folla_planner", "global_planner.yaml"),
+    ("folla_safety", "collision_monitor.yaml"),
 ]
 
 
 class Stack:
-    """The four processes of one run, their logs, and the chair seen on /odom."""
+    """The five processes of one run, their logs, and the chair seen on /odom."""
 
     def __init__(self, bin_dir, dp, work, tag, scenario):
         self.procs = {}

@@ -119,6 +119,12 @@ fn with_secured_system(
             "folla_controller",
             "params/mpc_controller.yaml",
         ),
+        // Between the controller's /cmd_vel_nav and the base's /cmd_vel, as on the chair.
+        node(
+            "collision_monitor",
+            "folla_safety",
+            "params/collision_monitor.yaml",
+        ),
         Peer::new(
             "sim",
             &[

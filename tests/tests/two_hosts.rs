@@ -1,6 +1,6 @@
 //! Two hosts over a real link (`launch_scripts/netns --two-hosts`): host A, the wheelchair's
 //! computer, runs the simulated driver (`folla_sim`, the hardware stand-in), perception, the
-//! controller and the recorder; host B, the base station, runs the planner and the goal
+//! controller, the collision monitor and the recorder; host B, the base station, runs the planner and the goal
 //! sender. Discovery and data cross `wan0`, a veth pair (clean) or the `folla_link` TAP relay
 //! (impaired: 20 ms ± 10 ms delay, 2 % loss each way, seeded).
 //!
@@ -8,7 +8,7 @@
 //!   impaired one has the delay, spread and loss asked for and never reorders.
 //! - Thesis Sim 1 reaches its goal with no contact on the clean and on the impaired link.
 //! - Link loss: the link goes down for 5 s mid-run and comes back; nothing crashes, every
-//!   `/cmd_vel` the controller published is finite and within the wheel limits, and the goal
+//!   `/cmd_vel` the collision monitor published is finite and within the wheel limits, and the goal
 //!   is still reached, and the planner's status reaches the chair again afterwards.
 //! - `folla_link` and `launch_scripts/netns` refuse bad options with a reason.
 //!
@@ -48,6 +48,7 @@ fn bin_dir() -> PathBuf {
             "folla_perception",
             "folla_planner",
             "folla_controller",
+            "folla_safety",
             "folla_record",
             "folla_goal",
             "folla_link",
@@ -235,6 +236,13 @@ fn sim1(link: Link, outage: Option<Outage>, name: &str) -> HostRun {
             "mpc_controller.yaml",
             Host::A,
         ))
+        // On the chair, between the controller's /cmd_vel_nav and the base's /cmd_vel.
+        .peer(node(
+            "collision_monitor",
+            "folla_safety",
+            "collision_monitor.yaml",
+            Host::A,
+        ))
         .peer(node(
             "planner",
             "folla_planner",
@@ -302,7 +310,12 @@ fn sim1(link: Link, outage: Option<Outage>, name: &str) -> HostRun {
 /// run_scenario applies them after params/<node>.yaml; the file's path.
 fn write_overrides(scenario: &serde_yaml_ng::Value, dir: &Path) -> String {
     let mut doc = serde_yaml_ng::Mapping::new();
-    for node in ["perception", "global_planner", "mpc_controller"] {
+    for node in [
+        "perception",
+        "global_planner",
+        "mpc_controller",
+        "collision_monitor",
+    ] {
         let mut params = match &scenario["parameters"][node] {
             serde_yaml_ng::Value::Mapping(m) => m.clone(),
             _ => serde_yaml_ng::Mapping::new(),

@@ -1,5 +1,5 @@
 //! The `navigate_to_pose` action end to end: the real node binaries (folla_sim on
-//! scenarios/thesis_sim1.yaml, folla_perception, folla_controller, folla_planner) and an
+//! scenarios/thesis_sim1.yaml, folla_perception, folla_controller, folla_planner, folla_safety) and an
 //! independent client speaking the ROS 2 action protocol (Cyclone DDS's Python binding,
 //! `tests/dds/navigate_check.py`), all inside ONE private network namespace: a goal
 //! preempted (aborted) by another that succeeds, with feedback at ≥ 2 Hz; a goal outside the
@@ -28,6 +28,7 @@ fn bin_dir() -> PathBuf {
             "folla_perception",
             "folla_planner",
             "folla_controller",
+            "folla_safety",
         ],
     )
 }

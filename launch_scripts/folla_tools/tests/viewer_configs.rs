@@ -86,7 +86,7 @@ fn the_rviz_config_names_only_contract_topics_and_shows_every_node() {
     }
     // The map, the plan, and every node's ~/markers as the contract lists them.
     let markers: Vec<&String> = known.iter().filter(|t| t.ends_with("/markers")).collect();
-    assert_eq!(markers.len(), 3, "{markers:?}");
+    assert_eq!(markers.len(), 4, "{markers:?}");
     for t in markers.into_iter().chain([&"/map".into(), &"/plan".into()]) {
         assert!(topics.contains(t), "{t} not shown");
     }

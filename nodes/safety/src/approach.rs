@@ -9,9 +9,8 @@
 //!   time nothing changes; within it the speed becomes d / `time_before_collision` (the point
 //!   is then reached no sooner than that time), lowered no faster than `a_max` (what a
 //!   passenger accepts) as long as the chair can still stop within d at `a_brake` (then
-//!   faster, up to that stop: contact is worse). The
-//!   command is scaled as a whole (v and ω by the same factor), so the chair stays on the arc
-//!   the controller chose.
+//!   faster, up to that stop: contact is worse). The command is scaled as a whole (v and ω by
+//!   the same factor), so the chair stays on the arc the controller chose.
 //!
 //! A circle centred on C does not move when the chair turns in place, so a pure rotation is
 //! never limited. Points the motion leaves behind (inside the footprint but moving away) are

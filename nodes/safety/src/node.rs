@@ -7,7 +7,9 @@
 //!
 //! - each scan (and cloud) is turned into points in `base_frame` through the sensor's static
 //!   transform; each topic's newest points are kept. A scan stamped too old or ahead, with an
-//!   unknown frame, or malformed is dropped with a throttled warning;
+//!   unknown frame, or malformed is dropped with a throttled warning. A lidar that reads −∞
+//!   on most beams is covered: it adds a point just inside the chair's circle at its bearing
+//!   (something touches the chair there), with a throttled warning;
 //! - each command on `/cmd_vel_nav` goes through the models of [`crate::approach`]: unchanged
 //!   (the same message, bit for bit), scaled, or zero; the result goes out on `/cmd_vel`;
 //! - each new scan re-checks the last command while it is fresh (`cmd_timeout`), and sends it
